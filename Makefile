@@ -1,0 +1,39 @@
+# suspbench: every target works on a fresh clone; the venv is created on demand.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: install test lint format bench fuzz reproduce clean
+
+$(STAMP): pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev,plot,dask]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests
+	$(BIN)/ruff format --check src tests
+
+format: $(STAMP)
+	$(BIN)/ruff format src tests
+	$(BIN)/ruff check --fix src tests
+
+fuzz: $(STAMP)
+	SUSPBENCH_FUZZ_EXAMPLES=1000 $(BIN)/python -m pytest -m fuzz tests
+
+bench: $(STAMP)
+	$(BIN)/suspbench bench
+
+reproduce: $(STAMP)
+	$(BIN)/suspbench optimise configs/paper.yaml
+	$(BIN)/suspbench report reproduction results/paper --out REPRODUCTION.md
+
+clean:
+	rm -rf $(VENV) .pytest_cache build src/*.egg-info

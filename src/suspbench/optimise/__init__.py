@@ -1,0 +1,1 @@
+"""suspbench.optimise"""

@@ -1,0 +1,1 @@
+"""Pure, vectorised physics: no I/O, no config parsing, no pydantic."""

@@ -1,0 +1,632 @@
+"""Netlists of two-terminal elements, electrical or mechanical, solved by nodal analysis.
+
+One solver serves both domains (force-current analogy: force <-> current, velocity <-> voltage):
+
+========  ==========  =======================  ======================
+domain    letter      element                  admittance y(s)
+========  ==========  =======================  ======================
+electric  R           resistor  [ohm]          1 / R
+electric  L           inductor  [H]            1 / (s L)
+electric  C           capacitor [F]            s C
+mech      k           spring    [N/m]          k / s
+mech      c           damper    [N s/m]        c
+mech      b           inerter   [kg]           b s
+mech      m           mechatronic element      supplied by the caller (ball screw + motor + network)
+========  ==========  =======================  ======================
+
+Method. The driving-point admittance of a port (a, b) is, by Kirchhoff's matrix-tree theorem,
+``Y = T(G) / T(G/ab)``: the weighted sum over spanning trees of the graph divided by the sum over
+spanning trees of the graph with a and b merged (= two-forests separating a from b). Each element
+admittance is a ratio of polynomials ``n_k(s)/d_k(s)``; multiplying through by ``prod_k d_k`` gives the
+*cleared* form
+
+    T~(G) = sum_T  prod_{k in T} n_k  prod_{k not in T} d_k ,
+
+a polynomial in s. Y = T~(G) / T~(G/ab) exactly. Shorts (R = 0, L = 0: d_k = 0) and opens (C = 0:
+n_k = 0) are then exact, with no epsilon. Only when both sums vanish identically (a loop of shorts, or
+a node isolated by opens) is the network rebuilt with the shorts merged and the opens removed.
+
+Everything is vectorised over a batch of parameter sets: polynomial coefficients are arrays of shape
+(batch, degree + 1), highest power first (numpy.polyval order), and evaluation at F complex
+frequencies gives (batch, F).
+
+``impedance_nodal`` is an independent second method (a dense nodal-admittance solve per frequency),
+used by the tests to cross-check the tree formula.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from suspbench.errors import UserError
+
+ELECTRICAL_KINDS = ("R", "L", "C")
+MECHANICAL_KINDS = ("k", "c", "b", "m")
+UNITS = {"R": "ohm", "L": "H", "C": "F", "k": "N/m", "c": "N*s/m", "b": "kg", "m": ""}
+
+
+class NetlistError(UserError):
+    """A malformed netlist: path is ``line N`` (the caller prefixes its config key)."""
+
+
+@dataclass(frozen=True)
+class Element:
+    name: str
+    kind: str  # one of ELECTRICAL_KINDS or MECHANICAL_KINDS
+    n1: str
+    n2: str
+    value: float | None = None
+
+
+# --------------------------------------------------------------------------- values
+
+_SPICE_SUFFIX = {
+    "meg": 1e6,
+    "f": 1e-15,
+    "p": 1e-12,
+    "n": 1e-9,
+    "u": 1e-6,
+    "µ": 1e-6,
+    "m": 1e-3,
+    "k": 1e3,
+    "g": 1e9,
+    "t": 1e12,
+}
+_SPICE_RE = re.compile(r"^([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)(meg|[fpnuµmkgt])?([a-zΩ]*)$", re.I)
+
+
+def parse_spice_number(text: str) -> float:
+    """Parse a SPICE value: ``2.9k``, ``8m``, ``18.8m``, ``1meg``, ``10u``, ``3.3e-3``.
+
+    Trailing unit letters after the suffix are ignored as SPICE does (``8mF`` = 8e-3). Raises
+    ValueError on anything else.
+    """
+    t = text.strip().replace(" ", "")
+    m = _SPICE_RE.match(t)
+    if not m:
+        raise ValueError(text)
+    number, suffix, _unit = m.groups()
+    scale = _SPICE_SUFFIX[suffix.lower()] if suffix else 1.0
+    return float(number) * scale
+
+
+ValueParser = Callable[[str, str, str], float]  # (text, kind letter, path) -> SI float
+
+
+def _default_value_parser(text: str, kind: str, path: str) -> float:
+    try:
+        return parse_spice_number(text)
+    except ValueError:
+        raise NetlistError(path, text, f"a number with an optional SPICE suffix for {kind} (e.g. 8m, 2.9k)")
+
+
+# --------------------------------------------------------------------------- netlist
+
+
+@dataclass(frozen=True)
+class Netlist:
+    """A parsed, validated netlist with a port. Element order is the text order."""
+
+    elements: tuple[Element, ...]
+    port: tuple[str, str] = ("a", "b")
+    domain: str = "electrical"
+    text: str = field(default="", compare=False)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(e.name for e in self.elements)
+
+    @property
+    def nodes(self) -> tuple[str, ...]:
+        seen: dict[str, None] = {self.port[0]: None, self.port[1]: None}
+        for e in self.elements:
+            seen.setdefault(e.n1, None)
+            seen.setdefault(e.n2, None)
+        return tuple(seen)
+
+    def element(self, name: str) -> Element:
+        for e in self.elements:
+            if e.name == name:
+                return e
+        raise KeyError(name)
+
+    def with_values(self, values: Mapping[str, float]) -> Netlist:
+        """A copy with element values set or overridden by name (unknown names are an error)."""
+        unknown = set(values) - set(self.names)
+        if unknown:
+            name = sorted(unknown)[0]
+            raise NetlistError(name, values[name], f"an element of this netlist ({', '.join(self.names)})")
+        els = tuple(
+            Element(e.name, e.kind, e.n1, e.n2, float(values[e.name])) if e.name in values else e
+            for e in self.elements
+        )
+        return Netlist(els, self.port, self.domain, self.text)
+
+    def to_text(self) -> str:
+        lines = []
+        for e in self.elements:
+            v = "" if e.value is None else f" {e.value:.6g}"
+            lines.append(f"{e.name} {e.n1} {e.n2}{v}")
+        return "\n".join(lines)
+
+    @cached_property
+    def topology(self) -> _Topology:
+        return _Topology.build(self)
+
+
+def parse_netlist(
+    text: str,
+    port: tuple[str, str] | list[str] = ("a", "b"),
+    domain: str = "electrical",
+    value_parser: ValueParser | None = None,
+) -> Netlist:
+    """Parse SPICE-style element lines ``NAME NODE1 NODE2 [VALUE]``.
+
+    Electrical names start with R, L or C (case-insensitive); mechanical names with k, c, b or m.
+    Comments start with ``*`` or ``#`` (whole line) or ``;`` (rest of line). VALUE may hold spaces
+    ("8 mF") when ``value_parser`` understands units; the default parser takes SPICE suffixes.
+    Validation: unknown element letter, duplicate name, element shorted on itself, dangling node,
+    port node absent, port not connected.
+    """
+    if domain not in ("electrical", "mechanical"):
+        raise NetlistError("domain", domain, "'electrical' or 'mechanical'")
+    if not isinstance(text, str):
+        raise NetlistError("", text, "netlist text: element lines 'NAME NODE1 NODE2 [VALUE]'")
+    kinds = ELECTRICAL_KINDS if domain == "electrical" else MECHANICAL_KINDS
+    parse_value = value_parser or _default_value_parser
+    port_t = tuple(str(p) for p in port)
+    if len(port_t) != 2 or port_t[0] == port_t[1]:
+        raise NetlistError("port", list(port), "two different node names")
+    elements: list[Element] = []
+    seen: set[str] = set()
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.split(";", 1)[0].strip()
+        if not line or line[0] in "*#":
+            continue
+        path = f"line {lineno}"
+        parts = line.split()
+        if len(parts) < 3:
+            raise NetlistError(path, line, "'NAME NODE1 NODE2 [VALUE]'")
+        name, n1, n2 = parts[0], parts[1], parts[2]
+        letter = name[0]
+        kind = next((k for k in kinds if k.lower() == letter.lower()), None)
+        if kind is None:
+            raise NetlistError(path, name, f"an element name starting with one of {', '.join(kinds)}")
+        if name in seen:
+            raise NetlistError(path, name, "a unique element name")
+        if n1 == n2:
+            raise NetlistError(path, line, "two different nodes")
+        value: float | None = None
+        if len(parts) > 3:
+            value = parse_value(" ".join(parts[3:]), kind, f"{path} ({name})")
+            if not math.isfinite(value) or value < 0:
+                raise NetlistError(f"{path} ({name})", parts[3], "a finite value >= 0")
+        seen.add(name)
+        elements.append(Element(name, kind, n1, n2, value))
+    if not elements:
+        raise NetlistError("", text.strip()[:40], "at least one element line 'NAME NODE1 NODE2 [VALUE]'")
+    degree: dict[str, int] = {}
+    for e in elements:
+        degree[e.n1] = degree.get(e.n1, 0) + 1
+        degree[e.n2] = degree.get(e.n2, 0) + 1
+    for p in port_t:
+        if p not in degree:
+            raise NetlistError("port", p, f"a node of the netlist ({', '.join(sorted(degree))})")
+    for node, deg in degree.items():
+        if deg < 2 and node not in port_t:
+            lineno = next(i for i, e in enumerate(elements) if node in (e.n1, e.n2))
+            raise NetlistError(
+                f"element {elements[lineno].name}", node, "no dangling node: every internal node joins 2+ elements"
+            )
+    net = Netlist(tuple(elements), port_t, domain, text)
+    if not net.topology.connected:
+        raise NetlistError("port", list(port_t), "port nodes connected through the network")
+    return net
+
+
+# --------------------------------------------------------------------------- topology
+
+
+@dataclass(frozen=True)
+class _Topology:
+    """Spanning trees of G and of G/ab, as boolean element masks (n_trees, n_elements)."""
+
+    nodes: tuple[str, ...]
+    trees: np.ndarray
+    forests: np.ndarray
+    connected: bool
+
+    @staticmethod
+    def build(net: Netlist) -> _Topology:
+        nodes = net.nodes
+        edges = [(e.n1, e.n2) for e in net.elements]
+        trees = _spanning_trees(nodes, edges)
+        a, b = net.port
+        merged = {n: (a if n == b else n) for n in nodes}
+        m_nodes = tuple(dict.fromkeys(merged[n] for n in nodes))
+        m_edges = [(merged[u], merged[v]) for u, v in edges]
+        forests = _spanning_trees(m_nodes, m_edges)
+        # a and b connected <=> some spanning forest of the a/b component exists; we require full connectivity
+        return _Topology(nodes, trees, forests, connected=len(trees) > 0)
+
+
+def _spanning_trees(nodes: tuple[str, ...], edges: list[tuple[str, str]]) -> np.ndarray:
+    n, m = len(nodes), len(edges)
+    idx = {v: i for i, v in enumerate(nodes)}
+    masks = []
+    if n == 1:
+        return np.zeros((1, m), dtype=bool)
+    for combo in itertools.combinations(range(m), n - 1):
+        parent = list(range(n))
+
+        def find(x: int) -> int:
+            while parent[x] != x:
+                parent[x] = parent[parent[x]]
+                x = parent[x]
+            return x
+
+        ok = True
+        for k in combo:
+            u, v = idx[edges[k][0]], idx[edges[k][1]]
+            if u == v:  # self-loop after merging
+                ok = False
+                break
+            ru, rv = find(u), find(v)
+            if ru == rv:
+                ok = False
+                break
+            parent[ru] = rv
+        if ok:
+            mask = np.zeros(m, dtype=bool)
+            mask[list(combo)] = True
+            masks.append(mask)
+    return np.array(masks, dtype=bool).reshape(len(masks), m)
+
+
+# --------------------------------------------------------------------------- batched polynomials
+
+
+def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Batched polynomial product: (B, p) x (B, q) -> (B, p + q - 1), highest power first."""
+    a = np.atleast_2d(a)
+    b = np.atleast_2d(b)
+    bsz = max(a.shape[0], b.shape[0])
+    out = np.zeros((bsz, a.shape[1] + b.shape[1] - 1), dtype=np.result_type(a, b))
+    for j in range(b.shape[1]):
+        out[:, j : j + a.shape[1]] += a * b[:, j : j + 1]
+    return out
+
+
+def polyadd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Batched polynomial sum, aligning the lowest powers."""
+    a = np.atleast_2d(a)
+    b = np.atleast_2d(b)
+    n = max(a.shape[1], b.shape[1])
+    a = np.pad(a, ((0, 0), (n - a.shape[1], 0)))
+    b = np.pad(b, ((0, 0), (n - b.shape[1], 0)))
+    return a + b
+
+
+def polyval(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Batched Horner: coefficients (B, p), points (F,) -> (B, F)."""
+    c = np.atleast_2d(c)
+    out = np.broadcast_to(c[:, :1], (c.shape[0], s.shape[0])).astype(np.result_type(c, s))
+    for j in range(1, c.shape[1]):
+        out = out * s + c[:, j : j + 1]
+    return out
+
+
+def _is_zero(c: np.ndarray) -> np.ndarray:
+    return ~np.any(c != 0, axis=1)
+
+
+PolyPair = tuple[np.ndarray, np.ndarray]  # (num (B,p), den (B,q))
+
+
+def element_polys(kind: str, value: np.ndarray) -> PolyPair:
+    """Admittance of one element as (num, den) coefficient arrays over the batch."""
+    v = np.asarray(value, dtype=float).reshape(-1, 1)
+    one = np.ones_like(v)
+    zero = np.zeros_like(v)
+    if kind in ("R", "c"):
+        # R: y = 1/R ; c: y = c
+        return (one, v) if kind == "R" else (v, one)
+    if kind == "L":
+        return one, np.hstack([v, zero])  # 1 / (L s)
+    if kind in ("C", "b"):
+        return np.hstack([v, zero]), one  # C s
+    if kind == "k":
+        return v, np.hstack([one, zero])  # k / s
+    raise ValueError(f"element kind {kind!r} has no intrinsic admittance")
+
+
+# --------------------------------------------------------------------------- the solver
+
+
+def _values_for(net: Netlist, values: Mapping[str, object] | None, skip: set[str]) -> dict[str, np.ndarray]:
+    vals = {}
+    values = values or {}
+    for e in net.elements:
+        if e.name in skip:
+            continue
+        v = values.get(e.name, e.value)
+        if v is None:
+            raise NetlistError(e.name, None, f"a value for element {e.name} ({UNITS[e.kind]})")
+        arr = np.asarray(v, dtype=float).reshape(-1)
+        if np.any(~np.isfinite(arr)) or np.any(arr < 0):
+            bad = arr[~np.isfinite(arr) | (arr < 0)][0]
+            raise NetlistError(e.name, float(bad), "a finite value >= 0")
+        vals[e.name] = arr
+    return vals
+
+
+def admittance_polys(
+    net: Netlist,
+    values: Mapping[str, object] | None = None,
+    extra: Mapping[str, PolyPair] | None = None,
+) -> PolyPair:
+    """Driving-point admittance Y(s) = num/den as batched polynomial coefficients (cleared form).
+
+    ``values`` maps element names to scalars or (B,) arrays (overriding values in the netlist);
+    ``extra`` gives (num, den) coefficient arrays for elements without intrinsic admittance ('m').
+    The result is the unreduced cleared form, exact for elements at 0.
+    """
+    extra = dict(extra or {})
+    vals = _values_for(net, values, skip=set(extra))
+    polys: list[PolyPair] = []
+    for e in net.elements:
+        if e.name in extra:
+            n, d = extra[e.name]
+            polys.append((np.atleast_2d(n), np.atleast_2d(d)))
+        elif e.kind == "m":
+            raise NetlistError(e.name, None, "a mechatronic element with a network attached")
+        else:
+            polys.append(element_polys(e.kind, vals[e.name]))
+    bsz = max(p[0].shape[0] for p in polys)
+    polys = [(np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys]
+    topo = net.topology
+    num = _tree_sum(topo.trees, polys)
+    den = _tree_sum(topo.forests, polys)
+    bad = _is_zero(num) & _is_zero(den)
+    if np.any(bad):
+        num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
+    return num, den
+
+
+def _tree_sum(masks: np.ndarray, polys: list[PolyPair]) -> np.ndarray:
+    total: np.ndarray | None = None
+    for mask in masks:
+        term: np.ndarray | None = None
+        for inside, (n, d) in zip(mask, polys, strict=True):
+            p = n if inside else d
+            term = p if term is None else polymul(term, p)
+        total = term if total is None else polyadd(total, term)
+    if total is None:  # no tree at all
+        bsz = polys[0][0].shape[0]
+        return np.zeros((bsz, 1))
+    return total
+
+
+def _repair_degenerate(
+    net: Netlist, polys: list[PolyPair], num: np.ndarray, den: np.ndarray, rows: np.ndarray
+) -> PolyPair:
+    """Members whose cleared sums vanish identically: merge shorts, drop opens, recompute."""
+    nums = [num[i] for i in range(num.shape[0])]
+    dens = [den[i] for i in range(den.shape[0])]
+    a, b = net.port
+    for i in rows:
+        parent = {v: v for v in net.nodes}
+
+        def find(x: str) -> str:
+            while parent[x] != x:
+                x = parent[x]
+            return x
+
+        keep = []
+        for k, e in enumerate(net.elements):
+            n, d = polys[k][0][i], polys[k][1][i]
+            if not np.any(n != 0):
+                continue  # open
+            if not np.any(d != 0):
+                parent[find(e.n1)] = find(e.n2)  # short: merge
+                continue
+            keep.append(k)
+        ra, rb = find(a), find(b)
+        if ra == rb:
+            nums[i], dens[i] = np.array([1.0]), np.array([0.0])  # port shorted: Y infinite
+            continue
+        edges = [(find(net.elements[k].n1), find(net.elements[k].n2)) for k in keep]
+        edges_keep = [(k, u, v) for k, (u, v) in zip(keep, edges, strict=True) if u != v]
+        # restrict to the component(s) reachable from the port
+        comp = {ra, rb}
+        grown = True
+        while grown:
+            grown = False
+            for _, u, v in edges_keep:
+                if (u in comp) != (v in comp):
+                    comp.update((u, v))
+                    grown = True
+        edges_keep = [(k, u, v) for k, u, v in edges_keep if u in comp]
+        if not edges_keep:
+            nums[i], dens[i] = np.array([0.0]), np.array([1.0])
+            continue
+        sub = Netlist(
+            tuple(Element(f"x{j}", "R", u, v, 1.0) for j, (_, u, v) in enumerate(edges_keep)),
+            (ra, rb),
+        )
+        topo = sub.topology
+        if not topo.connected:
+            nums[i], dens[i] = np.array([0.0]), np.array([1.0])  # port open: Y = 0
+            continue
+        sub_polys = [(polys[k][0][i : i + 1], polys[k][1][i : i + 1]) for k, _, _ in edges_keep]
+        nums[i] = _tree_sum(topo.trees, sub_polys)[0]
+        dens[i] = _tree_sum(topo.forests, sub_polys)[0]
+    width_n = max(len(x) for x in nums)
+    width_d = max(len(x) for x in dens)
+    num = np.array([np.pad(x, (width_n - len(x), 0)) for x in nums])
+    den = np.array([np.pad(x, (width_d - len(x), 0)) for x in dens])
+    return num, den
+
+
+def admittance(net: Netlist, values=None, s=None, extra=None) -> np.ndarray:
+    """Y(s) at complex points ``s`` (F,), shape (B, F). Infinite admittance (shorted port) gives inf."""
+    num, den = admittance_polys(net, values, extra)
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return polyval(num, s) / polyval(den, s)
+
+
+def impedance(net: Netlist, values=None, s=None, extra=None) -> np.ndarray:
+    """Z(s) = 1/Y(s) at complex points ``s`` (F,), shape (B, F)."""
+    num, den = admittance_polys(net, values, extra)
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return polyval(den, s) / polyval(num, s)
+
+
+def element_admittance_values(kind: str, value: np.ndarray, s: np.ndarray) -> np.ndarray:
+    v = np.asarray(value, dtype=float).reshape(-1, 1)
+    with np.errstate(divide="ignore"):
+        if kind in ("R",):
+            return np.broadcast_to(1.0 / v, (v.shape[0], s.shape[0])).astype(complex)
+        if kind == "c":
+            return np.broadcast_to(v, (v.shape[0], s.shape[0])).astype(complex)
+        if kind == "L":
+            return 1.0 / (v * s)
+        if kind in ("C", "b"):
+            return v * s
+        if kind == "k":
+            return v / s
+    raise ValueError(kind)
+
+
+def impedance_nodal(net: Netlist, values=None, s=None) -> np.ndarray:
+    """Independent check: dense nodal analysis, solving Y_nodal V = I per frequency.
+
+    Only for finite, non-zero element values (no shorts): used to cross-check the tree formula.
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    vals = _values_for(net, values, skip=set())
+    bsz = max(v.shape[0] for v in vals.values())
+    a, b = net.port
+    free = [n for n in net.nodes if n != b]  # b is the reference node
+    idx = {n: i for i, n in enumerate(free)}
+    ymat = np.zeros((bsz, s.shape[0], len(free), len(free)), dtype=complex)
+    for e in net.elements:
+        y = np.broadcast_to(element_admittance_values(e.kind, vals[e.name], s), (bsz, s.shape[0]))
+        for u, v, sign in ((e.n1, e.n1, 1), (e.n2, e.n2, 1), (e.n1, e.n2, -1), (e.n2, e.n1, -1)):
+            if u in idx and v in idx:
+                ymat[:, :, idx[u], idx[v]] += sign * y
+    rhs = np.zeros((bsz, s.shape[0], len(free), 1), dtype=complex)
+    rhs[:, :, idx[a], 0] = 1.0
+    volts = np.linalg.solve(ymat, rhs)
+    return volts[:, :, idx[a], 0]
+
+
+# --------------------------------------------------------------------------- rational functions
+
+
+@dataclass(frozen=True)
+class Rational:
+    """A rational function num(s)/den(s), coefficients highest power first (1-D)."""
+
+    num: np.ndarray
+    den: np.ndarray
+
+    def __call__(self, s):
+        s = np.asarray(s, dtype=complex)
+        return np.polyval(self.num, s) / np.polyval(self.den, s)
+
+    @property
+    def degree(self) -> int:
+        """McMillan degree of the (reduced) function: max of numerator and denominator degrees."""
+        r = self.reduced()
+        return max(len(r.num) - 1, len(r.den) - 1)
+
+    def trimmed(self) -> Rational:
+        return Rational(_trim(self.num), _trim(self.den))
+
+    def reduced(self, rtol: float = 1e-6) -> Rational:
+        """Cancel common factors (common roots matched to ``rtol`` relative distance)."""
+        num, den = _trim(self.num), _trim(self.den)
+        if not np.any(num) or not np.any(den):
+            return Rational(num if np.any(num) else np.array([0.0]), den if np.any(den) else np.array([0.0]))
+        # exact common powers of s
+        while num.size > 1 and den.size > 1 and num[-1] == 0 and den[-1] == 0:
+            num, den = num[:-1], den[:-1]
+        scale = _root_scale(num, den)
+        ns, ds = _scaled(num, scale), _scaled(den, scale)
+        rn = list(np.roots(ns)) if ns.size > 1 else []
+        rd = list(np.roots(ds)) if ds.size > 1 else []
+        common = []
+        for r in list(rn):
+            if not rd:
+                break
+            dist = [abs(r - q) for q in rd]
+            j = int(np.argmin(dist))
+            if dist[j] <= rtol * max(abs(r), abs(rd[j]), 1e-300) + 1e-12:
+                common.append(0.5 * (r + rd[j]))
+                rd.pop(j)
+                rn.remove(r)
+        if not common:
+            return Rational(num, den)
+        g = np.real_if_close(np.poly(common), tol=1e6).real
+        qn, _ = np.polydiv(ns, g)
+        qd, _ = np.polydiv(ds, g)
+        return Rational(_unscaled(qn, scale), _unscaled(qd, scale))
+
+    def normalised(self) -> Rational:
+        """Scale so that the denominator's leading coefficient is 1."""
+        lead = self.den[0]
+        return Rational(self.num / lead, self.den / lead)
+
+    def inverse(self) -> Rational:
+        return Rational(self.den, self.num)
+
+
+def _trim(c: np.ndarray) -> np.ndarray:
+    c = np.asarray(c, dtype=float).ravel()
+    nz = np.flatnonzero(c)
+    return c[nz[0] :] if nz.size else np.array([0.0])
+
+
+def _root_scale(num: np.ndarray, den: np.ndarray) -> float:
+    """A frequency scale w0 so that s = w0 * x makes the coefficients comparable."""
+    logs = []
+    for c in (num, den):
+        nz = np.flatnonzero(c)
+        if nz.size >= 2:
+            hi, lo = nz[0], nz[-1]
+            deg_span = lo - hi
+            logs.append((math.log10(abs(c[lo])) - math.log10(abs(c[hi]))) / deg_span)
+    return 10 ** float(np.mean(logs)) if logs else 1.0
+
+
+def _scaled(c: np.ndarray, w0: float) -> np.ndarray:
+    n = len(c) - 1
+    return c * w0 ** np.arange(n, -1, -1.0)
+
+
+def _unscaled(c: np.ndarray, w0: float) -> np.ndarray:
+    n = len(c) - 1
+    return np.asarray(c, dtype=float) / w0 ** np.arange(n, -1, -1.0)
+
+
+def rational_admittance(net: Netlist, values: Mapping[str, float] | None = None, extra=None) -> Rational:
+    """Y(s) of one parameter set as an (unreduced) Rational."""
+    num, den = admittance_polys(net, values, extra)
+    if num.shape[0] != 1:
+        raise ValueError("rational_admittance takes one parameter set; use admittance_polys for a batch")
+    return Rational(_trim(num[0]), _trim(den[0]))
+
+
+def rational_impedance(net: Netlist, values: Mapping[str, float] | None = None, extra=None) -> Rational:
+    """Z(s) of one parameter set as an (unreduced) Rational; ``.reduced()`` cancels common factors."""
+    return rational_admittance(net, values, extra).inverse()

@@ -1,0 +1,239 @@
+"""The 7-DOF vehicle of the paper (Eqs. 1-6) and its struts.
+
+Degrees of freedom: body heave z, roll theta, pitch phi, and the four unsprung masses Z_lf, Z_rf,
+Z_lr, Z_rr (paper wheels 1, 2, 3, 4). The body attachment point of corner i moves as
+``Z_i0 = z + a_i . (theta, phi)`` with lever arms (Eq. 4):
+
+    lf: (-d/2, -l1)   rf: (+d/2, -l1)   lr: (-d/2, +l2)   rr: (+d/2, +l2)
+
+where d is the *track width* (the paper calls it "wheelbase" but uses it as the lateral lever arm of
+Eq. 2). A strut force F_i = Y_i(s) (dZ_i - dZ_i0)/dt acts +F on the body and -F on the wheel.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from suspbench.physics import library
+from suspbench.physics.metrics import CORNERS
+from suspbench.physics.netlist import (
+    Netlist,
+    NetlistError,
+    Rational,
+    _trim,
+    admittance_polys,
+    parse_netlist,
+    polyadd,
+    polymul,
+    polyval,
+)
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Vehicle parameters in SI. Defaults: the paper's Table 1 plus Table 5 (lead, motor constants)."""
+
+    ms: float = 1659.0  # sprung mass [kg]
+    mu_f: float = 47.5  # unsprung mass per front wheel [kg]
+    mu_r: float = 42.5  # unsprung mass per rear wheel [kg]
+    kf: float = 25e3  # front spring [N/m]
+    kr: float = 22e3  # rear spring [N/m]
+    cf: float = 1.8e3  # front damper [N s/m]
+    cr: float = 1.5e3  # rear damper [N s/m]
+    kt: float = 192e3  # tyre stiffness K_t [N/m]
+    l1: float = 1.28  # front axle to CoG [m]
+    l2: float = 1.43  # rear axle to CoG [m]
+    track: float = 1.62  # track width d [m] (the paper's "wheelbase" d)
+    b: float = 308.0  # inertance of the rear inerter [kg]
+    Ix: float = 1088.0  # roll inertia [kg m^2]
+    Iy: float = 3032.0  # pitch inertia [kg m^2]
+    lead: float = 5e-3  # ball-screw lead P [m]
+    motor_kt: float = 0.98  # torque constant [N m/A]
+    motor_ke: float = 0.98  # voltage constant [V s/rad]
+    winding_r: float = 0.0  # motor winding resistance, in series with the network [ohm]
+    winding_l: float = 0.0  # motor winding inductance, in series with the network [H]
+
+    @property
+    def motor_gain(self) -> float:
+        """K = (2 pi / P)^2 kt ke [N s/m per siemens]: force = K * Y_e(s) * relative velocity."""
+        return (2.0 * math.pi / self.lead) ** 2 * self.motor_kt * self.motor_ke
+
+    @property
+    def wheelbase(self) -> float:
+        return self.l1 + self.l2
+
+    def lever(self, corner: str) -> tuple[float, float]:
+        """(roll, pitch) lever arms of a corner's attachment point."""
+        side = -0.5 * self.track if corner[0] == "l" else 0.5 * self.track
+        axle = -self.l1 if corner[1] == "f" else self.l2
+        return side, axle
+
+    def unsprung(self, corner: str) -> float:
+        return self.mu_f if corner[1] == "f" else self.mu_r
+
+
+PAPER_VEHICLE = VehicleParams()
+VEHICLE_FIELDS = tuple(f.name for f in fields(VehicleParams))
+
+
+@dataclass(frozen=True)
+class StrutModel:
+    """A strut: a mechanical layout netlist, its values, and the electrical network of its 'm' elements."""
+
+    layout: Netlist
+    values: Mapping[str, float] = field(default_factory=dict)
+    network: Netlist | None = None
+    motor_gain: float = PAPER_VEHICLE.motor_gain
+    winding_r: float = 0.0
+    winding_l: float = 0.0
+
+    @property
+    def has_mechatronic(self) -> bool:
+        return any(e.kind == "m" for e in self.layout.elements)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """Names of the strut's valued elements: layout elements (not 'm') and network elements."""
+        names = [e.name for e in self.layout.elements if e.kind != "m"]
+        if self.network is not None and self.has_mechatronic:
+            names += list(self.network.names)
+        return tuple(names)
+
+    def _split(self, params: Mapping[str, object] | None):
+        merged: dict[str, object] = dict(self.values)
+        if params:
+            merged.update(params)
+        mech = {k: v for k, v in merged.items() if k in self.layout.names}
+        elec = {}
+        if self.network is not None:
+            elec = {k: v for k, v in merged.items() if k in self.network.names}
+        return mech, elec
+
+    def polys(self, params: Mapping[str, object] | None = None):
+        """Strut admittance Y(s) = num/den as batched coefficient arrays."""
+        mech, elec = self._split(params)
+        extra = {}
+        if self.has_mechatronic:
+            if self.network is None:
+                raise NetlistError("suspension.network", None, "a network for the mechatronic element(s) 'm'")
+            ny, dy = admittance_polys(self.network, elec)  # Y_e = ny/dy  =>  Z_e = dy/ny
+            # Y_m = K / (Z_e + R_w + s L_w) = K ny / (dy + (R_w + s L_w) ny)
+            zw = np.array([[self.winding_l, self.winding_r]])
+            den = polyadd(dy, polymul(np.broadcast_to(zw, (ny.shape[0], 2)), ny))
+            m_poly = (self.motor_gain * ny, den)
+            extra = {e.name: m_poly for e in self.layout.elements if e.kind == "m"}
+        return admittance_polys(self.layout, mech, extra)
+
+    def admittance(self, s: np.ndarray, params: Mapping[str, object] | None = None) -> np.ndarray:
+        """Y(s) = force / relative velocity at complex s (F,), shape (B, F)."""
+        num, den = self.polys(params)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return polyval(num, np.asarray(s, dtype=complex)) / polyval(den, np.asarray(s, dtype=complex))
+
+    def dynamic_stiffness(self, s: np.ndarray, params: Mapping[str, object] | None = None) -> np.ndarray:
+        """k(s) = s Y(s): force / relative displacement, shape (B, F)."""
+        num, den = self.polys(params)
+        s = np.asarray(s, dtype=complex)
+        return s * polyval(num, s) / polyval(den, s)
+
+    def rational(self, params: Mapping[str, float] | None = None) -> Rational:
+        """Y(s) of one parameter set (unreduced cleared form)."""
+        num, den = self.polys(params)
+        if num.shape[0] != 1:
+            raise ValueError("rational() takes one parameter set")
+        return Rational(_trim(num[0]), _trim(den[0]))
+
+    def with_values(self, values: Mapping[str, float]) -> StrutModel:
+        merged = dict(self.values)
+        merged.update(values)
+        return replace(self, values=merged)
+
+
+@dataclass(frozen=True)
+class CarModel:
+    """A vehicle with one strut per corner (lf rf lr rr)."""
+
+    vehicle: VehicleParams
+    struts: Mapping[str, StrutModel]
+    #: corners whose struts take the batched ``params`` overrides (the optimised struts)
+    tuned: tuple[str, ...] = ("lr", "rr")
+
+    @property
+    def symmetric(self) -> bool:
+        """Left/right mirror symmetry (same strut on both sides of each axle): enables the fast path."""
+        return self.struts["lf"] == self.struts["rf"] and self.struts["lr"] == self.struts["rr"]
+
+    def replace_strut(self, corners, strut: StrutModel) -> CarModel:
+        new = dict(self.struts)
+        for c in corners:
+            new[c] = strut
+        return CarModel(self.vehicle, new, self.tuned)
+
+
+def layout_netlist(layout: str | Netlist) -> Netlist:
+    """A built-in layout by name, or a given mechanical Netlist."""
+    if isinstance(layout, Netlist):
+        return layout
+    if layout not in library.LAYOUTS:
+        raise NetlistError("suspension.layout", layout, f"one of {', '.join(library.LAYOUTS)} or a netlist")
+    return parse_netlist(library.LAYOUTS[layout], port=library.LAYOUT_PORT, domain="mechanical")
+
+
+def network_netlist(network: str | Netlist | None) -> Netlist | None:
+    """A built-in network by name, or a given electrical Netlist."""
+    if network is None or isinstance(network, Netlist):
+        return network
+    if network not in library.NETWORKS:
+        raise NetlistError("suspension.network", network, f"one of {', '.join(library.NETWORKS)} or a netlist")
+    nd = library.NETWORKS[network]
+    return parse_netlist(nd.netlist, port=nd.port)
+
+
+def _strut(vehicle: VehicleParams, layout: Netlist, defaults: Mapping[str, str], values, network) -> StrutModel:
+    vals: dict[str, float] = {}
+    for name, attr in defaults.items():
+        if name in layout.names:
+            vals[name] = getattr(vehicle, attr)
+    vals.update(values or {})
+    known = set(layout.names) | (set(network.names) if network is not None else set())
+    for name in vals:
+        if name not in known:
+            raise NetlistError(f"suspension.values.{name}", vals[name], f"an element name ({', '.join(sorted(known))})")
+    if network is not None and set(layout.names) & set(network.names):
+        clash = sorted(set(layout.names) & set(network.names))[0]
+        raise NetlistError("suspension.values", clash, "element names unique across layout and network")
+    return StrutModel(layout, vals, network, vehicle.motor_gain, vehicle.winding_r, vehicle.winding_l)
+
+
+def build_car(
+    vehicle: VehicleParams = PAPER_VEHICLE,
+    rear_layout: str | Netlist = "series",
+    network: str | Netlist | None = "bridge_a",
+    values: Mapping[str, float] | None = None,
+) -> CarModel:
+    """A car with passive front struts (k_f || c_f) and the given rear layout on both rear corners."""
+    front = _strut(vehicle, layout_netlist("passive"), library.FRONT_DEFAULTS, {}, None)
+    rear_net = layout_netlist(rear_layout)
+    net = network_netlist(network) if any(e.kind == "m" for e in rear_net.elements) else None
+    rear = _strut(vehicle, rear_net, library.REAR_DEFAULTS, values, net)
+    return CarModel(vehicle, {"lf": front, "rf": front, "lr": rear, "rr": rear})
+
+
+def passive_car(vehicle: VehicleParams = PAPER_VEHICLE) -> CarModel:
+    """The paper's passive baseline: k ∥ c at all four corners."""
+    return build_car(vehicle, "passive", None, None)
+
+
+__all__ = [
+    "CORNERS",
+    "CarModel",
+    "PAPER_VEHICLE",
+    "StrutModel",
+    "VehicleParams",
+    "build_car",
+    "passive_car",
+]
