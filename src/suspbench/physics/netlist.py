@@ -104,7 +104,7 @@ def _default_value_parser(text: str, kind: str, path: str) -> float:
     try:
         return parse_spice_number(text)
     except ValueError:
-        raise NetlistError(path, text, f"a number with an optional SPICE suffix for {kind} (e.g. 8m, 2.9k)")
+        raise NetlistError(  # noqa: B904path, text, f"a number with an optional SPICE suffix for {kind} (e.g. 8m, 2.9k)")
 
 
 # --------------------------------------------------------------------------- netlist
@@ -223,7 +223,9 @@ def parse_netlist(
         if deg < 2 and node not in port_t:
             lineno = next(i for i, e in enumerate(elements) if node in (e.n1, e.n2))
             raise NetlistError(
-                f"element {elements[lineno].name}", node, "no dangling node: every internal node joins 2+ elements"
+                f"element {elements[lineno].name}",
+                node,
+                "no dangling node: every internal node joins 2+ elements",
             )
     net = Netlist(tuple(elements), port_t, domain, text)
     if not net.topology.connected:
@@ -257,6 +259,13 @@ class _Topology:
         return _Topology(nodes, trees, forests, connected=len(trees) > 0)
 
 
+def _find(parent, x):
+    """Union-find root (parent is a list or dict)."""
+    while parent[x] != x:
+        x = parent[x]
+    return x
+
+
 def _spanning_trees(nodes: tuple[str, ...], edges: list[tuple[str, str]]) -> np.ndarray:
     n, m = len(nodes), len(edges)
     idx = {v: i for i, v in enumerate(nodes)}
@@ -265,20 +274,13 @@ def _spanning_trees(nodes: tuple[str, ...], edges: list[tuple[str, str]]) -> np.
         return np.zeros((1, m), dtype=bool)
     for combo in itertools.combinations(range(m), n - 1):
         parent = list(range(n))
-
-        def find(x: int) -> int:
-            while parent[x] != x:
-                parent[x] = parent[parent[x]]
-                x = parent[x]
-            return x
-
         ok = True
         for k in combo:
             u, v = idx[edges[k][0]], idx[edges[k][1]]
             if u == v:  # self-loop after merging
                 ok = False
                 break
-            ru, rv = find(u), find(v)
+            ru, rv = _find(parent, u), _find(parent, v)
             if ru == rv:
                 ok = False
                 break
@@ -424,10 +426,8 @@ def _repair_degenerate(
     for i in rows:
         parent = {v: v for v in net.nodes}
 
-        def find(x: str) -> str:
-            while parent[x] != x:
-                x = parent[x]
-            return x
+        def find(x: str, parent=parent) -> str:
+            return _find(parent, x)
 
         keep = []
         for k, e in enumerate(net.elements):

@@ -188,12 +188,16 @@ def network_netlist(network: str | Netlist | None) -> Netlist | None:
     if network is None or isinstance(network, Netlist):
         return network
     if network not in library.NETWORKS:
-        raise NetlistError("suspension.network", network, f"one of {', '.join(library.NETWORKS)} or a netlist")
+        raise NetlistError(
+            "suspension.network", network, f"one of {', '.join(library.NETWORKS)} or a netlist"
+        )
     nd = library.NETWORKS[network]
     return parse_netlist(nd.netlist, port=nd.port)
 
 
-def _strut(vehicle: VehicleParams, layout: Netlist, defaults: Mapping[str, str], values, network) -> StrutModel:
+def _strut(
+    vehicle: VehicleParams, layout: Netlist, defaults: Mapping[str, str], values, network
+) -> StrutModel:
     vals: dict[str, float] = {}
     for name, attr in defaults.items():
         if name in layout.names:
@@ -202,7 +206,9 @@ def _strut(vehicle: VehicleParams, layout: Netlist, defaults: Mapping[str, str],
     known = set(layout.names) | (set(network.names) if network is not None else set())
     for name in vals:
         if name not in known:
-            raise NetlistError(f"suspension.values.{name}", vals[name], f"an element name ({', '.join(sorted(known))})")
+            raise NetlistError(
+                f"suspension.values.{name}", vals[name], f"an element name ({', '.join(sorted(known))})"
+            )
     if network is not None and set(layout.names) & set(network.names):
         clash = sorted(set(layout.names) & set(network.names))[0]
         raise NetlistError("suspension.values", clash, "element names unique across layout and network")
