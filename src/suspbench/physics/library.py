@@ -24,7 +24,8 @@ NETWORKS: dict[str, NetworkDef] = {
         "bridge_a",
         "R1 a c\nC1 a d\nL1 c d\nR2 c b\nR3 d b\n",
         "Paper Fig. 4a, the L-bridge: L1 is the bridge branch between the two inner nodes. "
-        "This is the one topology for which the paper's Eqs. 9-10 are exact (checked coefficient by coefficient in the tests).",
+        "This is the one topology for which the paper's Eqs. 9-10 are exact "
+        "(checked coefficient by coefficient in the tests).",
     ),
     "bridge_b": NetworkDef(
         "bridge_b",

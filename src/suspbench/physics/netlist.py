@@ -104,7 +104,8 @@ def _default_value_parser(text: str, kind: str, path: str) -> float:
     try:
         return parse_spice_number(text)
     except ValueError:
-        raise NetlistError(  # noqa: B904path, text, f"a number with an optional SPICE suffix for {kind} (e.g. 8m, 2.9k)")
+        expected = f"a number with an optional SPICE suffix for {kind} (e.g. 8m, 2.9k)"
+        raise NetlistError(path, text, expected) from None
 
 
 # --------------------------------------------------------------------------- netlist
