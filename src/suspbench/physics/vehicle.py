@@ -167,6 +167,19 @@ class CarModel:
         """Left/right mirror symmetry (same strut on both sides of each axle): enables the fast path."""
         return self.struts["lf"] == self.struts["rf"] and self.struts["lr"] == self.struts["rr"]
 
+    def with_values(self, values: Mapping[str, float]) -> CarModel:
+        """A copy whose tuned struts take ``values`` (element name -> SI value)."""
+        if not values:
+            return self
+        new = dict(self.struts)
+        done: dict[int, StrutModel] = {}
+        for c in self.tuned:
+            key = id(self.struts[c])
+            if key not in done:
+                done[key] = self.struts[c].with_values(values)
+            new[c] = done[key]
+        return CarModel(self.vehicle, new, self.tuned)
+
     def replace_strut(self, corners, strut: StrutModel) -> CarModel:
         new = dict(self.struts)
         for c in corners:

@@ -1,1 +1,39 @@
-"""suspbench.runner"""
+"""suspbench.runner: run job matrices in parallel and store their results as Parquet tables.
+
+Public API (imported lazily, so that worker processes importing ``suspbench.runner.executors`` stay light)::
+
+    run_jobs(jobs, out_dir, *, fn, workers, executor, scheduler, force, quiet, progress) -> RunSummary
+    assemble(out_dir, jobs=None); done_ids(out_dir); read_tables(out_dir); SCHEMA; schema_markdown()
+    SerialExecutor, ProcessExecutor, DaskExecutor, make_executor
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "run_jobs": "run",
+    "RunSummary": "run",
+    "DEFAULT_FN": "run",
+    "assemble": "store",
+    "done_ids": "store",
+    "read_tables": "store",
+    "SCHEMA": "store",
+    "TIMING_COLUMNS": "store",
+    "schema_markdown": "store",
+    "Executor": "executors",
+    "SerialExecutor": "executors",
+    "ProcessExecutor": "executors",
+    "DaskExecutor": "executors",
+    "make_executor": "executors",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'suspbench.runner' has no attribute {name!r}")
+    return getattr(importlib.import_module(f"suspbench.runner.{module}"), name)

@@ -1,0 +1,178 @@
+"""Reading and reporting commands: metrics (measured data), compare, plot, calibrate, report reproduction."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from suspbench.cli.common import app, print_json, user_errors
+from suspbench.errors import UserError
+
+report_app = typer.Typer(help="Generated reports.", no_args_is_help=True)
+app.add_typer(report_app, name="report")
+
+FORMAT_HELP = "table | markdown | csv | latex | json"
+
+
+def _check_format(fmt: str) -> str:
+    from suspbench.report.tables import FORMATS
+
+    if fmt not in FORMATS:
+        raise UserError("--format", fmt, f"one of {', '.join(FORMATS)}")
+    return fmt
+
+
+@app.command("metrics")
+@user_errors
+def metrics_cmd(
+    file: Annotated[Path, typer.Argument(help="CSV of measured time series, one column per signal.")],
+    map_: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--map", help="METRIC=COLUMN (repeat or comma-separate); default: columns named like metrics."
+        ),
+    ] = None,
+    rate: Annotated[
+        float | None, typer.Option(help="Sampling rate in Hz when there is no 'time' column (default 200).")
+    ] = None,
+    detrend: Annotated[str, typer.Option(help="none | mean | linear, removed before RMS and p2p.")] = "none",
+    json_: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    compare: Annotated[
+        Path | None,
+        typer.Option("--compare", help="Results directory: put simulated RMS next to the measured."),
+    ] = None,
+    condition: Annotated[str | None, typer.Option(help="Simulated condition for --compare.")] = None,
+    network: Annotated[
+        str | None, typer.Option(help="Simulated network for --compare (default bridge_a).")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", help=FORMAT_HELP)] = "table",
+) -> None:
+    """RMS and peak-to-peak of measured signals (the paper's road test sampled 0.005 s for 10 s)."""
+    from suspbench.report import measured
+    from suspbench.report.tables import emit
+
+    _check_format(fmt)
+    m = measured.measure(file, measured.parse_map(map_), rate, detrend)
+    cmp = measured.measured_vs_simulated(m, compare, condition, network) if compare else None
+    if json_ or fmt == "json":
+        out = m.to_dict()
+        if cmp is not None:
+            out["compare"] = cmp.to_dict()
+        print_json(out)
+        return
+    emit([measured.measured_table(m)] + ([cmp] if cmp is not None else []), fmt)
+
+
+@app.command("compare")
+@user_errors
+def compare_cmd(
+    dirs: Annotated[
+        list[Path] | None,
+        typer.Argument(
+            help="Results directories (default: the most recent under results/). Two or more: side by side."
+        ),
+    ] = None,
+    table: Annotated[
+        str | None,
+        typer.Option(
+            help="parameters | rms | p2p | objective (default rms, or p2p with --excitation pulse)."
+        ),
+    ] = None,
+    excitation: Annotated[str | None, typer.Option(help="random | pulse.")] = None,
+    speed: Annotated[str | None, typer.Option(help="Condition speed, e.g. 20, '20 m/s', '20 km/h'.")] = None,
+    condition: Annotated[str | None, typer.Option(help="Condition name, e.g. random_20mps.")] = None,
+    fmt: Annotated[str, typer.Option("--format", help=FORMAT_HELP)] = "table",
+    metrics: Annotated[
+        list[str] | None,
+        typer.Option(help="Metric names (repeat or comma-separate); default the paper's seven."),
+    ] = None,
+    aggregate: Annotated[str, typer.Option(help="best | mean | median over seeds.")] = "best",
+    networks: Annotated[
+        list[str] | None, typer.Option(help="Only these networks (repeat or comma-separate).")
+    ] = None,
+    paper: Annotated[
+        bool, typer.Option("--paper", help="Put the paper's published values first, side by side.")
+    ] = False,
+    root: Annotated[Path, typer.Option(help="Where to look for the most recent results.")] = Path("results"),
+) -> None:
+    """Paper-shaped tables (Table 2, Tables 3/4, Table 7) from results; improvement % positive = better."""
+    from suspbench.report import compare
+    from suspbench.report.tables import emit
+
+    _check_format(fmt)
+    paths = list(dirs or []) or [compare.latest_results(root)]
+    results = [compare.load_results(p) for p in paths]
+    kind = table or ("p2p" if excitation == "pulse" else "rms")
+    tables = compare.compare_tables(
+        results,
+        kind=kind,
+        excitation=excitation,
+        speed=compare.parse_speed(speed) if speed is not None else None,
+        condition=condition,
+        metrics=compare.parse_metrics(metrics),
+        aggregate=aggregate,
+        networks=compare.parse_list(networks) or None,
+        with_paper=paper,
+    )
+    emit(tables, fmt)
+
+
+@app.command("plot")
+@user_errors
+def plot_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="Results directory.")],
+    kind: Annotated[str, typer.Option(help="frequency | pulse | convergence | impedance.")] = "convergence",
+    networks: Annotated[
+        list[str] | None, typer.Option(help="Only these networks (repeat or comma-separate).")
+    ] = None,
+    out: Annotated[
+        Path | None, typer.Option(help="Output file (.png, .pdf, .svg); default <dir>/<kind>.png.")
+    ] = None,
+) -> None:
+    """Plots from results: frequency responses, pulse responses, PSO convergence, network impedance."""
+    from suspbench.report import compare, plots
+
+    written = plots.plot(results_dir, kind, compare.parse_list(networks) or None, out)
+    typer.echo(str(written))
+
+
+@app.command("calibrate")
+@user_errors
+def calibrate_cmd(
+    config: Annotated[Path, typer.Argument(help="Experiment config (YAML).")],
+    reference: Annotated[
+        str,
+        typer.Option(help="Published passive RMS: CSV (metric,value[,unit]), YAML/JSON mapping, or 'paper'."),
+    ],
+    set_: Annotated[
+        list[str] | None, typer.Option("--set", help="Config override PATH=VALUE (repeat).")
+    ] = None,
+    metrics: Annotated[list[str] | None, typer.Option(help="Fit only these metrics.")] = None,
+    json_: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Fit road.scale and road.coherence to published passive RMS values (least squares on log ratios)."""
+    from suspbench.report import calibrate, compare
+    from suspbench.report.tables import emit
+
+    fit = calibrate.calibrate(config, reference, list(set_ or []), compare.parse_list(metrics) or None)
+    if json_:
+        print_json(fit.to_dict())
+        return
+    emit(calibrate.fit_table(fit), "table")
+    typer.echo(calibrate.yaml_snippet(fit, str(config), reference))
+
+
+@report_app.command("reproduction")
+@user_errors
+def reproduction_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="Results of configs/paper.yaml (e.g. results/paper).")],
+    out: Annotated[Path, typer.Option(help="Markdown file to write.")] = Path("REPRODUCTION.md"),
+) -> None:
+    """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""
+    from suspbench.report import reproduction
+
+    text = reproduction.build_report(results_dir)
+    out.write_text(text, encoding="utf-8")
+    typer.echo(str(out))

@@ -1,0 +1,857 @@
+"""The experiment config: pydantic v2 models, strict (``extra="forbid"``) at every level.
+
+Every physical value is read through :func:`suspbench.config.quantities.parse_quantity` (bare SI numbers or
+strings with units) and stored as an SI float, so ``cfg.model_dump(mode="json")`` is the fully resolved
+config (aliases ``class`` and ``zip`` are used on output too).
+
+Sections: ``name``, ``vehicle``, ``suspension``, ``road``, ``pulse``, ``optimise``, ``evaluate``, ``sweep``,
+``zip``. Errors raised inside validators are ``PydanticCustomError("suspbench", ...)`` whose context carries
+``expected`` (what was expected), and optionally ``subpath`` (a key below the error location) and ``value``;
+:mod:`suspbench.config.loader` turns them into one-line :class:`~suspbench.errors.UserError` messages.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import functools
+import re
+from typing import Annotated, Any, Literal, NoReturn
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Discriminator,
+    Field,
+    PrivateAttr,
+    Tag,
+    WithJsonSchema,
+    field_validator,
+    model_serializer,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
+
+from suspbench.config.quantities import (
+    EXAMPLES,
+    KIND_DIMENSIONS,
+    SI_UNITS,
+    expected_text,
+    parse_quantity,
+    parse_spice_value,
+)
+from suspbench.errors import UserError
+from suspbench.physics import library
+from suspbench.physics.metrics import METRICS
+from suspbench.physics.netlist import Netlist, parse_netlist
+from suspbench.physics.vehicle import PAPER_VEHICLE, VEHICLE_FIELDS
+
+# --------------------------------------------------------------------------- error helpers
+
+_NO_VALUE = object()
+
+
+def fail(expected: str, *, subpath: str = "", value: Any = _NO_VALUE) -> NoReturn:
+    """Raise the error that the loader formats as ``<loc>.<subpath>: got <value>, expected <expected>``."""
+    ctx: dict[str, Any] = {"expected": expected, "subpath": subpath}
+    if value is not _NO_VALUE:
+        ctx["value"] = value
+    raise PydanticCustomError("suspbench", "{expected}", ctx)
+
+
+def _reraise(err: UserError, subpath_prefix: str = "") -> NoReturn:
+    sub = ".".join(p for p in (subpath_prefix, err.path) if p)
+    fail(err.expected, subpath=sub, value=err.value)
+
+
+# --------------------------------------------------------------------------- quantity types
+
+
+def _quantity(
+    dimension: str,
+    *,
+    positive: bool = False,
+    nonnegative: bool = True,
+    optional: bool = False,
+    low: float | None = None,
+    high: float | None = None,
+    what: str | None = None,
+) -> Any:
+    """An ``Annotated[float]`` that accepts SI numbers or strings with units of ``dimension``."""
+
+    def check(v: Any) -> float | None:
+        if v is None and optional:
+            return None
+        try:
+            si = parse_quantity(v, dimension, "", positive=positive, nonnegative=nonnegative and not positive)
+        except UserError as err:
+            fail(f"{what}: {err.expected}" if what else err.expected)
+        if (low is not None and si < low) or (high is not None and si > high):
+            fail(what or f"{expected_text(dimension)} in [{low}, {high}]")
+        return si
+
+    unit = SI_UNITS[dimension]
+    number: dict[str, Any] = {"type": "number"}
+    if positive:
+        number["exclusiveMinimum"] = 0
+    elif nonnegative:
+        number["minimum"] = 0
+    if low is not None:
+        number["minimum"] = low
+    if high is not None:
+        number["maximum"] = high
+    desc = (what + ": " if what else "") + (
+        f"{dimension.replace('_', ' ')}: an SI number"
+        + (f" ({unit})" if unit else "")
+        + f" or a string with units, e.g. '{EXAMPLES[dimension]}'"
+    )
+    schema: dict[str, Any] = {"anyOf": [number, {"type": "string"}], "description": desc}
+    if optional:
+        schema["anyOf"].append({"type": "null"})
+    typ: Any = float | None if optional else float
+    return Annotated[typ, BeforeValidator(check), WithJsonSchema(schema, mode="validation")]
+
+
+_INT_MAX = 2**63 - 1  # fits an int64 column
+
+
+def _integer(minimum: int, *, optional: bool = False, maximum: int = _INT_MAX) -> Any:
+    def check(v: Any) -> int | None:
+        if v is None and optional:
+            return None
+        if isinstance(v, bool) or not isinstance(v, int) or not minimum <= v <= maximum:
+            rng = f">= {minimum} (below 2**63)" if maximum == _INT_MAX else f"in [{minimum}, {maximum}]"
+            fail(f"an integer {rng}" + (" or null" if optional else ""))
+        return v
+
+    schema: dict[str, Any] = {"type": "integer", "minimum": minimum, "maximum": maximum}
+    if optional:
+        schema = {"anyOf": [schema, {"type": "null"}]}
+    typ: Any = int | None if optional else int
+    return Annotated[typ, BeforeValidator(check), WithJsonSchema(schema, mode="validation")]
+
+
+Length = _quantity("length", positive=True)
+Mass = _quantity("mass", positive=True)
+Time = _quantity("time")
+Speed = _quantity("speed", positive=True)
+Number = _quantity("dimensionless")
+
+# --------------------------------------------------------------------------- base model
+
+
+class _Model(BaseModel):
+    """Strict base: unknown keys are errors that name the key (and suggest a close one)."""
+
+    model_config = ConfigDict(
+        extra="forbid",
+        validate_by_alias=True,
+        validate_by_name=False,
+        serialize_by_alias=True,
+        validate_default=False,
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data: Any) -> Any:
+        if isinstance(data, dict):
+            allowed = [f.alias or name for name, f in cls.model_fields.items()]
+            for key in data:
+                if key not in allowed:
+                    close = difflib.get_close_matches(str(key), allowed, n=1)
+                    hint = f"did you mean '{close[0]}'? " if close else ""
+                    fail(
+                        f"no key {str(key)!r} here; {hint}known keys: {', '.join(allowed)}",
+                        subpath=str(key),
+                        value=data[key],
+                    )
+            data = cls._prepare(data)
+        return data
+
+    @classmethod
+    def _prepare(cls, data: dict) -> dict:
+        return data
+
+
+# --------------------------------------------------------------------------- vehicle
+
+_VEHICLE_DIMENSIONS: dict[str, tuple[str, bool]] = {  # field -> (dimension, strictly positive)
+    "ms": ("mass", True),
+    "mu_f": ("mass", True),
+    "mu_r": ("mass", True),
+    "kf": ("stiffness", False),
+    "kr": ("stiffness", False),
+    "cf": ("damping", False),
+    "cr": ("damping", False),
+    "kt": ("stiffness", True),
+    "l1": ("length", True),
+    "l2": ("length", True),
+    "track": ("length", True),
+    "b": ("inertance", False),
+    "Ix": ("inertia", True),
+    "Iy": ("inertia", True),
+    "lead": ("length", True),
+    "motor_kt": ("torque_constant", False),
+    "motor_ke": ("torque_constant", False),
+    "winding_r": ("resistance", False),
+    "winding_l": ("inductance", False),
+}
+
+
+def _preset_values(name: str) -> dict[str, float]:
+    if name == "paper":
+        return {f: float(getattr(PAPER_VEHICLE, f)) for f in VEHICLE_FIELDS}
+    raise KeyError(name)
+
+
+#: Vehicle presets: ``paper`` = Table 1 plus Table 5 (lead 5 mm, kt = ke = 0.98), see physics.vehicle.
+VEHICLE_PRESETS: tuple[str, ...] = ("paper",)
+
+
+class VehicleConfig(_Model):
+    """The vehicle: a preset plus overrides of its fields (SI after validation). Paper Tables 1 and 5."""
+
+    preset: Literal["paper"] = "paper"
+    ms: _quantity("mass", positive=True, what="sprung mass")
+    mu_f: _quantity("mass", positive=True, what="unsprung mass per front wheel")
+    mu_r: _quantity("mass", positive=True, what="unsprung mass per rear wheel")
+    kf: _quantity("stiffness", what="front spring")
+    kr: _quantity("stiffness", what="rear spring")
+    cf: _quantity("damping", what="front damper")
+    cr: _quantity("damping", what="rear damper")
+    kt: _quantity("stiffness", positive=True, what="tyre stiffness")
+    l1: _quantity("length", positive=True, what="front axle to centre of mass")
+    l2: _quantity("length", positive=True, what="rear axle to centre of mass")
+    track: _quantity("length", positive=True, what="track width d (the paper's 'wheelbase')")
+    b: _quantity("inertance", what="inertance of the rear inerter")
+    Ix: _quantity("inertia", positive=True, what="roll moment of inertia")
+    Iy: _quantity("inertia", positive=True, what="pitch moment of inertia")
+    lead: _quantity("length", positive=True, what="ball-screw lead P")
+    motor_kt: _quantity("torque_constant", what="motor torque constant")
+    motor_ke: _quantity("torque_constant", what="motor voltage constant (V*s/rad)")
+    winding_r: _quantity("resistance", what="motor winding resistance, in series with the network")
+    winding_l: _quantity("inductance", what="motor winding inductance, in series with the network")
+
+    @classmethod
+    def _prepare(cls, data: dict) -> dict:
+        preset = data.get("preset", "paper")
+        if not isinstance(preset, str) or preset not in VEHICLE_PRESETS:
+            fail(f"a vehicle preset: {', '.join(VEHICLE_PRESETS)}", subpath="preset", value=preset)
+        merged: dict[str, Any] = dict(_preset_values(preset))
+        merged.update(data)
+        merged["preset"] = preset
+        return merged
+
+    def params(self) -> dict[str, float]:
+        """The ``VehicleParams`` keyword arguments."""
+        return {f: getattr(self, f) for f in VEHICLE_FIELDS}
+
+
+# --------------------------------------------------------------------------- suspension
+
+#: Paper Table 2: the optimised element values of each network (SI; mF and mH read literally).
+PAPER_VALUES: dict[str, dict[str, float]] = library.PAPER_VALUES
+
+NETWORK_NAMES: tuple[str, ...] = tuple(library.NETWORKS)
+LAYOUT_NAMES: tuple[str, ...] = tuple(library.LAYOUTS)
+#: Layout element names whose values come from the vehicle (rear axle): name -> vehicle field.
+VEHICLE_ELEMENTS: dict[str, str] = dict(library.REAR_DEFAULTS)
+
+
+class NetworkNetlist(_Model):
+    """An inline electrical network: SPICE-style lines ``NAME NODE1 NODE2 [VALUE]`` and the port nodes."""
+
+    netlist: str = Field(max_length=20_000)
+    port: tuple[str, str] = ("a", "b")
+
+
+class LayoutNetlist(_Model):
+    """An inline mechanical strut layout between wheel ``w`` and body ``v`` (letters k c b m)."""
+
+    netlist: str = Field(max_length=20_000)
+
+
+def _by_type(v: Any) -> str | None:
+    if isinstance(v, str):
+        return "<name>"
+    if isinstance(v, dict):
+        return "<netlist>"
+    return None
+
+
+def _name_or_netlist(names: tuple[str, ...], what: str, example: str) -> Any:
+    def check(v: Any) -> Any:
+        if isinstance(v, str) and v not in names:
+            close = difflib.get_close_matches(v, names, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            fail(f"a built-in {what} ({', '.join(names)}) or {example}{hint}")
+        if v is not None and not isinstance(v, str | dict):
+            fail(f"a built-in {what} ({', '.join(names)}) or {example}")
+        return v
+
+    return check
+
+
+LayoutSpec = Annotated[
+    Annotated[Literal[LAYOUT_NAMES], Tag("<name>")] | Annotated[LayoutNetlist, Tag("<netlist>")],  # type: ignore[valid-type]
+    Discriminator(_by_type),
+    BeforeValidator(_name_or_netlist(LAYOUT_NAMES, "layout", "{netlist: 'k w v ...'}")),
+]
+NetworkSpec = Annotated[
+    Annotated[Literal[NETWORK_NAMES], Tag("<name>")] | Annotated[NetworkNetlist, Tag("<netlist>")],  # type: ignore[valid-type]
+    Discriminator(_by_type),
+    BeforeValidator(_name_or_netlist(NETWORK_NAMES, "network", "{netlist: 'R1 a b 1k ...', port: [a, b]}")),
+]
+
+
+@functools.lru_cache(maxsize=256)
+def _parse_cached(text: str, port: tuple[str, str], domain: str) -> Netlist:
+    return parse_netlist(text, port=port, domain=domain, value_parser=parse_spice_value)
+
+
+def layout_netlist(layout: str | LayoutNetlist) -> Netlist:
+    """The parsed mechanical netlist of a layout spec (raises UserError with a ``netlist`` path)."""
+    if isinstance(layout, str):
+        return _parse_cached(library.LAYOUTS[layout], tuple(library.LAYOUT_PORT), "mechanical")
+    return _parse_checked(layout.netlist, tuple(library.LAYOUT_PORT), "mechanical")
+
+
+def network_netlist(network: str | NetworkNetlist | None) -> Netlist | None:
+    """The parsed electrical netlist of a network spec (or None)."""
+    if network is None:
+        return None
+    if isinstance(network, str):
+        nd = library.NETWORKS[network]
+        return _parse_cached(nd.netlist, tuple(nd.port), "electrical")
+    return _parse_checked(network.netlist, tuple(network.port), "electrical")
+
+
+#: Inline netlists are limited in size: the exact tree-sum solver enumerates spanning trees.
+MAX_ELEMENTS = 16
+
+
+def _parse_checked(text: str, port: tuple[str, str], domain: str) -> Netlist:
+    n = sum(1 for ln in text.splitlines() if (t := ln.split(";", 1)[0].strip()) and t[0] not in "*#")
+    if n > MAX_ELEMENTS:
+        raise UserError("netlist", f"{n} element lines", f"at most {MAX_ELEMENTS} elements")
+    try:
+        return _parse_cached(text, port, domain)
+    except UserError as err:
+        raise netlist_error(err) from None
+    except (ValueError, TypeError, RecursionError, MemoryError) as err:  # defensive: never a traceback
+        raise UserError("netlist", text[:60], f"a valid netlist ({type(err).__name__}: {err})") from None
+
+
+def netlist_error(err: UserError) -> UserError:
+    """A netlist module error with its path placed under the spec: ``port`` or ``netlist, line 2 (R1)``."""
+    if err.path == "port" or err.path.startswith("port."):
+        return UserError(err.path, err.value, err.expected)
+    path = "netlist" + (f", {err.path}" if err.path else "")
+    return UserError(path, err.value, err.expected)
+
+
+def element_dimension(name: str) -> str:
+    """Dimension of a value for an element named ``name``, by its first letter: R L C (electrical), k c b."""
+    letter = name[:1]
+    kind = {"r": "R", "l": "L", "K": "k", "B": "b"}.get(letter, letter)
+    if kind not in KIND_DIMENSIONS:
+        fail(
+            "an element name starting with R, L, C (electrical) or k, c, b (mechanical)",
+            subpath=name,
+            value=name,
+        )
+    return KIND_DIMENSIONS[kind]
+
+
+_ELEMENT_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,31}$")
+
+
+class SuspensionConfig(_Model):
+    """The rear strut: a mechanical ``layout``, the electrical ``network`` of its mechatronic element ``m``,
+    and element ``values`` by name.
+
+    ``values`` is a mapping ``{element name: quantity}`` (stored SI) laid over the defaults: Table 2's values
+    for a built-in network (none for an inline network, whose netlist may carry its own). ``paper`` means
+    no overrides. Values override those written in a netlist. The layout's ``k``, ``c``, ``b`` come from
+    ``vehicle.kr``, ``vehicle.cr`` and ``vehicle.b``. A layout without an ``m`` element ignores the network.
+    """
+
+    layout: LayoutSpec = "series"
+    network: NetworkSpec | None = "bridge_a"
+    values: Annotated[
+        dict[str, Any] | Literal["paper"],
+        WithJsonSchema(
+            {
+                "anyOf": [
+                    {"const": "paper"},
+                    {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
+                ],
+                "description": "element values by name, e.g. {C1: '8 mF'}, over Table 2's ('paper')",
+            },
+            mode="validation",
+        ),
+    ] = Field(default_factory=dict)
+
+    @field_validator("values", mode="before")
+    @classmethod
+    def _values_shape(cls, v: Any) -> Any:
+        if v == "paper":
+            return {}
+        if isinstance(v, dict):
+            return v
+        fail("'paper' (Table 2 values) or a mapping {element name: value with units}")
+
+    @model_validator(mode="after")
+    def _resolve(self) -> SuspensionConfig:
+        try:
+            layout = layout_netlist(self.layout)
+        except UserError as err:
+            _reraise(err, "layout")
+        try:
+            network = network_netlist(self.network)
+        except UserError as err:
+            _reraise(err, "network")
+        has_m = any(e.kind == "m" for e in layout.elements)
+        if has_m and network is None:
+            fail("a network for the layout's mechatronic element 'm'", subpath="network", value=None)
+        raw: dict[str, Any] = (
+            dict(PAPER_VALUES.get(self.network, {})) if isinstance(self.network, str) else {}
+        )
+        if isinstance(self.values, dict):
+            raw.update(self.values)
+        kinds: dict[str, str] = {e.name: e.kind for e in layout.elements}
+        if network is not None:
+            clash = sorted(set(kinds) & set(network.names))
+            if clash:
+                fail(
+                    "element names unique across the layout and the network",
+                    subpath="network",
+                    value=clash[0],
+                )
+            kinds.update({e.name: e.kind for e in network.elements})
+        values: dict[str, float] = {}
+        for name, v in raw.items():
+            if name in VEHICLE_ELEMENTS and kinds.get(name) in ("k", "c", "b"):
+                fail(
+                    f"no value here: layout element {name!r} is vehicle.{VEHICLE_ELEMENTS[name]}",
+                    subpath=f"values.{name}",
+                    value=v,
+                )
+            kind = kinds.get(name)
+            if kind is None or kind == "m":
+                known = ", ".join(n for n, k in kinds.items() if k != "m")
+                fail(
+                    f"an element of the layout or network ({known})",
+                    subpath=f"values.{name}",
+                    value=v,
+                )
+            try:
+                if isinstance(v, str):
+                    values[name] = parse_spice_value(v, kind, "")
+                else:
+                    values[name] = parse_quantity(v, KIND_DIMENSIONS[kind], "", nonnegative=True)
+            except UserError as err:
+                fail(err.expected, subpath=f"values.{name}", value=v)
+        missing = [
+            e
+            for net in ((layout, network) if has_m else (layout,))
+            if net is not None
+            for e in net.elements
+            if e.kind != "m" and e.value is None and e.name not in values and e.name not in VEHICLE_ELEMENTS
+        ]
+        if missing:
+            e = missing[0]
+            fail(
+                f"a value for element {e.name} ({SI_UNITS[KIND_DIMENSIONS[e.kind]]}): the netlist gives none",
+                subpath=f"values.{e.name}",
+                value=None,
+            )
+        object.__setattr__(self, "values", values)
+        return self
+
+    def layout_netlist(self) -> Netlist:
+        return layout_netlist(self.layout)
+
+    def network_netlist(self) -> Netlist | None:
+        return network_netlist(self.network)
+
+    @property
+    def network_name(self) -> str:
+        """``bridge_a`` ... or ``inline`` / ``none``."""
+        return (
+            self.network if isinstance(self.network, str) else ("none" if self.network is None else "inline")
+        )
+
+    @property
+    def layout_name(self) -> str:
+        return self.layout if isinstance(self.layout, str) else "inline"
+
+
+# --------------------------------------------------------------------------- road and pulse
+
+ROAD_CLASSES: tuple[str, ...] = tuple("ABCDEFGH")
+RoadModel = Literal["filtered", "iso8608", "eq17"]
+RoadClass = Literal["A", "B", "C", "D", "E", "F", "G", "H"]
+RearDelay = Literal["wheelbase", "track", "none"]
+
+Gd0 = _quantity("psd_displacement", optional=True, what="Gd(n0) at n0 = 0.1 cycles/m, overriding the class")
+Coherence = _quantity("dimensionless", low=0.0, high=1.0, what="a left/right coherence in [0, 1]")
+Scale = _quantity("dimensionless", positive=True, what="a road amplitude factor > 0")
+N00 = _quantity(
+    "spatial_frequency", positive=True, what="the filter's cut-off spatial frequency n00 (cycles/m)"
+)
+
+
+class RoadConfig(_Model):
+    """The random road (also the optimisation road). Defaults: filtered ISO class C at 20 km/h."""
+
+    model: RoadModel = "filtered"
+    road_class: RoadClass = Field("C", alias="class")
+    gd0: Gd0 = None
+    speed: Speed = 20.0 / 3.6
+    coherence: Coherence = 0.0
+    scale: Scale = 1.0
+    n00: N00 = 0.011
+    rear_delay: RearDelay = "wheelbase"
+
+
+class _Partial(_Model):
+    """A partial section: unset keys (None) are left out of the dump."""
+
+    @model_serializer(mode="wrap")
+    def _drop_none(self, handler: Any) -> dict[str, Any]:
+        return {k: v for k, v in handler(self).items() if v is not None}
+
+
+class RoadOverride(_Partial):
+    """Partial road: the keys given replace those of ``road``."""
+
+    model: RoadModel | None = None
+    road_class: RoadClass | None = Field(None, alias="class")
+    gd0: Gd0 = None
+    speed: _quantity("speed", positive=True, optional=True) = None
+    coherence: _quantity("dimensionless", low=0.0, high=1.0, optional=True, what="a coherence in [0, 1]") = (
+        None
+    )
+    scale: _quantity("dimensionless", positive=True, optional=True, what="a road amplitude factor > 0") = None
+    n00: _quantity("spatial_frequency", positive=True, optional=True) = None
+    rear_delay: RearDelay | None = None
+
+
+PulseShape = Literal["cosine", "triangle"]
+
+
+class PulseConfig(_Model):
+    """The pulse bump (the paper gives none): a 50 mm x 5 m cosine at 20 km/h, recorded 3 s after it.
+
+    ``lead_in`` is flat road before the bump and ``dt`` the simulation step (not in the paper's text;
+    the rear wheels are delayed by ``road.rear_delay``).
+    """
+
+    shape: PulseShape = "cosine"
+    height: Length = 0.05
+    length: Length = 5.0
+    speed: Speed = 20.0 / 3.6
+    settle: Time = 3.0
+    lead_in: Time = 0.5
+    dt: _quantity("time", positive=True, what="the simulation time step") = 1e-3
+
+
+class PulseOverride(_Partial):
+    """Partial pulse: the keys given replace those of ``pulse``."""
+
+    shape: PulseShape | None = None
+    height: _quantity("length", positive=True, optional=True) = None
+    length: _quantity("length", positive=True, optional=True) = None
+    speed: _quantity("speed", positive=True, optional=True) = None
+    settle: _quantity("time", optional=True) = None
+    lead_in: _quantity("time", optional=True) = None
+    dt: _quantity("time", positive=True, optional=True) = None
+
+
+class EvaluateCondition(_Model):
+    """An evaluation condition: ``road`` (random road, RMS) and/or ``pulse`` (peak-to-peak) overrides."""
+
+    name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
+    road: RoadOverride | None = None
+    pulse: PulseOverride | None = None
+
+    @model_validator(mode="after")
+    def _some_excitation(self) -> EvaluateCondition:
+        if self.road is None and self.pulse is None:
+            fail("a 'road' and/or 'pulse' override (use 'road: {}' for the config's road)", value=self.name)
+        return self
+
+
+def _default_evaluate() -> list[EvaluateCondition]:
+    return [
+        EvaluateCondition.model_validate({"name": "random_20mps", "road": {"speed": "20 m/s"}}),
+        EvaluateCondition.model_validate({"name": "random_20kmh", "road": {"speed": "20 km/h"}}),
+        EvaluateCondition.model_validate({"name": "pulse_20kmh", "pulse": {"speed": "20 km/h"}}),
+    ]
+
+
+# --------------------------------------------------------------------------- optimise
+
+
+class PSOConfig(_Model):
+    """Particle swarm settings (paper Eqs. 11-12). Defaults: Clerc & Kennedy (2002) constriction values,
+    which the paper cites without giving numbers; 40 particles x 100 iterations (the paper's 100)."""
+
+    particles: _integer(2) = 40
+    iterations: _integer(1) = 100
+    inertia: _quantity("dimensionless", what="the inertia factor lambda") = 0.7298
+    d1: _quantity("dimensionless", what="the acceleration factor d1") = 1.49618
+    d2: _quantity("dimensionless", what="the acceleration factor d2") = 1.49618
+    velocity_clamp: _quantity(
+        "dimensionless", positive=True, optional=True, what="the velocity clamp as a fraction of each range"
+    ) = 0.2
+    boundary: Literal["reflect", "clip", "random"] = "reflect"
+    init: Literal["uniform", "lhs"] = "lhs"
+    stall_iterations: _integer(1, optional=True) = None
+    stall_tol: _quantity("dimensionless", what="the stall tolerance") = 0.0
+
+
+class DEConfig(_Model):
+    """scipy ``differential_evolution`` settings (the cross-check); defaults are scipy's."""
+
+    maxiter: _integer(1) = 1000
+    popsize: _integer(1) = 15
+    tol: _quantity("dimensionless", what="the relative tolerance") = 0.01
+
+
+#: Paper Eq. 16: LM = 0, UM = [10 mF, 100 mH, 5000 ohm, 5000 ohm, 5000 ohm].
+PAPER_BOUNDS: dict[str, tuple[float, float]] = {
+    "C1": (0.0, 10e-3),
+    "L1": (0.0, 100e-3),
+    "R1": (0.0, 5000.0),
+    "R2": (0.0, 5000.0),
+    "R3": (0.0, 5000.0),
+}
+
+#: Paper Eq. 13: the rear-axle and body terms, each divided by its passive value.
+PAPER_OBJECTIVE: dict[str, float] = {
+    "body_acc": 1.0,
+    "sws_lr": 1.0,
+    "dtl_lr": 1.0,
+    "sws_rr": 1.0,
+    "dtl_rr": 1.0,
+}
+
+Scaling = Literal["linear", "log"]
+
+
+class ObjectiveConfig(_Model):
+    """Objective terms ``{metric: weight}``; f = sum weight * rms / rms_passive. Default Eq. 13.
+    Giving ``terms`` replaces the default set."""
+
+    terms: dict[Literal[METRICS], float] = Field(default_factory=lambda: dict(PAPER_OBJECTIVE))  # type: ignore[valid-type]
+
+    @field_validator("terms", mode="before")
+    @classmethod
+    def _weights(cls, v: Any) -> Any:
+        if not isinstance(v, dict) or not v:
+            fail(f"a non-empty mapping {{metric: weight}} with metrics from {', '.join(METRICS)}")
+        out = {}
+        for k, w in v.items():
+            if k not in METRICS:
+                close = difflib.get_close_matches(str(k), METRICS, n=1)
+                hint = f"did you mean '{close[0]}'? " if close else ""
+                fail(f"a metric name; {hint}one of {', '.join(METRICS)}", subpath=str(k), value=k)
+            try:
+                out[k] = parse_quantity(w, "dimensionless", "", nonnegative=True)
+            except UserError as err:
+                fail(f"a weight >= 0 ({err.expected})", subpath=str(k), value=w)
+        if not any(w > 0 for w in out.values()):
+            fail("at least one weight > 0")
+        return out
+
+
+class OptimiseConfig(_Model):
+    """Optimisation of the network element values (paper Section 3).
+
+    ``bounds`` are merged into the default (Eq. 16) by element name; ``null`` removes an element from the
+    search (it keeps its value). They apply to whichever elements the chosen netlists have, by name, so
+    bounds for absent elements are ignored. ``scaling`` defaults to ``log`` for every bounded element (the
+    values span decades); how ``log`` treats a lower bound of 0 is the search space's business
+    (:mod:`suspbench.optimise.space`).
+    """
+
+    method: Literal["pso", "de"] = "pso"
+    seed: _integer(0) = 0
+    pso: PSOConfig = Field(default_factory=PSOConfig)
+    de: DEConfig = Field(default_factory=DEConfig)
+    bounds: Annotated[
+        dict[str, tuple[float, float] | None],
+        WithJsonSchema(
+            {
+                "type": "object",
+                "additionalProperties": {
+                    "anyOf": [
+                        {
+                            "type": "array",
+                            "minItems": 2,
+                            "maxItems": 2,
+                            "items": {"type": ["number", "string"]},
+                        },
+                        {"type": "null"},
+                    ]
+                },
+                "description": "per element [lower, upper] with units, merged into Eq. 16; null drops one",
+            },
+            mode="validation",
+        ),
+    ] = Field(default_factory=lambda: dict(PAPER_BOUNDS))
+    scaling: dict[str, Scaling] = Field(default_factory=dict)
+    objective: ObjectiveConfig = Field(default_factory=ObjectiveConfig)
+    constraints: Literal["paper", "none"] = "paper"
+
+    @field_validator("bounds", mode="before")
+    @classmethod
+    def _bounds(cls, v: Any) -> Any:
+        if not isinstance(v, dict):
+            fail("a mapping {element: [lower, upper]}, e.g. {R1: [0, 5000 ohm]}")
+        out: dict[str, tuple[float, float] | None] = dict(PAPER_BOUNDS)
+        for name, pair in v.items():
+            if not isinstance(name, str) or not _ELEMENT_NAME.match(name):
+                fail("an element name such as R1, C1 or L1", subpath=str(name), value=name)
+            if pair is None:
+                out[name] = None
+                continue
+            dimension = element_dimension(name)
+            example = f"[0, {EXAMPLES[dimension]}]"
+            if not isinstance(pair, list | tuple) or len(pair) != 2:
+                fail(f"[lower, upper], e.g. {example}, or null", subpath=name, value=pair)
+            lo_hi = []
+            for i, q in enumerate(pair):
+                try:
+                    lo_hi.append(parse_quantity(q, dimension, "", nonnegative=True))
+                except UserError as err:
+                    fail(err.expected, subpath=f"{name}.{i}", value=q)
+            if not lo_hi[0] < lo_hi[1]:
+                fail(f"lower < upper, e.g. {example}", subpath=name, value=pair)
+            out[name] = (lo_hi[0], lo_hi[1])
+        return out
+
+    @field_validator("scaling", mode="before")
+    @classmethod
+    def _scaling_keys(cls, v: Any) -> Any:
+        if not isinstance(v, dict):
+            fail("a mapping {element: linear|log}")
+        for name in v:
+            if not isinstance(name, str) or not _ELEMENT_NAME.match(name):
+                fail("an element name such as R1", subpath=str(name), value=name)
+        return v
+
+    @model_validator(mode="after")
+    def _default_scaling(self) -> OptimiseConfig:
+        full = {name: "log" for name, b in self.bounds.items() if b is not None}
+        full.update(self.scaling)
+        object.__setattr__(self, "scaling", full)
+        return self
+
+    @property
+    def active_bounds(self) -> dict[str, tuple[float, float]]:
+        """Bounds of the elements being searched (the ``null`` entries dropped)."""
+        return {k: v for k, v in self.bounds.items() if v is not None}
+
+
+# --------------------------------------------------------------------------- sweep and the root
+
+_DOTTED = r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z0-9_]+)*$"
+SweepLists = dict[Annotated[str, Field(pattern=_DOTTED)], Annotated[list[Any], Field(min_length=1)]]
+
+
+class Config(_Model):
+    """A suspbench experiment. ``sweep``/``zip`` make it a matrix of jobs (:mod:`suspbench.config.sweep`)."""
+
+    name: str = Field("experiment", pattern=r"^[A-Za-z0-9][A-Za-z0-9._-]{0,99}$")
+    vehicle: VehicleConfig = Field(default_factory=lambda: VehicleConfig.model_validate({"preset": "paper"}))
+    suspension: SuspensionConfig = Field(default_factory=SuspensionConfig)
+    road: RoadConfig = Field(default_factory=RoadConfig)
+    pulse: PulseConfig = Field(default_factory=PulseConfig)
+    optimise: OptimiseConfig = Field(default_factory=OptimiseConfig)
+    evaluate: list[EvaluateCondition] = Field(default_factory=_default_evaluate)
+    sweep: SweepLists = Field(default_factory=dict)
+    zip_groups: list[Annotated[SweepLists, Field(min_length=1)]] = Field(default_factory=list, alias="zip")
+
+    _source: dict[str, Any] | None = PrivateAttr(default=None)
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _keep_source(cls, data: Any, handler: Any) -> Config:
+        model = handler(data)
+        if isinstance(data, dict):
+            model._source = copy.deepcopy(data)
+        return model
+
+    @field_validator("vehicle", mode="before")
+    @classmethod
+    def _vehicle_preset(cls, v: Any) -> Any:
+        if isinstance(v, str):
+            return {"preset": v}
+        if not isinstance(v, dict | VehicleConfig):
+            fail(
+                f"a preset name ({', '.join(VEHICLE_PRESETS)}) or a mapping {{preset: paper, ms: '1659 kg'}}"
+            )
+        return v
+
+    @field_validator("evaluate", mode="after")
+    @classmethod
+    def _unique_conditions(cls, v: list[EvaluateCondition]) -> list[EvaluateCondition]:
+        seen: set[str] = set()
+        for i, c in enumerate(v):
+            if c.name in seen:
+                fail("a unique condition name", subpath=f"{i}.name", value=c.name)
+            seen.add(c.name)
+        return v
+
+    @model_validator(mode="after")
+    def _matrix(self) -> Config:
+        owners: dict[str, str] = {}
+        for where, group in [("sweep", self.sweep)] + [
+            (f"zip.{i}", g) for i, g in enumerate(self.zip_groups)
+        ]:
+            lengths = {len(v) for v in group.values()}
+            if where != "sweep" and len(lengths) > 1:
+                fail(
+                    "lists of one length in a zip group (paths in a group vary together)",
+                    subpath=where,
+                    value={k: len(v) for k, v in group.items()},
+                )
+            for path in group:
+                head = path.split(".", 1)[0]
+                if head in ("sweep", "zip", "name"):
+                    fail(
+                        f"a config path to vary; {head!r} cannot be swept",
+                        subpath=f"{where}.{path}",
+                        value=path,
+                    )
+                for other, other_where in owners.items():
+                    if path == other or path.startswith(other + ".") or other.startswith(path + "."):
+                        fail(
+                            f"each path varied in one place only (also in {other_where}: {other})",
+                            subpath=f"{where}.{path}",
+                            value=path,
+                        )
+                owners[path] = where
+        return self
+
+    def __eq__(self, other: object) -> bool:  # the raw source is not part of a config's identity
+        if not isinstance(other, Config):
+            return NotImplemented
+        return self.model_dump(mode="json") == other.model_dump(mode="json")
+
+    __hash__ = None  # type: ignore[assignment]
+
+    @property
+    def source(self) -> dict[str, Any]:
+        """The raw mapping this config was validated from (after ``--set`` overrides), or its dump."""
+        if self._source is not None:
+            return copy.deepcopy(self._source)
+        return self.model_dump(mode="json")
+
+    @property
+    def is_matrix(self) -> bool:
+        return bool(self.sweep or self.zip_groups)

@@ -1,0 +1,207 @@
+"""One optimisation job: config in, plain tables out (the job result contract in docs/DESIGN.md).
+
+``run_job(job)`` is what the runner calls in a worker process: it validates the resolved config,
+builds the physics, optimises the network element values on the config's ``road`` (paper: class C at
+20 km/h), then evaluates passive and optimised on every ``evaluate`` condition (random road RMS by
+the spectral evaluator, pulse peak-to-peak by the time-domain evaluator).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from suspbench.physics import spectral, timedomain
+from suspbench.physics.metrics import METRICS, UNITS
+from suspbench.physics.netlist import UNITS as ELEMENT_UNITS
+
+
+def _now() -> str:
+    return _dt.datetime.now(_dt.UTC).isoformat(timespec="microseconds")
+
+
+def _f(x: Any) -> float | None:
+    """A plain float for JSON (None for NaN/inf)."""
+    x = float(x)
+    return x if np.isfinite(x) else None
+
+
+def tuned_names(car, bounds: dict[str, tuple[float, float]]) -> tuple[str, ...]:
+    """Elements of the tuned strut that have bounds, in netlist order."""
+    strut = car.struts[car.tuned[0]]
+    return tuple(n for n in strut.parameter_names if n in bounds)
+
+
+def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
+    """Run the configured optimiser. Returns (names, PSOResult-like, Objective, passive_rms)."""
+    from suspbench.optimise.objective import Objective
+    from suspbench.optimise.space import SearchSpace
+
+    opt = cfg.optimise
+    bounds = opt.active_bounds
+    names = tuned_names(exp.car, bounds)
+    passive_rms = {k: float(v[0]) for k, v in spectral.rms(exp.passive, exp.road).items()}
+    objective = Objective(
+        exp.car, exp.road, names, passive_rms, dict(opt.objective.terms), constraints=opt.constraints
+    )
+    if not names:
+        return names, None, objective, passive_rms
+    space = SearchSpace(
+        [bounds[n][0] for n in names],
+        [bounds[n][1] for n in names],
+        [opt.scaling.get(n, "log") for n in names],
+        names=names,
+    )
+    if opt.method == "pso":
+        from suspbench.optimise.pso import minimise
+
+        p = opt.pso
+        res = minimise(
+            objective,
+            space,
+            seed=opt.seed,
+            particles=p.particles,
+            iterations=p.iterations,
+            inertia=p.inertia,
+            d1=p.d1,
+            d2=p.d2,
+            velocity_clamp=p.velocity_clamp,
+            boundary=p.boundary,
+            init=p.init,
+            stall_iterations=p.stall_iterations,
+            stall_tol=p.stall_tol,
+            callback=progress,
+        )
+    else:
+        from suspbench.optimise.de import minimise_de
+
+        d = opt.de
+        res = minimise_de(
+            objective, space, seed=opt.seed, maxiter=d.maxiter, popsize=d.popsize, tol=d.tol, callback=progress
+        )
+    return names, res, objective, passive_rms
+
+
+def evaluate_conditions(exp, values: dict[str, float]) -> list[dict]:
+    """Metric rows for passive and optimised on the optimisation road and each evaluate condition."""
+    from suspbench.config.build import road_class_label
+
+    car = exp.car.with_values(values)
+    rows: list[dict] = []
+
+    def add(condition, excitation, road_class, speed, stat, pas, opt):
+        for m in METRICS:
+            p, o = float(pas[m]), float(opt[m])
+            change = 100.0 * (o - p) / p if p != 0 else None
+            for case, v, ch in (("passive", p, None), ("optimised", o, change)):
+                rows.append(
+                    {
+                        "case": case,
+                        "condition": condition,
+                        "excitation": excitation,
+                        "road_class": road_class,
+                        "speed_mps": float(speed),
+                        "metric": m,
+                        "statistic": stat,
+                        "unit": UNITS[m],
+                        "value": _f(v),
+                        "change_pct": None if ch is None else _f(ch),
+                    }
+                )
+
+    def random(name, road, road_class):
+        pas = {k: v[0] for k, v in spectral.rms(exp.passive, road).items()}
+        opt = {k: v[0] for k, v in spectral.rms(car, road).items()}
+        add(name, "random", road_class, road.speed, "rms", pas, opt)
+
+    random("optimisation", exp.road, road_class_label(exp.config))
+    for cond in exp.conditions:
+        if cond.excitation == "random":
+            random(cond.name, cond.road, cond.road_class)
+        else:
+            pas = timedomain.pulse_p2p(exp.passive, cond.pulse, cond.dt)
+            opt = timedomain.pulse_p2p(car, cond.pulse, cond.dt)
+            add(cond.name, "pulse", None, cond.speed_mps, "p2p", pas, opt)
+    return rows
+
+
+def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
+    """Run one job dict ``{"job_id", "config", "swept"}`` and return the result tables (plain data)."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.optimise.objective import degeneracy
+
+    started = _now()
+    t0 = time.perf_counter()
+    cfg = Config.model_validate(job["config"])
+    exp = build_experiment(cfg)
+    names, res, objective, _ = optimise(exp, cfg, progress)
+    strut = exp.car.struts[exp.car.tuned[0]]
+    if res is None:  # nothing to tune: evaluate the configured values
+        values = {}
+        obj, viol = objective(np.zeros((1, 0)))
+        best_obj, feasible, history, evaluations, at_bounds = float(obj[0]), bool(viol[0] == 0), [], 1, []
+    else:
+        values = {n: float(x) for n, x in zip(names, res.x, strict=True)}
+        best_obj, feasible = float(res.objective), bool(res.feasible)
+        history = [
+            {
+                "iteration": int(h["iteration"]),
+                "best_objective": _f(h["best_objective"]),
+                "mean_objective": _f(h["mean_objective"]),
+                "feasible_fraction": _f(h["feasible_fraction"]),
+            }
+            for h in res.history
+        ]
+        evaluations = int(res.evaluations)
+        at_bounds = [(names[b.dim], b.bound) for b in res.at_bounds]
+    all_values = {n: float(strut.values[n]) for n in strut.parameter_names if n in strut.values}
+    all_values.update(values)
+    degenerate = degeneracy(exp.car, exp.passive, all_values)
+    stable = bool(spectral.is_stable(exp.car, {k: np.array([v]) for k, v in values.items()})[0])
+    if not stable:
+        degenerate = "; ".join(filter(None, [degenerate, "UNSTABLE: a pole in the right half-plane"]))
+    bounds = cfg.optimise.active_bounds
+    flags = dict(at_bounds)
+    parameters = []
+    for n in names:
+        kind = strut.network.element(n).kind if strut.network is not None and n in strut.network.names else None
+        kind = kind or strut.layout.element(n).kind
+        parameters.append(
+            {
+                "element": n,
+                "value": values[n],
+                "unit": ELEMENT_UNITS[kind],
+                "lower": float(bounds[n][0]),
+                "upper": float(bounds[n][1]),
+                "at_bound": flags.get(n),
+            }
+        )
+    metrics = evaluate_conditions(exp, values)
+    wall = time.perf_counter() - t0
+    return {
+        "job": {
+            "job_id": job["job_id"],
+            "status": "done",
+            "error": None,
+            "wall_s": wall,
+            "seed": int(cfg.optimise.seed),
+            "method": cfg.optimise.method,
+            "network": exp.network,
+            "layout": exp.layout,
+            "objective": _f(best_obj),
+            "feasible": feasible,
+            "evaluations": evaluations,
+            "degenerate": degenerate,
+            "at_bounds": ",".join(f"{n}:{b}" for n, b in at_bounds),
+            "started": started,
+            "finished": _now(),
+        },
+        "metrics": metrics,
+        "parameters": parameters,
+        "history": history,
+    }

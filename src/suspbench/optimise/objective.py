@@ -1,0 +1,105 @@
+"""The paper's objective (Eq. 13) and constraints (Eq. 15) on the spectral evaluator.
+
+    f(P) = sum_i w_i * RMS_i(P) / RMS_i,passive       (default: BA, LR SWS, LR DTL, RR SWS, RR DTL, w = 1)
+    s.t.  RMS_i(P) <= RMS_i,passive  for every term   (constraints = "paper")
+
+The violation handed to the optimiser (Deb's feasibility rules) is ``sum_i max(0, ratio_i - 1 - 1e-9)``,
+so a candidate that matches passive to rounding is feasible (the paper's strict "<" cannot be told
+apart from "<=" in floating point). Non-finite candidates (e.g. a lossless L-C network whose
+undamped resonance gives an infinite RMS) get the finite worst values ``WORST_OBJECTIVE`` /
+``WORST_VIOLATION``, never NaN.
+
+Stability: every element value is >= 0 (the bounds are checked), so each strut is a passive network
+and its admittance is positive-real; a positive-real strut on the passive vehicle cannot put a pole
+in the right half-plane. The per-candidate root check (``check_stability=True``) is therefore off in
+the swarm loop by default, and is run on the final optimum by the job (``spectral.is_stable``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from suspbench.physics import spectral
+from suspbench.physics.metrics import METRICS
+from suspbench.physics.netlist import admittance_polys
+from suspbench.physics.vehicle import CarModel
+
+#: Eq. 13: body acceleration and the rear-left/right working space and tyre load, weight 1 each.
+PAPER_TERMS: dict[str, float] = {"body_acc": 1.0, "sws_lr": 1.0, "dtl_lr": 1.0, "sws_rr": 1.0, "dtl_rr": 1.0}
+WORST_OBJECTIVE = 1e6
+WORST_VIOLATION = 1e6
+FEAS_TOL = 1e-9
+
+
+@dataclass
+class Objective:
+    """Batched f(X) -> (objective, violation) for a swarm X (n, d) of element values in SI."""
+
+    car: CarModel
+    road: object  # RoadSpec
+    names: tuple[str, ...]
+    passive_rms: Mapping[str, float]
+    terms: Mapping[str, float] = field(default_factory=lambda: dict(PAPER_TERMS))
+    constraints: str = "paper"
+    check_stability: bool = False
+    evaluations: int = 0
+
+    def __post_init__(self) -> None:
+        unknown = [t for t in self.terms if t not in METRICS]
+        if unknown:
+            raise ValueError(f"objective term {unknown[0]!r}: expected one of {', '.join(METRICS)}")
+        self.grid = spectral.default_grid(self.road)
+        self._terms = [(t, float(w), float(self.passive_rms[t])) for t, w in self.terms.items() if w != 0]
+
+    def params(self, X: np.ndarray) -> dict[str, np.ndarray]:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return {name: X[:, j] for j, name in enumerate(self.names)}
+
+    def ratios(self, X: np.ndarray) -> dict[str, np.ndarray]:
+        r = spectral.rms(self.car, self.road, self.params(X), grid=self.grid)
+        return {t: r[t] / p for t, _, p in self._terms}
+
+    def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        self.evaluations += X.shape[0]
+        with np.errstate(all="ignore"):
+            ratios = self.ratios(X)
+            obj = np.zeros(X.shape[0])
+            viol = np.zeros(X.shape[0])
+            for t, w, _ in self._terms:
+                obj += w * ratios[t]
+                if self.constraints == "paper":
+                    viol += np.maximum(0.0, ratios[t] - 1.0 - FEAS_TOL)
+        bad = ~np.isfinite(obj) | ~np.isfinite(viol)
+        if self.check_stability:
+            bad |= ~spectral.is_stable(self.car, self.params(X))
+        obj[bad] = WORST_OBJECTIVE
+        viol[bad] = WORST_VIOLATION
+        return obj, viol
+
+
+def degeneracy(car: CarModel, passive: CarModel, values: Mapping[str, float], rtol: float = 1e-3) -> str | None:
+    """Say when an 'optimal' network is a degenerate one, or None.
+
+    * the network's port is shorted (Z_e = 0): the motor locks the inerter;
+    * the port is open (no current): the mechatronic element does nothing;
+    * the optimised strut's admittance is within ``rtol`` of the passive strut's over 0.1-30 Hz:
+      the strut has reduced to the passive k || c damper ("switched off").
+    """
+    strut = car.struts[car.tuned[0]]
+    notes = []
+    if strut.network is not None and strut.has_mechatronic:
+        ny, dy = admittance_polys(strut.network, {k: v for k, v in values.items() if k in strut.network.names})
+        if not np.any(dy):
+            notes.append("network port shorted (Z_e = 0): the motor locks the inerter")
+        elif not np.any(ny):
+            notes.append("network port open (no current): the motor adds nothing")
+    s = 2j * np.pi * np.geomspace(0.1, 30, 60)
+    y = strut.admittance(s, values)[0]
+    yp = passive.struts[car.tuned[0]].admittance(s)[0]
+    if np.all(np.abs(y - yp) <= rtol * np.abs(yp)):
+        notes.append("strut equivalent to the passive k || c damper within 0.1 % over 0.1-30 Hz")
+    return "; ".join(notes) or None

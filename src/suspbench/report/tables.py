@@ -1,0 +1,228 @@
+"""A small table model and its renderers: plain text, rich (terminal), markdown, csv, latex, json.
+
+Report builders return :class:`Table` objects holding raw values (floats stay floats); the renderer
+formats them. CSV and JSON keep full precision; the text formats show values with 5 significant digits and
+percentages with one decimal, as the paper prints its improvement column.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+FORMATS: tuple[str, ...] = ("table", "markdown", "csv", "latex", "json")
+#: Column kinds and how text formats show them.
+KINDS: tuple[str, ...] = ("text", "value", "pct", "int", "bool")
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str
+    kind: str = "value"
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:  # pragma: no cover - programming error
+            raise ValueError(f"unknown column kind {self.kind!r}")
+
+
+@dataclass
+class Table:
+    title: str
+    columns: list[Column]
+    rows: list[list[Any]]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def names(self) -> list[str]:
+        return [c.name for c in self.columns]
+
+    def column(self, name: str) -> list[Any]:
+        i = self.names.index(name)
+        return [r[i] for r in self.rows]
+
+    def records(self) -> list[dict[str, Any]]:
+        return [dict(zip(self.names, (_plain(v) for v in r), strict=True)) for r in self.rows]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "title": self.title,
+            "columns": [{"name": c.name, "kind": c.kind} for c in self.columns],
+            "rows": self.records(),
+            "notes": list(self.notes),
+        }
+
+    def to_frame(self):  # pandas imported lazily
+        import pandas as pd
+
+        return pd.DataFrame(self.rows, columns=self.names)
+
+
+def _plain(v: Any) -> Any:
+    """JSON-able scalar: numpy scalars to Python, NaN to None."""
+    if v is None:
+        return None
+    if hasattr(v, "item") and not isinstance(v, str | bytes):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
+def _missing(v: Any) -> bool:
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
+def fmt_value(v: Any, kind: str = "value") -> str:
+    """Text for one cell."""
+    v = _plain(v)
+    if _missing(v):
+        return "-"
+    if kind == "text":
+        return str(v)
+    if kind == "bool":
+        return "yes" if v else "no"
+    if kind == "int":
+        return str(int(v))
+    if kind == "pct":
+        return f"{float(v):.1f}"
+    if isinstance(v, str):
+        return v
+    x = float(v)
+    if x == 0:
+        return "0"
+    s = f"{x:.5g}"
+    return s
+
+
+def _text_rows(table: Table) -> list[list[str]]:
+    return [[fmt_value(v, c.kind) for v, c in zip(r, table.columns, strict=True)] for r in table.rows]
+
+
+def render_plain(table: Table) -> str:
+    cells = _text_rows(table)
+    head = table.names
+    widths = [max([len(h)] + [len(r[i]) for r in cells]) for i, h in enumerate(head)]
+    right = [c.kind != "text" for c in table.columns]
+
+    def line(vals: list[str]) -> str:
+        return "  ".join(
+            (v.rjust(w) if r else v.ljust(w)) for v, w, r in zip(vals, widths, right, strict=True)
+        ).rstrip()
+
+    out = [table.title, "=" * len(table.title), line(head), line(["-" * w for w in widths])]
+    out += [line(r) for r in cells]
+    out += [f"note: {n}" for n in table.notes]
+    return "\n".join(out) + "\n"
+
+
+def _md_escape(s: str) -> str:
+    return s.replace("|", "\\|")
+
+
+def render_markdown(table: Table) -> str:
+    cells = _text_rows(table)
+    align = ["---:" if c.kind != "text" else ":---" for c in table.columns]
+    out = [f"**{_md_escape(table.title)}**", ""]
+    out.append("| " + " | ".join(_md_escape(h) for h in table.names) + " |")
+    out.append("| " + " | ".join(align) + " |")
+    out += ["| " + " | ".join(_md_escape(v) for v in r) + " |" for r in cells]
+    if table.notes:
+        out.append("")
+        out += [f"- {_md_escape(n)}" for n in table.notes]
+    return "\n".join(out) + "\n"
+
+
+_LATEX_SPECIAL = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+}
+
+
+def latex_escape(s: str) -> str:
+    return "".join(_LATEX_SPECIAL.get(ch, ch) for ch in s)
+
+
+def render_latex(table: Table) -> str:
+    cells = _text_rows(table)
+    spec = "".join("r" if c.kind != "text" else "l" for c in table.columns)
+    out = [
+        "\\begin{table}[htbp]",
+        "\\centering",
+        f"\\caption{{{latex_escape(table.title)}}}",
+        f"\\begin{{tabular}}{{{spec}}}",
+        "\\toprule",
+        " & ".join(latex_escape(h) for h in table.names) + " \\\\",
+        "\\midrule",
+    ]
+    out += [" & ".join(latex_escape(v) for v in r) + " \\\\" for r in cells]
+    out += ["\\bottomrule", "\\end{tabular}"]
+    if table.notes:
+        out.append("\\par\\footnotesize " + "; ".join(latex_escape(n) for n in table.notes))
+    out.append("\\end{table}")
+    return "\n".join(out) + "\n"
+
+
+def render_csv(table: Table) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(table.names)
+    for r in table.rows:
+        w.writerow(["" if _missing(_plain(v)) else _plain(v) for v in r])
+    return buf.getvalue()
+
+
+def render_rich(tables: list[Table]) -> None:
+    """Print rich tables to the terminal."""
+    from rich.console import Console
+    from rich.table import Table as RichTable
+
+    console = Console()
+    for t in tables:
+        rt = RichTable(title=t.title, caption="\n".join(t.notes) or None, caption_justify="left")
+        for c in t.columns:
+            rt.add_column(c.name, justify="left" if c.kind == "text" else "right", overflow="fold")
+        for r in _text_rows(t):
+            rt.add_row(*r)
+        console.print(rt)
+
+
+def render(tables: Table | list[Table], fmt: str = "table") -> str:
+    """Render one or more tables as text in ``fmt`` (``table`` is plain text here; see :func:`emit`)."""
+    ts = [tables] if isinstance(tables, Table) else list(tables)
+    if fmt == "json":
+        payload: Any = ts[0].to_dict() if len(ts) == 1 else [t.to_dict() for t in ts]
+        return json.dumps(payload, indent=2) + "\n"
+    fn = {
+        "table": render_plain,
+        "markdown": render_markdown,
+        "csv": render_csv,
+        "latex": render_latex,
+    }.get(fmt)
+    if fn is None:
+        raise ValueError(f"unknown format {fmt!r}")
+    return "\n".join(fn(t) for t in ts)
+
+
+def emit(tables: Table | list[Table], fmt: str = "table") -> None:
+    """Print tables to stdout: rich tables on a terminal for ``fmt='table'``, plain text when piped."""
+    import sys
+
+    import typer
+
+    ts = [tables] if isinstance(tables, Table) else list(tables)
+    if fmt == "table" and sys.stdout.isatty():
+        render_rich(ts)
+        return
+    typer.echo(render(ts, fmt), nl=False)

@@ -1,0 +1,206 @@
+"""``run_jobs``: run a job matrix into a results directory, resumably.
+
+Each finished job is written as its own part as soon as it arrives, so a run stopped at any moment (Ctrl-C,
+SIGTERM, SIGKILL) loses at most the jobs in flight; re-running the same jobs skips those already done.
+The Parquet tables are (re)assembled from the parts at the end of every run, including an interrupted one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import sys
+import threading
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from suspbench.runner import provenance
+from suspbench.runner.executors import Executor, default_workers, load_function, make_executor
+from suspbench.runner.store import (
+    assemble,
+    atomic_write_json,
+    check_job_id,
+    iter_part_paths,
+    load_parts,
+    make_part,
+    parts_dir,
+    write_part,
+)
+
+#: The job function of suspbench's optimisation experiments.
+DEFAULT_FN = "suspbench.optimise.job:run_job"
+
+RESUME_HINT = "re-run the same command to resume"
+
+
+@dataclass
+class RunSummary:
+    """What a :func:`run_jobs` call did.
+
+    ``done``: jobs completed successfully in this call; ``skipped``: jobs already done before it;
+    ``failed``: ``(job_id, error)`` of jobs that failed in this call, sorted by id; ``interrupted``: the run
+    was stopped by Ctrl-C / SIGTERM before all jobs ran.
+    """
+
+    done: int
+    skipped: int
+    failed: list[tuple[str, str]] = field(default_factory=list)
+    interrupted: bool = False
+    total: int = 0
+    out_dir: Path | None = None
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed and not self.interrupted
+
+
+def _check_jobs(jobs: Iterable[Any]) -> list[Mapping[str, Any]]:
+    """Job dicts (objects with ``to_dict()``, like ``config.sweep.Job``, are converted), unique valid ids."""
+    jobs = [j.to_dict() if not isinstance(j, Mapping) and hasattr(j, "to_dict") else j for j in jobs]
+    seen: set[str] = set()
+    for i, job in enumerate(jobs):
+        if not isinstance(job, Mapping) or "job_id" not in job:
+            raise ValueError(f"jobs[{i}]: expected a dict with 'job_id', 'config' and 'swept'")
+        jid = check_job_id(job["job_id"])
+        if jid in seen:
+            raise ValueError(f"jobs[{i}].job_id: {jid!r} occurs twice")
+        seen.add(jid)
+    return jobs
+
+
+@contextlib.contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """Treat SIGTERM (e.g. a batch system's time limit) like Ctrl-C while the run is in progress."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _say(message: str) -> None:
+    tqdm.write(message, file=sys.stderr)
+
+
+def run_jobs(
+    jobs: Iterable[Mapping[str, Any]] | Iterable[Any],
+    out_dir: str | Path,
+    *,
+    fn: str = DEFAULT_FN,
+    workers: int | None = None,
+    executor: str | Executor = "process",
+    scheduler: str | None = None,
+    force: bool = False,
+    quiet: bool = False,
+    progress: bool = True,
+) -> RunSummary:
+    """Run ``fn`` (``"module:function"``) on every job and store the results in ``out_dir``.
+
+    ``jobs`` are plain dicts ``{"job_id", "config", "swept"}`` (see docs/DESIGN.md; ``config.sweep.Job``
+    objects are converted with their ``to_dict()``). Jobs with a ``done`` part in ``out_dir/parts`` are
+    skipped unless ``force`` (failed jobs are always run again; with ``force`` old parts are kept until
+    replaced). ``workers`` defaults to the CPUs available; ``executor`` is
+    ``"process"`` (a process pool, in-process when ``workers == 1``), ``"dask"`` (a LocalCluster, or the
+    cluster at ``scheduler``), or an already started :class:`Executor` (not closed here).
+
+    A job that raises is recorded as failed and the others go on. Ctrl-C (or SIGTERM) stops the run: no
+    new job starts, jobs in flight are abandoned, finished parts are kept, the tables are assembled from
+    what is done and a message tells how to resume. The tables are assembled at the end of every run.
+    The progress bar (to stderr) is shown only if ``progress``, not ``quiet`` and stdout is a terminal.
+    """
+    jobs = _check_jobs(jobs)
+    out_dir = Path(out_dir)
+    parts_dir(out_dir).mkdir(parents=True, exist_ok=True)
+    load_function(fn)  # a bad import string fails here, once, not in every job
+
+    parts = {} if force else load_parts(out_dir)
+    done_before = {jid for jid, p in parts.items() if p["job"]["status"] == "done"}
+    todo = [j for j in jobs if j["job_id"] not in done_before]
+    summary = RunSummary(done=0, skipped=len(jobs) - len(todo), total=len(jobs), out_dir=out_dir)
+    started = provenance.utc_now()
+
+    owned = not isinstance(executor, Executor)
+    if owned:
+        n = min(workers or default_workers(), max(len(todo), 1))
+        ex = make_executor(str(executor), n, scheduler)
+    else:
+        ex = executor
+    show = progress and not quiet and sys.stdout.isatty()
+    bar = tqdm(
+        total=len(jobs),
+        initial=summary.skipped,
+        unit="job",
+        desc=out_dir.name or "jobs",
+        disable=not show,
+        dynamic_ncols=True,
+        file=sys.stderr,
+        postfix={"failed": 0},
+    )
+    try:
+        with _sigterm_as_interrupt():
+            if todo:
+                ctx = ex if owned else contextlib.nullcontext(ex)
+                with ctx, contextlib.closing(ex.map_unordered(fn, todo)) as results:
+                    for job, result in results:
+                        write_part(out_dir, make_part(job, result))
+                        head = result["job"]
+                        if head["status"] == "done":
+                            summary.done += 1
+                        else:
+                            summary.failed.append((job["job_id"], head.get("error") or "failed"))
+                            bar.set_postfix(failed=len(summary.failed))
+                            if not quiet:
+                                _say(f"failed: {job['job_id']}: {head.get('error')}")
+                        bar.update(1)
+    except KeyboardInterrupt:
+        summary.interrupted = True
+    finally:
+        bar.close()
+    summary.failed.sort()
+
+    tables = assemble(out_dir, jobs)
+    _write_run_json(out_dir, summary, ex, fn, started)
+
+    have = tables["jobs"].column("status").to_pylist().count("done")  # what is on disk, not a tally
+    if summary.interrupted:
+        _say(f"interrupted: {have} of {len(jobs)} jobs done; {RESUME_HINT}")
+    elif not quiet:
+        ids = {j["job_id"] for j in jobs}
+        others = sum(1 for p in iter_part_paths(out_dir) if p.stem not in ids)
+        _say(
+            f"{len(jobs)} jobs: {summary.done} run, {summary.skipped} already done, "
+            f"{len(summary.failed)} failed -> {out_dir}"
+        )
+        if others:
+            _say(
+                f"note: {others} parts in {parts_dir(out_dir)} belong to other jobs and are not in the tables"
+            )
+    return summary
+
+
+def _write_run_json(out_dir: Path, s: RunSummary, ex: Executor, fn: str, started: Any) -> None:
+    info = {
+        "started": started.isoformat(),
+        "finished": provenance.utc_now().isoformat(),
+        "fn": fn,
+        "executor": type(ex).__name__,
+        "workers": ex.workers,
+        "jobs": s.total,
+        "done": s.done,
+        "skipped": s.skipped,
+        "failed": [list(f) for f in s.failed],
+        "interrupted": s.interrupted,
+        "provenance": provenance.collect(),
+    }
+    atomic_write_json(out_dir / "run.json", info)
