@@ -414,3 +414,21 @@ def test_build_inline_network():
     ex = build_experiment(cfg)
     assert ex.car.struts["lr"].network.element("R1").value == 1500.0
     assert ex.layout == "parallel" and ex.network == "inline"
+
+
+def test_inline_specs_dump_and_round_trip_without_warnings():
+    import warnings
+
+    text = 'suspension: {layout: {netlist: "k w v\\nc w x\\nb x v\\nm x v"}, network: {netlist: "R1 a b 1k"}}'
+    cfg = load(text)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        dump = cfg.model_dump(mode="json")
+    assert dump["suspension"] == {
+        "layout": {"netlist": "k w v\nc w x\nb x v\nm x v"},
+        "network": {"netlist": "R1 a b 1k", "port": ["a", "b"]},
+        "values": {},
+    }
+    assert Config.model_validate(dump) == cfg
+    with pytest.raises(UserError, match="at most 16 elements"):
+        load('suspension: {network: {netlist: "' + "\\n".join(f"R{i} a b 1k" for i in range(17)) + '"}}')

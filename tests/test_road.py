@@ -258,3 +258,9 @@ def test_pulse_defaults_and_errors():
         PulseSpec("square")
     with pytest.raises(ValueError):
         PulseSpec(length=0.0)
+
+
+def test_band_hz():
+    assert RoadSpec("filtered").band_hz() is None
+    lo, hi = RoadSpec("iso8608", speed=20.0).band_hz()
+    assert (lo, hi) == pytest.approx((0.22, 56.6))

@@ -35,7 +35,9 @@ def _car(layout: str, network: str = "bridge_a", values=None):
 
 
 def _road(speed=20.0, coherence=0.5, model="filtered"):
-    return RoadSpec(model, speed=speed, coherence=coherence, delay=resolve_delay("wheelbase", PAPER_VEHICLE, speed))
+    return RoadSpec(
+        model, speed=speed, coherence=coherence, delay=resolve_delay("wheelbase", PAPER_VEHICLE, speed)
+    )
 
 
 # ------------------------------------------------------------------------------------------- split
@@ -258,8 +260,16 @@ def test_pulse_p2p_quarter_car_limit(shape):
         return [dz, dzu, f / m, (kt * (road(t) - zu) - f) / mu]
 
     t_eval = np.arange(0.0, pulse.duration, 2.5e-4)
-    sol = solve_ivp(rhs, (0, t_eval[-1]), [0, 0, 0, 0], method="DOP853", rtol=1e-11, atol=1e-13,
-                    t_eval=t_eval, max_step=tb / 400)
+    sol = solve_ivp(
+        rhs,
+        (0, t_eval[-1]),
+        [0, 0, 0, 0],
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-13,
+        t_eval=t_eval,
+        max_step=tb / 400,
+    )
     z, zu, dz, dzu = sol.y
     qr = pulse.bump((t_eval - pulse.lead_in) * pulse.speed)
     acc = (k * (zu - z) + c * (dzu - dz)) / m

@@ -47,7 +47,7 @@ def _fmt(value: Any) -> str:
         return f"{value:.6g}"
     if isinstance(value, str):
         return value
-    return json.dumps(value, ensure_ascii=False)
+    return json.dumps(value, ensure_ascii=False, default=str)
 
 
 def _table(headers: list[str], rows: list[list[str]], right: set[int] | None = None) -> str:

@@ -49,6 +49,9 @@ def optimise_command(
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Recompute jobs that are already done.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar or summary.")] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print each job's objective, feasibility, values (SI) and metrics.")
+    ] = False,
     sets: SetOption = None,
     job_fn: Annotated[
         str, typer.Option("--job-fn", hidden=True, help="Job function 'module:function' (advanced).")
@@ -78,6 +81,11 @@ def optimise_command(
     out_dir = out if out is not None else Path("results") / cfg.name
     if out_dir.exists() and not out_dir.is_dir():
         raise UserError("--out", str(out_dir), "a directory, not a file")
+    from suspbench.runner.store import done_ids
+
+    todo = len(jobs) if force else len([j for j in jobs if j["job_id"] not in done_ids(out_dir)])
+    if todo == 1 and job_fn == "suspbench.optimise.job:run_job" and not quiet and executor == "process":
+        job_fn = "suspbench.optimise.job:run_job_with_progress"  # in-process, with a bar over iterations
     try:
         summary = run_jobs(
             jobs,
@@ -93,6 +101,8 @@ def optimise_command(
         raise UserError("--scheduler", scheduler, f"a reachable dask scheduler ({err})") from None
     if summary.interrupted:
         raise typer.Exit(130)
+    if as_json or not quiet:
+        _report(out_dir, [j["job_id"] for j in jobs], as_json)
     if summary.failed:
         typer.echo(f"{len(summary.failed)} of {summary.total} jobs failed:", err=True)
         for job_id, error in summary.failed:
@@ -102,3 +112,42 @@ def optimise_command(
             err=True,
         )
         raise typer.Exit(1)
+
+
+def _report(out_dir: Path, job_ids: list[str], as_json: bool) -> None:
+    """Print the optimised values with units, objective, feasibility and the metric table per job."""
+    from suspbench.cli.common import print_json
+    from suspbench.optimise.job import summary
+    from suspbench.physics.metrics import METRICS, UNITS
+    from suspbench.runner.store import load_parts
+
+    parts = load_parts(out_dir)
+    sums = [summary(parts[j]) for j in job_ids if j in parts]
+    if as_json:
+        print_json(sums[0] if len(sums) == 1 else sums)
+        return
+    detailed = len(sums) <= 6
+    for s in sums:
+        head = f"job {s['job_id']}: {s['status']}"
+        if s["status"] != "done":
+            typer.echo(head)
+            continue
+        feas = "feasible" if s["feasible"] else "NOT feasible (no point met every Eq. 15 constraint)"
+        typer.echo(f"{head}  objective f = {s['objective']:.6f}  ({feas})")
+        vals = "  ".join(f"{k} = {v:.6g} {s['units'][k]}" for k, v in s["values"].items())
+        typer.echo(f"  values: {vals}")
+        if s["degenerate"]:
+            typer.echo(f"  degenerate: {s['degenerate']}")
+        if not detailed:
+            continue
+        for name, cond in s["conditions"].items():
+            stat = "RMS" if cond["excitation"] == "random" else "peak-to-peak"
+            where = f"class {cond['road_class']}, " if cond["road_class"] else ""
+            typer.echo(f"  {name} ({cond['excitation']}, {where}{cond['speed_mps']:.4g} m/s): {stat}")
+            typer.echo(f"    {'metric':10s} {'unit':8s} {'passive':>12s} {'optimised':>12s} {'change %':>9s}")
+            for m in METRICS:
+                ch = cond["change_pct"].get(m)
+                chs = "" if ch is None else f"{ch:+9.3f}"
+                typer.echo(
+                    f"    {m:10s} {UNITS[m]:8s} {cond['passive'][m]:12.6g} {cond['candidate'][m]:12.6g} {chs}"
+                )

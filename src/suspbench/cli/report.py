@@ -150,13 +150,18 @@ def calibrate_cmd(
         list[str] | None, typer.Option("--set", help="Config override PATH=VALUE (repeat).")
     ] = None,
     metrics: Annotated[list[str] | None, typer.Option(help="Fit only these metrics.")] = None,
+    condition: Annotated[
+        str | None, typer.Option(help="Fit on this random-road evaluate condition instead of the config road.")
+    ] = None,
     json_: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Fit road.scale and road.coherence to published passive RMS values (least squares on log ratios)."""
     from suspbench.report import calibrate, compare
     from suspbench.report.tables import emit
 
-    fit = calibrate.calibrate(config, reference, list(set_ or []), compare.parse_list(metrics) or None)
+    fit = calibrate.calibrate(
+        config, reference, list(set_ or []), compare.parse_list(metrics) or None, condition
+    )
     if json_:
         print_json(fit.to_dict())
         return

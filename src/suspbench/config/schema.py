@@ -133,10 +133,8 @@ def _integer(minimum: int, *, optional: bool = False, maximum: int = _INT_MAX) -
 
 
 Length = _quantity("length", positive=True)
-Mass = _quantity("mass", positive=True)
 Time = _quantity("time")
 Speed = _quantity("speed", positive=True)
-Number = _quantity("dimensionless")
 
 # --------------------------------------------------------------------------- base model
 
@@ -175,28 +173,6 @@ class _Model(BaseModel):
 
 
 # --------------------------------------------------------------------------- vehicle
-
-_VEHICLE_DIMENSIONS: dict[str, tuple[str, bool]] = {  # field -> (dimension, strictly positive)
-    "ms": ("mass", True),
-    "mu_f": ("mass", True),
-    "mu_r": ("mass", True),
-    "kf": ("stiffness", False),
-    "kr": ("stiffness", False),
-    "cf": ("damping", False),
-    "cr": ("damping", False),
-    "kt": ("stiffness", True),
-    "l1": ("length", True),
-    "l2": ("length", True),
-    "track": ("length", True),
-    "b": ("inertance", False),
-    "Ix": ("inertia", True),
-    "Iy": ("inertia", True),
-    "lead": ("length", True),
-    "motor_kt": ("torque_constant", False),
-    "motor_ke": ("torque_constant", False),
-    "winding_r": ("resistance", False),
-    "winding_l": ("inductance", False),
-}
 
 
 def _preset_values(name: str) -> dict[str, float]:
@@ -275,7 +251,7 @@ class LayoutNetlist(_Model):
 def _by_type(v: Any) -> str | None:
     if isinstance(v, str):
         return "<name>"
-    if isinstance(v, dict):
+    if isinstance(v, dict | BaseModel):
         return "<netlist>"
     return None
 

@@ -205,3 +205,57 @@ def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
         "parameters": parameters,
         "history": history,
     }
+
+
+def run_job_with_progress(job: dict) -> dict:
+    """``run_job`` with a tqdm bar over optimiser iterations (for a single job run in-process).
+
+    The bar goes to stderr and only appears when stderr is a terminal.
+    """
+    import sys
+
+    from tqdm import tqdm
+
+    cfg = job["config"]["optimise"]
+    total = cfg["pso"]["iterations"] if cfg["method"] == "pso" else cfg["de"]["maxiter"]
+    with tqdm(total=total, desc="iterations", unit="it", disable=not sys.stderr.isatty(), leave=False) as bar:
+
+        def progress(rec: dict) -> None:
+            if rec.get("iteration", 0) > 0:
+                bar.update(1)
+            bar.set_postfix(best=f"{rec['best_objective']:.6g}", feasible=rec.get("violation", 0) == 0)
+
+        return run_job(job, progress)
+
+
+def summary(part: dict) -> dict:
+    """The ``optimise --json`` object of one job part: objective, feasibility, values (SI) and metrics."""
+    res = part.get("result", part)
+    job = res["job"]
+    out: dict = {
+        "job_id": job["job_id"],
+        "status": job["status"],
+        "objective": job.get("objective"),
+        "feasible": job.get("feasible"),
+        "degenerate": job.get("degenerate"),
+        "values": {p["element"]: p["value"] for p in res.get("parameters", [])},
+        "units": {p["element"]: p["unit"] for p in res.get("parameters", [])},
+        "metrics": {"passive": {"rms": {}, "p2p": {}}, "candidate": {"rms": {}, "p2p": {}}},
+        "conditions": {},
+    }
+    out["metrics"]["change_pct"] = {"rms": {}, "p2p": {}}
+    first_pulse = next((r["condition"] for r in res.get("metrics", []) if r["excitation"] == "pulse"), None)
+    for r in res.get("metrics", []):
+        case = "passive" if r["case"] == "passive" else "candidate"
+        cond = out["conditions"].setdefault(
+            r["condition"],
+            {"excitation": r["excitation"], "speed_mps": r["speed_mps"], "road_class": r["road_class"]},
+        )
+        cond.setdefault(case, {})[r["metric"]] = r["value"]
+        if case == "candidate":
+            cond.setdefault("change_pct", {})[r["metric"]] = r["change_pct"]
+        if r["condition"] == "optimisation" or r["condition"] == first_pulse:
+            out["metrics"][case][r["statistic"]][r["metric"]] = r["value"]
+            if case == "candidate":
+                out["metrics"]["change_pct"][r["statistic"]][r["metric"]] = r["change_pct"]
+    return out

@@ -367,38 +367,38 @@ def simulate_discrete(ss: StateSpace, dm: DiscreteModel, q, x0="static") -> np.n
 
 
 def _modal_run(dm: DiscreteModel, lam, vec, q, xt0) -> np.ndarray:
-    """Run each eigen-mode of Ad as a first-order recursion (lfilter); one conjugate per complex pair."""
+    """Run each eigen-mode of Ad as a first-order recursion (lfilter); one conjugate per complex pair.
+
+    The modal sequences are stacked as real rows [real modes, Re(complex), Im(complex)] so the outputs
+    are one real matrix product.
+    """
     vinv = np.linalg.inv(vec)
     gin = vinv @ dm.Bd  # (n, m) modal input matrix
     w0 = vinv @ xt0
     cv = dm.Cd @ vec  # (p, n) modal output matrix
     nsteps = q.shape[1]
-    y = np.zeros((cv.shape[0], nsteps))
     real = np.flatnonzero(lam.imag == 0.0)  # LAPACK returns real eigenvalues with exactly zero imag
     cplx = np.flatnonzero(lam.imag > 0.0)  # one of each conjugate pair: 2 Re(.) of its contribution
-    if real.size:
-        # LAPACK's eigenvectors of real eigenvalues are real, so these rows are real up to rounding
-        drive = _wide_matmul(gin[real].real, q)
-        w0r = w0[real].real
-        w = np.empty(drive.shape, dtype=drive.dtype)
-        for r, j in enumerate(real):
-            lr = lam[j].real
-            if abs(lr) < 1e-14:  # a very fast mode: w_{k+1} = drive_k
-                w[r, 0] = w0r[r]
-                w[r, 1:] = drive[r, :-1]
-            else:
-                w[r] = lfilter([0.0, 1.0], [1.0, -lr], drive[r], zi=[w0r[r]])[0]
-        y += _wide_matmul(cv[:, real].real, w)
-    if cplx.size:
-        drive = _wide_matmul(gin[cplx], q)
-        w = np.empty_like(drive)
-        for r, j in enumerate(cplx):
-            w[r] = lfilter([0.0, 1.0], [1.0, -lam[j]], drive[r], zi=[w0[j]])[0]
-        cc = 2.0 * cv[:, cplx]
-        y += _wide_matmul(cc.real, np.ascontiguousarray(w.real)) - _wide_matmul(
-            cc.imag, np.ascontiguousarray(w.imag)
-        )
-    return y
+    nr, nc = real.size, cplx.size
+    # LAPACK's eigenvectors of real eigenvalues are real, so those rows are real up to rounding
+    gmat = np.concatenate([gin[real].real, gin[cplx].real, gin[cplx].imag])
+    drive = _wide_matmul(gmat, q)  # (nr + 2 nc, N)
+    w = np.empty_like(drive)
+    for r, j in enumerate(real):
+        lr, wj = lam[j].real, w0[j].real
+        if abs(lr) < 1e-14:  # a very fast mode: w_{k+1} = drive_k
+            w[r, 0] = wj
+            w[r, 1:] = drive[r, :-1]
+        else:
+            w[r] = lfilter([0.0, 1.0], [1.0, -lr], drive[r], zi=[wj])[0]
+    for r, j in enumerate(cplx):
+        d = drive[nr + r] + 1j * drive[nr + nc + r]
+        wc = lfilter([0.0, 1.0], [1.0, -lam[j]], d, zi=[w0[j]])[0]
+        w[nr + r] = wc.real
+        w[nr + nc + r] = wc.imag
+    cc = 2.0 * cv[:, cplx]
+    cmat = np.concatenate([cv[:, real].real, cc.real, -cc.imag], axis=1)
+    return _wide_matmul(cmat, w)
 
 
 def _wide_matmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -500,7 +500,7 @@ def solve_ivp_rms(
     ss = state_space(car, params)
     q, n_skip = road_record(road, duration, dt, seed, discard)
     nsteps = q.shape[1]
-    a, b, c = _balanced(ss)
+    a, b, c = ss.A, ss.B, ss.C  # physical coordinates, so that atol means metres and m/s
     last = nsteps - 2
 
     def rhs(t, x):
@@ -511,7 +511,8 @@ def solve_ivp_rms(
         return a @ x + b @ u
 
     t_eval = np.arange(nsteps) * dt
-    x0 = _static_state(ss, q[:, 0])
+    _, (sc, _) = linalg.matrix_balance(ss.A, permute=False, separate=True)
+    x0 = _static_state(ss, q[:, 0]) * sc  # balanced -> physical coordinates
     sol = solve_ivp(rhs, (0.0, t_eval[-1]), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
     if not sol.success:
         raise RuntimeError(f"solve_ivp failed: {sol.message}")
