@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import pytest
-from report_fixtures import small_real_run, synthetic_results
 from typer.testing import CliRunner
 
+from report_fixtures import small_real_run, synthetic_results
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.report import plots

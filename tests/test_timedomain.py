@@ -13,7 +13,6 @@ from suspbench.physics import timedomain as td
 from suspbench.physics.metrics import METRICS
 from suspbench.physics.road import PulseSpec, RoadSpec, resolve_delay
 from suspbench.physics.timedomain import (
-    discretise,
     frequency_response,
     pulse_p2p,
     pulse_response,
@@ -275,7 +274,7 @@ def test_pulse_p2p_quarter_car_limit(shape):
     acc = (k * (zu - z) + c * (dzu - dz)) / m
     ref = {"body_acc": np.ptp(acc), "sws_lf": np.ptp(zu - z), "dtl_lf": np.ptp(kt * (qr - zu))}
     for name, val in ref.items():
-        assert p2p[name] == pytest.approx(val, rel=2e-3), name
+        assert p2p[name] == pytest.approx(val, rel=5e-4), name
     assert p2p["body_acc"] > 1.0  # a real bump response
 
 

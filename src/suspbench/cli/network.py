@@ -31,7 +31,9 @@ def load_network(name_or_file: str, port: tuple[str, str] = ("a", "b")) -> tuple
         return net, dict(library.PAPER_VALUES.get(name_or_file, {}))
     path = Path(name_or_file)
     if not path.is_file():
-        raise UserError("NAME", name_or_file, f"a built-in network ({', '.join(library.NETWORKS)}) or a netlist file")
+        raise UserError(
+            "NAME", name_or_file, f"a built-in network ({', '.join(library.NETWORKS)}) or a netlist file"
+        )
     try:
         net = parse_netlist(path.read_text(), port, value_parser=_value_parser)
     except UserError as err:
@@ -72,9 +74,13 @@ def mechanical_equivalents(net: Netlist, values: dict[str, float], gain: float) 
             continue
         with np.errstate(divide="ignore"):
             if e.kind == "R":
-                rows.append({"element": e.name, "as": "damper", "value": gain / v if v else np.inf, "unit": "N*s/m"})
+                rows.append(
+                    {"element": e.name, "as": "damper", "value": gain / v if v else np.inf, "unit": "N*s/m"}
+                )
             elif e.kind == "L":
-                rows.append({"element": e.name, "as": "spring", "value": gain / v if v else np.inf, "unit": "N/m"})
+                rows.append(
+                    {"element": e.name, "as": "spring", "value": gain / v if v else np.inf, "unit": "N/m"}
+                )
             else:
                 rows.append({"element": e.name, "as": "inerter", "value": gain * v, "unit": "kg"})
     return rows
@@ -109,7 +115,9 @@ def show(
     if as_json:
         print_json(
             {
-                "impedance": {f"{f:g}": [float(v.real), float(v.imag)] for f, v in zip(freqs, zf, strict=True)},
+                "impedance": {
+                    f"{f:g}": [float(v.real), float(v.imag)] for f, v in zip(freqs, zf, strict=True)
+                },
                 "degree": zr.degree,
                 "numerator": num_n.tolist(),
                 "denominator": den_n.tolist(),

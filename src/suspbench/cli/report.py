@@ -151,7 +151,7 @@ def calibrate_cmd(
     ] = None,
     metrics: Annotated[list[str] | None, typer.Option(help="Fit only these metrics.")] = None,
     condition: Annotated[
-        str | None, typer.Option(help="Fit on this random-road evaluate condition instead of the config road.")
+        str | None, typer.Option(help="Fit on this random-road evaluate condition, not the config road.")
     ] = None,
     json_: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:

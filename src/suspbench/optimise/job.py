@@ -81,7 +81,13 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
 
         d = opt.de
         res = minimise_de(
-            objective, space, seed=opt.seed, maxiter=d.maxiter, popsize=d.popsize, tol=d.tol, callback=progress
+            objective,
+            space,
+            seed=opt.seed,
+            maxiter=d.maxiter,
+            popsize=d.popsize,
+            tol=d.tol,
+            callback=progress,
         )
     return names, res, objective, passive_rms
 
@@ -169,7 +175,9 @@ def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
     flags = dict(at_bounds)
     parameters = []
     for n in names:
-        kind = strut.network.element(n).kind if strut.network is not None and n in strut.network.names else None
+        kind = (
+            strut.network.element(n).kind if strut.network is not None and n in strut.network.names else None
+        )
         kind = kind or strut.layout.element(n).kind
         parameters.append(
             {

@@ -81,7 +81,9 @@ class Objective:
         return obj, viol
 
 
-def degeneracy(car: CarModel, passive: CarModel, values: Mapping[str, float], rtol: float = 1e-3) -> str | None:
+def degeneracy(
+    car: CarModel, passive: CarModel, values: Mapping[str, float], rtol: float = 1e-3
+) -> str | None:
     """Say when an 'optimal' network is a degenerate one, or None.
 
     * the network's port is shorted (Z_e = 0): the motor locks the inerter;
@@ -92,7 +94,9 @@ def degeneracy(car: CarModel, passive: CarModel, values: Mapping[str, float], rt
     strut = car.struts[car.tuned[0]]
     notes = []
     if strut.network is not None and strut.has_mechatronic:
-        ny, dy = admittance_polys(strut.network, {k: v for k, v in values.items() if k in strut.network.names})
+        ny, dy = admittance_polys(
+            strut.network, {k: v for k, v in values.items() if k in strut.network.names}
+        )
         if not np.any(dy):
             notes.append("network port shorted (Z_e = 0): the motor locks the inerter")
         elif not np.any(ny):

@@ -338,11 +338,14 @@ def simulate(ss: StateSpace, q, dt: float, hold: str = "foh", x0="static") -> np
 
 
 def simulate_discrete(ss: StateSpace, dm: DiscreteModel, q, x0="static") -> np.ndarray:
+    """:func:`simulate` with a precomputed :class:`DiscreteModel` (reuse it across many roads)."""
     q = np.asarray(q, dtype=float)
     if q.ndim != 2 or q.shape[0] != dm.Bd.shape[1]:
         raise ValueError(f"road input must have shape ({dm.Bd.shape[1]}, N), got {q.shape}")
     nsteps = q.shape[1]
     n = dm.Ad.shape[0]
+    if nsteps == 0:
+        return np.zeros((dm.Cd.shape[0], 0))
     if isinstance(x0, str):
         if x0 == "static":
             xb = _static_state(ss, q[:, 0])
@@ -355,8 +358,6 @@ def simulate_discrete(ss: StateSpace, dm: DiscreteModel, q, x0="static") -> np.n
         xb = np.asarray(x0, dtype=float) / sc
     xt0 = xb - dm.G1 @ q[:, 0]
     y = _wide_matmul(dm.Dd, q)
-    if nsteps == 0:
-        return y
     lam, vec = np.linalg.eig(dm.Ad)
     cond = np.linalg.cond(vec) if n else 1.0
     if np.isfinite(cond) and cond < MODAL_COND_LIMIT:
@@ -376,7 +377,6 @@ def _modal_run(dm: DiscreteModel, lam, vec, q, xt0) -> np.ndarray:
     gin = vinv @ dm.Bd  # (n, m) modal input matrix
     w0 = vinv @ xt0
     cv = dm.Cd @ vec  # (p, n) modal output matrix
-    nsteps = q.shape[1]
     real = np.flatnonzero(lam.imag == 0.0)  # LAPACK returns real eigenvalues with exactly zero imag
     cplx = np.flatnonzero(lam.imag > 0.0)  # one of each conjugate pair: 2 Re(.) of its contribution
     nr, nc = real.size, cplx.size

@@ -1,4 +1,4 @@
-"""Calibrate the road's amplitude ``road.scale`` and left/right ``road.coherence`` to published passive RMS values.
+"""Calibrate ``road.scale`` (amplitude) and ``road.coherence`` (left/right) to published passive RMS values.
 
 The paper's Eq. 17 does not balance dimensionally, so its road amplitude cannot be reproduced from the text;
 its passive baseline (Table 3) can still be matched. With r_i(s, rho) the simulated passive RMS of metric i
@@ -128,7 +128,7 @@ def read_reference(ref: str) -> tuple[dict[str, float], str]:
 
         table = int(ref.split(":", 1)[1]) if ":" in ref else 3
         if table not in (3, 4, 6):
-            raise UserError("--reference", ref, "paper, paper:3, paper:4 or paper:6 (tables with passive RMS)")
+            raise UserError("--reference", ref, "paper, paper:3, paper:4 or paper:6 (passive RMS tables)")
         vals = {m: paper.paper_value(table, "passive", m) for m in PAPER_METRICS}
         return vals, f"paper Table {table} passive column (SI)"
     path = Path(ref)
@@ -170,7 +170,7 @@ def _road_for_fit(exp, condition: str | None, reference: str) -> tuple[object, s
         hit = [c for c in random if c.name == condition]
         if not hit:
             names = ", ".join(c.name for c in random) or "none"
-            raise UserError("--condition", condition, f"a random-road evaluate condition of the config ({names})")
+            raise UserError("--condition", condition, f"a random-road evaluate condition ({names})")
         return hit[0].road, f"evaluate condition '{condition}' ({hit[0].road.speed:.4g} m/s)"
     if reference in ("paper", "paper:3", "paper:4"):
         at20 = [c for c in random if math.isclose(c.road.speed, 20.0, rel_tol=1e-9)]
@@ -178,7 +178,7 @@ def _road_for_fit(exp, condition: str | None, reference: str) -> tuple[object, s
             return at20[0].road, f"evaluate condition '{at20[0].name}' (20 m/s, as Table 3)"
         if not math.isclose(exp.road.speed, 20.0, rel_tol=1e-9):
             raise UserError(
-                "--reference", reference, "a config whose road or an evaluate condition runs at 20 m/s (Table 3)"
+                "--reference", reference, "a config with a road or evaluate condition at 20 m/s (Table 3)"
             )
     return exp.road, f"config road ({exp.road.speed:.4g} m/s)"
 
@@ -201,7 +201,7 @@ def calibrate(
     if metrics:
         missing = [m for m in metrics if m not in ref]
         if missing:
-            raise UserError("--metrics", ",".join(missing), f"metrics given by the reference ({', '.join(ref)})")
+            raise UserError("--metrics", ",".join(missing), f"metrics of the reference ({', '.join(ref)})")
         ref = {m: ref[m] for m in metrics}
     names = [m for m in METRICS if m in ref]
     if len(names) < 2:

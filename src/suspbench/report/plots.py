@@ -41,7 +41,7 @@ def _pyplot():
     try:
         import matplotlib
     except ModuleNotFoundError:
-        raise UserError("plot", "matplotlib not installed", "the plot extra: pip install 'suspbench[plot]'") from None
+        raise UserError("plot", "no matplotlib", "the plot extra: pip install 'suspbench[plot]'") from None
     matplotlib.use("Agg")
     matplotlib.rcParams["svg.hashsalt"] = "suspbench"  # deterministic SVG ids
     import matplotlib.pyplot as plt
@@ -164,7 +164,7 @@ def plot_convergence(res: compare.Results, networks: list[str] | None, out: Path
     groups = compare.job_groups(res, networks)
     h = res.history[res.history["job_id"].astype(str).isin(groups["job_id"])]
     if h.empty:
-        raise UserError(str(res.path / "history.parquet"), "no history rows", "optimiser iterations of done jobs")
+        raise UserError(str(res.path / "history.parquet"), "no rows", "optimiser iterations of done jobs")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for row in groups.itertuples():
         hj = h[h["job_id"].astype(str) == row.job_id].sort_values("iteration")
