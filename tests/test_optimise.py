@@ -131,7 +131,7 @@ def test_run_job_contract_and_determinism(tmp_path):
     a, b = run_job(job), run_job(job)
     assert a["job"]["status"] == "done"
     assert a["job"]["evaluations"] == 8 * 6
-    assert [p["element"] for p in a["parameters"]] == ["R1", "C1", "L1", "R2", "R3"]
+    assert [p["element"] for p in a["parameters"]] == ["C1", "L1", "R1", "R2", "R3"]  # Eq. 14 order
     assert {p["unit"] for p in a["parameters"]} == {"ohm", "F", "H"}
     assert len(a["history"]) == 6
     conds = {(r["condition"], r["excitation"], r["statistic"]) for r in a["metrics"]}

@@ -144,10 +144,17 @@ def _report(out_dir: Path, job_ids: list[str], as_json: bool) -> None:
             stat = "RMS" if cond["excitation"] == "random" else "peak-to-peak"
             where = f"class {cond['road_class']}, " if cond["road_class"] else ""
             typer.echo(f"  {name} ({cond['excitation']}, {where}{cond['speed_mps']:.4g} m/s): {stat}")
-            typer.echo(f"    {'metric':10s} {'unit':8s} {'passive':>12s} {'optimised':>12s} {'change %':>9s}")
+            conf = cond.get("configured")
+            extra = f" {'configured':>12s}" if conf else ""
+            typer.echo(
+                f"    {'metric':10s} {'unit':8s} {'passive':>12s} {'optimised':>12s} {'change %':>9s}{extra}"
+            )
             for m in METRICS:
                 ch = cond["change_pct"].get(m)
                 chs = "" if ch is None else f"{ch:+9.3f}"
+                c = f" {conf[m]:12.6g}" if conf else ""
                 typer.echo(
-                    f"    {m:10s} {UNITS[m]:8s} {cond['passive'][m]:12.6g} {cond['candidate'][m]:12.6g} {chs}"
+                    f"    {m:10s} {UNITS[m]:8s} {cond['passive'][m]:12.6g} {cond['candidate'][m]:12.6g} {chs}{c}"
                 )
+        if any(c.get("configured") for c in s["conditions"].values()):
+            typer.echo("  (configured = the config's own suspension.values, e.g. the paper's Table 2)")

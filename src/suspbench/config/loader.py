@@ -238,6 +238,11 @@ def _expected(err: Mapping[str, Any]) -> str:
     return msg[len("Value error, ") :] if msg.startswith("Value error, ") else msg
 
 
+def _printable(text: str) -> str:
+    """Control characters (a key with a newline...) shown escaped, so a message stays on one line."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def format_validation_error(exc: ValidationError, prefix: str = "") -> UserError:
     """The first error of ``exc`` as a one-line UserError (with ``+N more`` if there are several)."""
     errors = exc.errors(include_url=False)
@@ -258,7 +263,7 @@ def format_validation_error(exc: ValidationError, prefix: str = "") -> UserError
     if len(errors) > 1:
         n = len(errors) - 1
         expected += f" (+{n} more error{'s' if n > 1 else ''})"
-    return UserError(path or "config", value, expected)
+    return UserError(_printable(path) or "config", value, _printable(expected))
 
 
 def validate_config(data: Any, source: str = "config") -> Config:

@@ -31,9 +31,9 @@ def _f(x: Any) -> float | None:
 
 
 def tuned_names(car, bounds: dict[str, tuple[float, float]]) -> tuple[str, ...]:
-    """Elements of the tuned strut that have bounds, in netlist order."""
-    strut = car.struts[car.tuned[0]]
-    return tuple(n for n in strut.parameter_names if n in bounds)
+    """Elements of the tuned strut that have bounds, in the order of ``bounds`` (Eq. 14: C1 L1 R1 R2 R3)."""
+    have = set(car.struts[car.tuned[0]].parameter_names)
+    return tuple(n for n in bounds if n in have)
 
 
 def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
@@ -92,18 +92,27 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     return names, res, objective, passive_rms
 
 
-def evaluate_conditions(exp, values: dict[str, float]) -> list[dict]:
-    """Metric rows for passive and optimised on the optimisation road and each evaluate condition."""
+def evaluate_conditions(exp, values: dict[str, float], configured: bool = False) -> list[dict]:
+    """Metric rows on the optimisation road and each evaluate condition.
+
+    Cases: ``passive``, ``optimised`` (the car with ``values``) and, with ``configured``, the car with
+    the config's own ``suspension.values`` (e.g. the paper's Table 2), so published and optimised
+    networks are both evaluated in our model. ``change_pct`` is against passive.
+    """
     from suspbench.config.build import road_class_label
 
-    car = exp.car.with_values(values)
+    cars = [("optimised", exp.car.with_values(values))]
+    if configured:
+        cars.append(("configured", exp.car))
     rows: list[dict] = []
 
-    def add(condition, excitation, road_class, speed, stat, pas, opt):
+    def add(condition, excitation, road_class, speed, stat, results):
+        pas = results["passive"]
         for m in METRICS:
-            p, o = float(pas[m]), float(opt[m])
-            change = 100.0 * (o - p) / p if p != 0 else None
-            for case, v, ch in (("passive", p, None), ("optimised", o, change)):
+            p = float(pas[m])
+            for case, res in results.items():
+                v = float(res[m])
+                ch = None if case == "passive" or p == 0 else 100.0 * (v - p) / p
                 rows.append(
                     {
                         "case": case,
@@ -120,18 +129,20 @@ def evaluate_conditions(exp, values: dict[str, float]) -> list[dict]:
                 )
 
     def random(name, road, road_class):
-        pas = {k: v[0] for k, v in spectral.rms(exp.passive, road).items()}
-        opt = {k: v[0] for k, v in spectral.rms(car, road).items()}
-        add(name, "random", road_class, road.speed, "rms", pas, opt)
+        results = {"passive": {k: v[0] for k, v in spectral.rms(exp.passive, road).items()}}
+        for case, car in cars:
+            results[case] = {k: v[0] for k, v in spectral.rms(car, road).items()}
+        add(name, "random", road_class, road.speed, "rms", results)
 
     random("optimisation", exp.road, road_class_label(exp.config))
     for cond in exp.conditions:
         if cond.excitation == "random":
             random(cond.name, cond.road, cond.road_class)
         else:
-            pas = timedomain.pulse_p2p(exp.passive, cond.pulse, cond.dt)
-            opt = timedomain.pulse_p2p(car, cond.pulse, cond.dt)
-            add(cond.name, "pulse", None, cond.speed_mps, "p2p", pas, opt)
+            results = {"passive": timedomain.pulse_p2p(exp.passive, cond.pulse, cond.dt)}
+            for case, car in cars:
+                results[case] = timedomain.pulse_p2p(car, cond.pulse, cond.dt)
+            add(cond.name, "pulse", None, cond.speed_mps, "p2p", results)
     return rows
 
 
@@ -189,7 +200,8 @@ def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
                 "at_bound": flags.get(n),
             }
         )
-    metrics = evaluate_conditions(exp, values)
+    configured = bool(names) and all(n in strut.values for n in names)
+    metrics = evaluate_conditions(exp, values, configured)
     wall = time.perf_counter() - t0
     return {
         "job": {
@@ -254,11 +266,14 @@ def summary(part: dict) -> dict:
     out["metrics"]["change_pct"] = {"rms": {}, "p2p": {}}
     first_pulse = next((r["condition"] for r in res.get("metrics", []) if r["excitation"] == "pulse"), None)
     for r in res.get("metrics", []):
-        case = "passive" if r["case"] == "passive" else "candidate"
         cond = out["conditions"].setdefault(
             r["condition"],
             {"excitation": r["excitation"], "speed_mps": r["speed_mps"], "road_class": r["road_class"]},
         )
+        if r["case"] == "configured":  # the config's own values (e.g. the paper's Table 2)
+            cond.setdefault("configured", {})[r["metric"]] = r["value"]
+            continue
+        case = "passive" if r["case"] == "passive" else "candidate"
         cond.setdefault(case, {})[r["metric"]] = r["value"]
         if case == "candidate":
             cond.setdefault("change_pct", {})[r["metric"]] = r["change_pct"]

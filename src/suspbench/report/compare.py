@@ -157,13 +157,18 @@ def swept_path(column: str) -> str | None:
 
 
 def _variant_columns(done: pd.DataFrame) -> list[str]:
-    """Swept columns other than seeds and the network that vary between done jobs."""
+    """Swept columns, other than seeds, that vary between done jobs of the same network.
+
+    A path zipped with the network (e.g. each network's starting ``suspension.values``) takes one value per
+    network and is not a variant; a road class or speed swept across networks is.
+    """
     cols = []
+    net = done["network"].astype(str)
     for c in done.columns:
         path = swept_path(c)
         if path is None or path.split(".")[-1].endswith("seed") or path == "suspension.network":
             continue
-        if done[c].astype(str).nunique() > 1:
+        if len(done) and done[c].astype(str).groupby(net).nunique().max() > 1:
             cols.append(c)
     return cols
 

@@ -131,6 +131,15 @@ class Evidence:
             return None
         return float(hit["objective"].iloc[0])
 
+    def degenerate(self, network: str) -> str | None:
+        """The optimiser's degeneracy flag of the network's best job ("network port shorted ...")."""
+        hit = self.best[self.best["network"] == network]
+        if hit.empty or "degenerate" not in self.res.jobs.columns:
+            return None
+        jobs = self.res.jobs.set_index(self.res.jobs["job_id"].astype(str))
+        v = jobs.loc[hit["job_id"].iloc[0], "degenerate"]
+        return v if isinstance(v, str) and v else None
+
     def parameters(self) -> pd.DataFrame | None:
         try:
             return compare.parameter_long(self.res)
@@ -376,9 +385,12 @@ def _ranking_claim(
     if any(v is None for v in objs.values()):
         return Claim(cid, where, text, PENDING, _needs("objective values", ev), cmd)
     ok = all(objs[winner] < objs[o] for o in present)
-    shown = ", ".join(f"{n} {objs[n]:.4f}" for n in (winner, *present))
+    shown = ", ".join(f"{n} {objs[n]:.6g}" for n in (winner, *present))
     missing = [o for o in others if o not in present]
     extra = f"; not run: {', '.join(missing)}" if missing else ""
+    degenerate = [n for n in (winner, *present) if ev.degenerate(n)]
+    if degenerate:
+        extra += f"; degenerate optimum (network switched off) for: {', '.join(degenerate)}"
     return Claim(
         cid,
         where,

@@ -88,7 +88,7 @@ def fmt_value(v: Any, kind: str = "value") -> str:
     if kind == "int":
         return str(int(v))
     if kind == "pct":
-        return f"{float(v):.1f}"
+        return f"{float(v) + 0.0:.1f}".replace("-0.0", "0.0")
     if isinstance(v, str):
         return v
     x = float(v)

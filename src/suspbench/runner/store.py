@@ -133,7 +133,7 @@ SCHEMA: dict[str, tuple[Column, ...]] = {
     ),
     "metrics": _cols(
         ("job_id", "string", NO_UNIT, "job id (see jobs.parquet)"),
-        ("case", "string", NO_UNIT, "'passive' or 'optimised'"),
+        ("case", "string", NO_UNIT, "'passive', 'optimised' or 'configured' (the config's own values)"),
         ("condition", "string", NO_UNIT, "evaluation condition, e.g. 'optimisation', 'random_20mps'"),
         ("excitation", "string", NO_UNIT, "'random' or 'pulse'"),
         ("road_class", "string", NO_UNIT, "ISO 8608 road class (A-H), null if none (pulse)"),

@@ -1,0 +1,117 @@
+"""suspbench report reproduction: REPRODUCTION.md from results and paper data, with TODO hooks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from report_fixtures import synthetic_results
+from suspbench.cli import app
+from suspbench.report import paper, reproduction
+
+runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def two_networks(tmp_path_factory):
+    return synthetic_results(tmp_path_factory.mktemp("rep"), seeds=(1, 2))
+
+
+@pytest.fixture(scope="module")
+def all_networks(tmp_path_factory):
+    return synthetic_results(tmp_path_factory.mktemp("rep_all"), networks=paper.PAPER_NETWORKS)
+
+
+def claim(cl, cid):
+    return next(c for c in cl if c.cid == cid)
+
+
+def test_report_sections_and_determinism(two_networks):
+    a = reproduction.build_report(two_networks)
+    b = reproduction.build_report(two_networks)
+    assert a == b
+    for heading in (
+        "# Reproduction report",
+        "## Verdict",
+        "## Claims",
+        "## Interpretations",
+        "## Tables: paper vs ours",
+    ):
+        assert heading in a
+    for topic in (
+        "Units of Table 2",
+        "Road model and calibration",
+        "Rear-wheel delay",
+        "Left/right coherence",
+        "Optimisation and evaluation speeds",
+        "Pulse shape",
+        "Networks (b)-(f)",
+    ):
+        assert f"### {topic}" in a
+    for t in ("Table 2:", "Table 3 and Table 4:", "Table 6:", "Table 7:"):
+        assert f"### {t}" in a
+    # the only time is the one from the results
+    assert "2024-01-01T00:01:02+00:00" in a
+
+
+def test_verdicts_from_physics_and_paper_data(two_networks):
+    ev = reproduction.Evidence(reproduction.compare.load_results(two_networks), "r")
+    cl = reproduction.claims(ev)
+    assert {c.verdict for c in cl} <= set(reproduction.VERDICTS)
+    assert len({c.cid for c in cl}) == len(cl)
+    # Eqs. 9-10 are right, but the impedance is biquadratic: no higher order for the bridge
+    assert claim(cl, "S2.1").verdict == reproduction.REPRODUCED
+    assert claim(cl, "S2.2").verdict == reproduction.NOT_REPRODUCED
+    assert claim(cl, "S2.5").verdict == reproduction.NOT_REPRODUCED
+    assert claim(cl, "S2.4").verdict == reproduction.REPRODUCED
+    # road-test claims are not testable here, and say so with the paper's own arithmetic
+    a2 = claim(cl, "A2")
+    assert a2.verdict == reproduction.NOT_TESTABLE and "21.4 %" in a2.evidence
+    # TODO hooks: networks this directory does not hold
+    assert claim(cl, "S4.1").verdict == reproduction.PENDING
+    assert "TODO" in claim(cl, "S4.1").evidence
+    # synthetic: bridge_a improves sws_lr by 4.1 % at 20 m/s, far from the paper's 25.8 %
+    s44 = claim(cl, "S4.4")
+    assert s44.verdict == reproduction.NOT_REPRODUCED and "25.8 %" in s44.evidence
+    assert "--paper" in s44.command and "compare r " in s44.command
+    assert claim(cl, "S4.3").verdict == reproduction.REPRODUCED  # synthetic bridge_a objective < sp_d
+
+
+def test_hooks_fill_in_with_all_networks(all_networks):
+    ev = reproduction.Evidence(reproduction.compare.load_results(all_networks), "r")
+    cl = reproduction.claims(ev)
+    assert not [c.cid for c in cl if c.verdict == reproduction.PENDING]
+    assert claim(cl, "S4.1").verdict == reproduction.REPRODUCED
+    assert claim(cl, "A1").verdict == reproduction.REPRODUCED
+
+
+def test_improvement_criterion():
+    assert reproduction.improvement_ok(25.0, 25.8)
+    assert reproduction.improvement_ok(20.0, 25.8)  # within 25 % of 25.8
+    assert not reproduction.improvement_ok(15.0, 25.8)
+    assert reproduction.improvement_ok(1.0, 1.8)  # within 1 point
+    assert not reproduction.improvement_ok(-0.5, 1.8)  # wrong sign
+    assert reproduction.improvement_ok(-4.0, -4.9)
+
+
+def test_cli_writes_the_report(two_networks, tmp_path):
+    out = tmp_path / "REPRODUCTION.md"
+    r = runner.invoke(app, ["report", "reproduction", str(two_networks), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    assert out.read_text(encoding="utf-8") == reproduction.build_report(two_networks)
+    r = runner.invoke(app, ["report", "reproduction", str(tmp_path / "nothing"), "--out", str(out)])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1
+
+
+@pytest.mark.skipif(
+    not (ROOT / "results" / "paper" / "jobs.parquet").exists() or not (ROOT / "REPRODUCTION.md").exists(),
+    reason="no committed results/paper and REPRODUCTION.md yet (make reproduce)",
+)
+def test_committed_report_matches_committed_results(monkeypatch):
+    monkeypatch.chdir(ROOT)
+    assert reproduction.build_report("results/paper") == (ROOT / "REPRODUCTION.md").read_text(
+        encoding="utf-8"
+    )
