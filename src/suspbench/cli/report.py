@@ -95,6 +95,9 @@ def compare_cmd(
     paper: Annotated[
         bool, typer.Option("--paper", help="Put the paper's published values first, side by side.")
     ] = False,
+    case: Annotated[
+        str, typer.Option(help="optimised | configured (the config's own values, e.g. Table 2).")
+    ] = "optimised",
     root: Annotated[Path, typer.Option(help="Where to look for the most recent results.")] = Path("results"),
 ) -> None:
     """Paper-shaped tables (Table 2, Tables 3/4, Table 7) from results; improvement % positive = better."""
@@ -115,6 +118,7 @@ def compare_cmd(
         aggregate=aggregate,
         networks=compare.parse_list(networks) or None,
         with_paper=paper,
+        case=case,
     )
     emit(tables, fmt)
 

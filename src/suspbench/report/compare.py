@@ -66,6 +66,14 @@ DISPLAY_UNITS: dict[str, tuple[str, float]] = {
 }
 #: The paper's condition per statistic: Tables 3/4 at 20 m/s random, Table 7 at 20 km/h pulse.
 PAPER_DEFAULT_SPEED: dict[str, float] = {"rms": 20.0, "p2p": 20.0 / 3.6}
+#: Non-passive cases of metrics.parquet: the optimised values, and the config's own values (Table 2).
+CASES: tuple[str, ...] = ("optimised", "configured")
+CASE_LABELS: dict[str, str] = {
+    "optimised": "optimised values",
+    "configured": "the config's values (e.g. Table 2)",
+}
+#: A passive value below this (SI) is numerically zero (e.g. roll on a pulse that is equal on both tracks).
+ZERO_TOL = 1e-9
 
 
 # ----------------------------------------------------------------------------------------------- loading
@@ -325,6 +333,14 @@ LONG_METRIC_COLUMNS = (
 )
 
 
+def check_case(res: Results, case: str) -> str:
+    if case not in CASES:
+        raise UserError("--case", case, f"one of {', '.join(CASES)}")
+    if case != "optimised" and not (res.metrics["case"] == case).any():
+        raise UserError("--case", case, f"a case present in {res.path / 'metrics.parquet'}")
+    return case
+
+
 def metric_long(
     res: Results,
     statistic: str,
@@ -332,8 +348,12 @@ def metric_long(
     metrics: list[str] | None = None,
     aggregate: str = "best",
     networks: list[str] | None = None,
+    case: str = "optimised",
 ) -> pd.DataFrame:
-    """One row per (group, metric): passive, the group's value (over seeds), spread, improvement %."""
+    """One row per (group, metric): passive, the group's value (over seeds), spread, improvement %.
+
+    The improvement is NaN where the passive value is numerically zero (below :data:`ZERO_TOL`).
+    """
     if aggregate not in AGGREGATES:
         raise UserError("--aggregate", aggregate, f"one of {', '.join(AGGREGATES)}")
     metrics = list(metrics or PAPER_METRICS)
@@ -345,7 +365,7 @@ def metric_long(
         jobs = list(g["job_id"])
         best = jobs[0]
         sub = m[m["job_id"].isin(jobs)]
-        opt = sub[sub["case"] == "optimised"].pivot_table(index="job_id", columns="metric", values="value")
+        opt = sub[sub["case"] == case].pivot_table(index="job_id", columns="metric", values="value")
         pas = sub[sub["case"] == "passive"].pivot_table(index="job_id", columns="metric", values="value")
         for metric in metrics:
             ov = opt[metric] if metric in opt else pd.Series(dtype=float)
@@ -365,7 +385,9 @@ def metric_long(
                     "std": std,
                     "min": lo,
                     "max": hi,
-                    "improvement_pct": float(-change_pct(value, passive)),
+                    "improvement_pct": (
+                        float(-change_pct(value, passive)) if abs(passive) >= ZERO_TOL else math.nan
+                    ),
                     "best_job": best,
                 }
             )
@@ -485,11 +507,13 @@ def metric_table(
     metrics: list[str] | None = None,
     aggregate: str = "best",
     networks: list[str] | None = None,
+    case: str = "optimised",
 ) -> Table:
     """Tables 3/4 (rms) or Table 7 (p2p): rows = metrics, passive next to each network."""
     excitation = excitation or {v: k for k, v in STATISTICS.items()}[statistic]
+    check_case(res, case)
     cond = select_condition(res, statistic, excitation, speed, condition)
-    long = metric_long(res, statistic, cond, metrics, aggregate, networks)
+    long = metric_long(res, statistic, cond, metrics, aggregate, networks, case)
     groups = list(dict.fromkeys(long["group"]))
     spread = long["n"].max() > 1
     # one passive column when every group has the same passive value (they should: passive is per condition)
@@ -524,9 +548,15 @@ def metric_table(
     ref = paper_reference(statistic, str(first["excitation"]), float(first["speed_mps"]))
     stat = {"rms": "RMS", "p2p": "Peak-to-peak"}[statistic]
     title = f"{stat} on {describe_condition(res, cond)}; improvement % vs passive (positive = better)"
-    notes = [IMPROVEMENT_NOTE, f"results: {res.path}"]
+    notes = [IMPROVEMENT_NOTE, f"results: {res.path}", f"network values: {CASE_LABELS[case]} (case '{case}')"]
     if ref:
         notes.append(f"paper counterpart: {ref}")
+    zero = long[long["passive"].abs() < ZERO_TOL].drop_duplicates("metric")
+    if len(zero):
+        notes.append(
+            "numerically zero passive value, improvement not shown: "
+            + ", ".join(f"{r.metric} ({r.passive:.2g})" for r in zero.itertuples())
+        )
     if not shared:
         notes.append("passive values differ between groups (different roads), so each group shows its own")
     for n in (_seed_note(job_groups(res, networks), aggregate), _failed_note(res)):
@@ -727,6 +757,7 @@ def compare_tables(
     aggregate: str = "best",
     networks: list[str] | None = None,
     with_paper: bool = False,
+    case: str = "optimised",
 ) -> list[Table]:
     """What ``suspbench compare`` prints: one dir -> paper-shaped; several (or --paper) -> side by side."""
     if kind not in TABLE_KINDS:
@@ -741,7 +772,7 @@ def compare_tables(
             return [parameter_table(r, aggregate, networks)]
         if kind == "objective":
             return [objective_table(r, aggregate, networks)]
-        return [metric_table(r, kind, excitation, speed, condition, metrics, aggregate, networks)]
+        return [metric_table(r, kind, excitation, speed, condition, metrics, aggregate, networks, case)]
 
     labels = _source_labels(results)
     notes = [f"{lab}: {r.path}" for lab, r in zip(labels, results, strict=True)]
@@ -774,7 +805,8 @@ def compare_tables(
     exc = excitation or {v: k for k, v in STATISTICS.items()}[statistic]
     conds = [select_condition(r, statistic, exc, speed, condition) for r in results]
     for lab, r, c in zip(labels, results, conds, strict=True):
-        sources.append((lab, _with_passive(metric_long(r, statistic, c, metrics, aggregate, networks))))
+        check_case(r, case)
+        sources.append((lab, _with_passive(metric_long(r, statistic, c, metrics, aggregate, networks, case))))
         notes.append(f"{lab}: condition {describe_condition(r, c)}")
     if with_paper:
         first = results[0].metrics[results[0].metrics["condition"] == conds[0]].iloc[0]
@@ -788,5 +820,6 @@ def compare_tables(
         else:
             sources.insert(0, ("paper", _with_passive(plong)))
             notes.append(f"paper: {ref}, in SI units")
+    notes.append(f"network values: {CASE_LABELS[case]} (case '{case}')")
     stat = {"rms": "RMS", "p2p": "Peak-to-peak"}[statistic]
     return [side_by_side(sources, ["group", "metric"], f"{stat} side by side", notes)]

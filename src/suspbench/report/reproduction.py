@@ -40,6 +40,8 @@ VERDICTS: tuple[str, ...] = (REPRODUCED, NOT_REPRODUCED, NOT_TESTABLE, PENDING)
 TOL_PP = 1.0  # percentage points
 TOL_REL = 0.25  # of the paper's improvement
 PARAM_TOL_PCT = 10.0  # Table 2 element values
+EPS_PP = 0.05  # an improvement (or a difference of two) counts only from half the printed 0.1 %
+OBJ_EPS = 1e-6  # Eq. 13 objectives closer than this are a tie
 BRIDGES = ("bridge_a", "bridge_b", "bridge_c")
 SERIES_PARALLEL = ("sp_d", "sp_e", "sp_f")
 V20MPS = 20.0
@@ -59,7 +61,9 @@ class Claim:
 
 
 def _pct(x: float | None) -> str:
-    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.1f} %"
+    if x is None or (isinstance(x, float) and math.isnan(x)):
+        return "-"
+    return f"{x + 0.0:.1f} %".replace("-0.0 %", "0.0 %")
 
 
 def _num(x: float | None) -> str:
@@ -98,24 +102,32 @@ class Evidence:
         except UserError:
             return None
 
-    def long(self, statistic: str, excitation: str, speed: float) -> pd.DataFrame | None:
-        key = (statistic, excitation, speed)
+    @functools.cached_property
+    def cases(self) -> tuple[str, ...]:
+        """Non-passive cases in the results: ``optimised`` and, if evaluated, ``configured`` (Table 2)."""
+        present = set(self.res.metrics["case"])
+        return tuple(c for c in compare.CASES if c in present)
+
+    def long(self, statistic: str, excitation: str, speed: float, case: str = "optimised"):
+        key = (statistic, excitation, speed, case)
         if key not in self._long:
-            cond = self.condition(*key)
+            cond = self.condition(statistic, excitation, speed)
             self._long[key] = (
-                None if cond is None else compare.metric_long(self.res, statistic, cond, list(PAPER_METRICS))
+                None
+                if cond is None or case not in self.cases
+                else compare.metric_long(self.res, statistic, cond, list(PAPER_METRICS), case=case)
             )
         return self._long[key]
 
-    def row(self, network: str, metric: str, statistic: str, excitation: str, speed: float):
-        lg = self.long(statistic, excitation, speed)
+    def row(self, network, metric, statistic, excitation, speed, case="optimised"):
+        lg = self.long(statistic, excitation, speed, case)
         if lg is None:
             return None
         hit = lg[(lg["group"] == network) & (lg["metric"] == metric)]
         return None if hit.empty else hit.iloc[0]
 
-    def improvement(self, network: str, metric: str, statistic: str, excitation: str, speed: float):
-        r = self.row(network, metric, statistic, excitation, speed)
+    def improvement(self, network, metric, statistic, excitation, speed, case="optimised"):
+        r = self.row(network, metric, statistic, excitation, speed, case)
         return None if r is None or pd.isna(r["improvement_pct"]) else float(r["improvement_pct"])
 
     def passive(self, metric: str, statistic: str, excitation: str, speed: float):
@@ -270,37 +282,48 @@ def _paper_vs_ours_metrics(
     pub = paper.paper_data()
     pub = pub[pub["table"].isin(tables)].drop_duplicates(["network", "metric"])
     cond = ev.condition(statistic, excitation, speed)
+    cases = ev.cases or ("optimised",)
+    label = {"optimised": "ours", "configured": "ours @T2"}
     rows = []
     for r in pub.itertuples():
-        if r.network == "passive":
-            ours = ev.passive(r.metric, statistic, excitation, speed)
-            p_imp = o_imp = None
-        else:
-            row = ev.row(r.network, r.metric, statistic, excitation, speed)
-            ours = None if row is None else float(row["value"])
+        p_imp = None
+        if r.network != "passive":
             p_imp = (
                 float(r.improvement_pct)
                 if not pd.isna(r.improvement_pct)
                 else paper.paper_improvement(int(r.table), r.network, r.metric)
             )
-            o_imp = None if row is None else float(row["improvement_pct"])
-        delta = None if ours is None else 100.0 * (ours - r.value_si) / r.value_si
-        rows.append([r.network, r.metric, r.unit_si, r.value_si, ours, delta, p_imp, o_imp])
+        row: list = [r.network, r.metric, r.unit_si, r.value_si, p_imp]
+        for case in cases:
+            if r.network == "passive":
+                ours, o_imp = ev.passive(r.metric, statistic, excitation, speed), None
+            else:
+                hit = ev.row(r.network, r.metric, statistic, excitation, speed, case)
+                ours = None if hit is None else float(hit["value"])
+                o_imp = None if hit is None else float(hit["improvement_pct"])
+            delta = None if ours is None else 100.0 * (ours - r.value_si) / r.value_si
+            row += [ours, delta, o_imp]
+        rows.append(row)
     cols = [
         Column("network", "text"),
         Column("metric", "text"),
         Column("unit", "text"),
         Column("paper"),
-        Column("ours"),
-        Column("Δ % (ours vs paper)", "pct"),
         Column("paper impr. %", "pct"),
-        Column("ours impr. %", "pct"),
     ]
+    for case in cases:
+        cols += [
+            Column(label[case]),
+            Column(f"Δ % {label[case]}", "pct"),
+            Column(f"{label[case]} impr. %", "pct"),
+        ]
     names = " and ".join(f"Table {t}" for t in tables)
     stat = {"rms": "RMS", "p2p": "peak-to-peak"}[statistic]
     title = f"{names}: {stat}, {excitation} at {speed:.4g} m/s ({speed * 3.6:.4g} km/h), paper vs ours"
     notes = [
-        compare.IMPROVEMENT_NOTE + "; the paper's is computed from its printed values where it prints none"
+        compare.IMPROVEMENT_NOTE + "; the paper's is computed from its printed values where it prints none",
+        "ours: our optimised values (best seed); ours @T2: the paper's Table 2 values in our model; "
+        "Δ % = (ours - paper) / paper",
     ]
     if cond is None:
         notes.append(_needs(f"a {excitation} {statistic} condition at {speed:.4g} m/s", ev))
@@ -366,10 +389,21 @@ def _improvement_claim(
         )
     ok = improvement_ok(ours, published)
     ev_text = (
-        f"ours {ours:.1f} % vs paper {published:.1f} % (criterion: same sign, within "
+        f"ours (optimised) {_pct(ours)} vs paper {published:.1f} % (criterion: same sign, within "
         f"{max(TOL_PP, TOL_REL * abs(published)):.1f} points)"
     )
+    t2 = ev.improvement(network, metric, statistic, excitation, speed, "configured")
+    if t2 is not None:
+        ev_text += f"; with Table 2's values in our model: {_pct(t2)}"
+    ev_text += _degenerate_note(ev, (network,))
     return Claim(cid, where, text, REPRODUCED if ok else NOT_REPRODUCED, ev_text, cmd)
+
+
+def _degenerate_note(ev: Evidence, networks) -> str:
+    flagged = [n for n in networks if ev.degenerate(n)]
+    if not flagged:
+        return ""
+    return f"; degenerate optimum for {', '.join(flagged)}: {ev.degenerate(flagged[0])}"
 
 
 def _ranking_claim(
@@ -384,13 +418,11 @@ def _ranking_claim(
     objs = {n: ev.objective(n) for n in (winner, *present)}
     if any(v is None for v in objs.values()):
         return Claim(cid, where, text, PENDING, _needs("objective values", ev), cmd)
-    ok = all(objs[winner] < objs[o] for o in present)
+    ok = all(objs[winner] < objs[o] - OBJ_EPS for o in present)
     shown = ", ".join(f"{n} {objs[n]:.6g}" for n in (winner, *present))
     missing = [o for o in others if o not in present]
     extra = f"; not run: {', '.join(missing)}" if missing else ""
-    degenerate = [n for n in (winner, *present) if ev.degenerate(n)]
-    if degenerate:
-        extra += f"; degenerate optimum (network switched off) for: {', '.join(degenerate)}"
+    extra += _degenerate_note(ev, (winner, *present))
     return Claim(
         cid,
         where,
@@ -427,9 +459,20 @@ def _sign_claim(
     vals = {(n, m): ev.improvement(n, m, statistic, excitation, speed) for n in present for m in metrics}
     if not present or any(v is None for v in vals.values()):
         return Claim(cid, where, text, PENDING, _needs(f"{', '.join(networks)} at {speed:.4g} m/s", ev), cmd)
-    ok = all((v < 0) if worse else (v > 0) for v in vals.values())
-    shown = ", ".join(f"{n} {m} {v:.1f} %" for (n, m), v in vals.items())
-    return Claim(cid, where, text, REPRODUCED if ok else NOT_REPRODUCED, f"ours (impr. %): {shown}", cmd)
+    ok = all((v <= -EPS_PP) if worse else (v >= EPS_PP) for v in vals.values())
+    shown = ", ".join(f"{n} {m} {_pct(v)}" for (n, m), v in vals.items())
+    t2 = {k: ev.improvement(*k, statistic, excitation, speed, "configured") for k in vals}
+    extra = ""
+    if all(v is not None for v in t2.values()) and "configured" in ev.cases:
+        extra = "; with Table 2's values: " + ", ".join(f"{n} {m} {_pct(v)}" for (n, m), v in t2.items())
+    return Claim(
+        cid,
+        where,
+        text,
+        REPRODUCED if ok else NOT_REPRODUCED,
+        f"ours, optimised (impr. %): {shown}{extra}{_degenerate_note(ev, present)}",
+        cmd,
+    )
 
 
 def _rear_vs_front_claim(
@@ -446,8 +489,8 @@ def _rear_vs_front_claim(
         return Claim(
             cid, where, text, PENDING, _needs(f"bridge_a on {excitation} at {speed:.4g} m/s", ev), cmd
         )
-    ok = imp["sws_lr"] > imp["sws_lf"] and imp["dtl_lr"] > imp["dtl_lf"]
-    shown = ", ".join(f"{m} {v:.1f} %" for m, v in imp.items())
+    ok = imp["sws_lr"] > imp["sws_lf"] + EPS_PP and imp["dtl_lr"] > imp["dtl_lf"] + EPS_PP
+    shown = ", ".join(f"{m} {_pct(v)}" for m, v in imp.items()) + _degenerate_note(ev, ("bridge_a",))
     return Claim(
         cid,
         where,
@@ -757,7 +800,7 @@ def claims(ev: Evidence) -> list[Claim]:
                 if a is None or d is None:
                     missing = True
                     continue
-                n += a > d
+                n += a > d + EPS_PP
             wins.append((stat, n))
             total += n
         if missing:
@@ -901,10 +944,11 @@ def interpretations(ev: Evidence) -> list[tuple[str, str, str]]:
             "Pulse shape",
             f"{_cfg_get(pulse, 'shape')} bump, height {_fmt(_cfg_get(pulse, 'height'))} m, length "
             f"{_fmt(_cfg_get(pulse, 'length'))} m, at {_fmt(_cfg_get(pulse, 'speed'))} m/s (the "
-            "config's `pulse`; "
-            "evaluate conditions may override it)",
+            "config's `pulse`; evaluate conditions may override it), the same on both tracks",
             "the paper gives no pulse; Table 7 is a road-test measurement, so our pulse peak-to-peak values "
-            "are comparable in trend only, not in magnitude.",
+            "are comparable in trend only, not in magnitude. A bump equal on both tracks excites no roll: our "
+            "roll peak-to-peak is numerically zero and its improvement is not shown, while the road test's "
+            "4.97 rad/s² reflects the real road's left/right differences.",
         ),
         (
             "Networks (b)-(f)",
