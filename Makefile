@@ -33,7 +33,8 @@ bench: $(STAMP)
 
 reproduce: $(STAMP)
 	$(BIN)/suspbench optimise configs/paper.yaml
-	$(BIN)/suspbench report reproduction results/paper --out REPRODUCTION.md
+	$(BIN)/suspbench optimise configs/paper_de.yaml --quiet
+	$(BIN)/suspbench report reproduction results/paper --crosscheck results/paper_de --out REPRODUCTION.md
 
 clean:
 	rm -rf $(VENV) .pytest_cache build src/*.egg-info

@@ -34,8 +34,14 @@ ITERATIONS = 5
 _NET_INDEX = {n: i for i, n in enumerate(paper.PAPER_NETWORKS)}
 
 
+#: The pulse is equal on both tracks, so its roll is numerically zero (as in a real run).
+PULSE_ROLL = 2.5e-13
+
+
 def passive_value(condition: str, metric: str) -> float:
     """Synthetic passive value: Table 3's at 20 m/s (right = left), scaled for the other conditions."""
+    if condition == "pulse_20kmh" and metric == "roll_acc":
+        return PULSE_ROLL
     base = paper.paper_value(3, "passive", metric.replace("_rf", "_lf").replace("_rr", "_lr"))
     return (
         base * {"optimisation": 0.5, "random_20mps": 1.0, "random_20kmh": 0.5, "pulse_20kmh": 4.0}[condition]
@@ -87,10 +93,11 @@ def job_result(network: str, seed: int, status: str = "done") -> dict:
     metrics = []
     for cond, exc, speed in CONDITIONS:
         stat = STATISTICS[exc]
-        for case in ("passive", "optimised"):
+        for case in ("passive", "optimised", "configured"):
             for m in METRICS:
                 p = passive_value(cond, m)
-                v = p if case == "passive" else p * factor(network, seed, m)
+                # configured = the config's own (Table 2) values: the seed-0 factor
+                v = p if case == "passive" else p * factor(network, seed if case == "optimised" else 0, m)
                 metrics.append(
                     {
                         "case": case,

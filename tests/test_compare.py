@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
 
 import pandas as pd
@@ -12,6 +13,7 @@ import pytest
 from typer.testing import CliRunner
 
 from report_fixtures import (
+    PULSE_ROLL,
     _job,
     element_values,
     factor,
@@ -93,6 +95,25 @@ def test_p2p_table_is_the_pulse(one_seed):
     assert any("Table 7" in n for n in t.notes)
     r = row_of(t, "body_acc")
     assert r["passive"] == pytest.approx(passive_value("pulse_20kmh", "body_acc"))
+
+
+def test_configured_case_and_numerically_zero_passive(one_seed):
+    res = compare.load_results(one_seed)
+    t = compare.metric_table(res, "rms", case="configured", metrics=["sws_lr"])
+    r = row_of(t, "sws_lr")
+    expected = passive_value("random_20mps", "sws_lr") * factor("bridge_a", 0, "sws_lr")
+    assert r["bridge_a"] == pytest.approx(expected)
+    assert any("case 'configured'" in n for n in t.notes)
+    with pytest.raises(UserError, match="--case"):
+        compare.metric_table(res, "rms", case="table2")
+    # roll on a pulse equal on both tracks: the passive value is numerically zero, no improvement shown
+    p = compare.metric_table(res, "p2p")
+    roll = row_of(p, "roll_acc")
+    assert roll["passive"] == pytest.approx(PULSE_ROLL)
+    assert math.isnan(roll["bridge_a impr. %"])
+    assert any("numerically zero passive value" in n and "roll_acc" in n for n in p.notes)
+    r = runner.invoke(app, ["compare", str(one_seed), "--case", "configured", "--format", "csv"])
+    assert r.exit_code == 0, r.output
 
 
 def test_condition_selection(one_seed):

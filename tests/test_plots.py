@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from typer.testing import CliRunner
 
-from report_fixtures import small_real_run, synthetic_results
+from report_fixtures import _job, job_result, small_real_run, synthetic_results, write_results
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.report import plots
@@ -73,3 +73,13 @@ def test_cli(synthetic, tmp_path):
     check_image(out)
     r = runner.invoke(app, ["plot", str(synthetic), "--kind", "nope"])
     assert r.exit_code == 2 and r.stderr.startswith("error: --kind")
+
+
+def test_impedance_of_a_shorted_port(tmp_path):
+    """An optimum that shorts the port (Z = 0, the 'switched off' network) still plots, and says so."""
+    r = job_result("bridge_a", 1)
+    for p in r["parameters"]:
+        if p["element"] in ("R1", "R2"):
+            p["value"] = 0.0
+    d = write_results(tmp_path / "short", [_job("bridge_a", 1, "short")], [r])
+    check_image(plots.plot(d, "impedance", out=tmp_path / "z.png"))

@@ -106,12 +106,9 @@ def test_cli_writes_the_report(two_networks, tmp_path):
     assert r.exit_code == 2 and r.stderr.count("\n") == 1
 
 
-@pytest.mark.skipif(
-    not (ROOT / "results" / "paper" / "jobs.parquet").exists() or not (ROOT / "REPRODUCTION.md").exists(),
-    reason="no committed results/paper and REPRODUCTION.md yet (make reproduce)",
-)
 def test_committed_report_matches_committed_results(monkeypatch):
+    """REPRODUCTION.md is generated from the committed results (make reproduce), never edited by hand."""
     monkeypatch.chdir(ROOT)
-    assert reproduction.build_report("results/paper") == (ROOT / "REPRODUCTION.md").read_text(
-        encoding="utf-8"
-    )
+    assert (ROOT / "results" / "paper" / "jobs.parquet").exists(), "run make reproduce and commit results/"
+    text = reproduction.build_report("results/paper", "results/paper_de")
+    assert text == (ROOT / "REPRODUCTION.md").read_text(encoding="utf-8")

@@ -113,16 +113,23 @@ def bench_sweep() -> dict[str, float]:
 
     cfg_path = os.path.join(os.getcwd(), "configs", "paper.yaml")
     jobs = expand(load_config(cfg_path))
+    # the speed-up matrix: the same six jobs with 4x the iterations, so that jobs are long enough for
+    # the measurement to be about parallel scaling rather than worker start-up (~1 s per spawn)
+    long_jobs = expand(load_config(cfg_path, ["optimise.pso.iterations=400"]))
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        run_jobs(jobs, os.path.join(tmp, "w2"), workers=2, quiet=True, progress=False)
+        run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
         t0 = time.perf_counter()
-        run_jobs(jobs, os.path.join(tmp, "w1"), workers=1, quiet=True, progress=False)
+        run_jobs(long_jobs, os.path.join(tmp, "w2"), workers=2, quiet=True, progress=False)
+        t2 = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        run_jobs(long_jobs, os.path.join(tmp, "w1"), workers=1, quiet=True, progress=False)
         t1 = time.perf_counter() - t0
-    out["sweep_1_worker_s"] = t1
-    out["speedup_2_workers"] = t1 / out["paper_sweep_s"]
+    out["sweep6_1_worker_s"] = t1
+    out["sweep6_2_workers_s"] = t2
+    out["speedup_2_workers"] = t1 / t2
     return out
 
 

@@ -153,8 +153,7 @@ def _report(out_dir: Path, job_ids: list[str], as_json: bool) -> None:
                 ch = cond["change_pct"].get(m)
                 chs = "" if ch is None else f"{ch:+9.3f}"
                 c = f" {conf[m]:12.6g}" if conf else ""
-                typer.echo(
-                    f"    {m:10s} {UNITS[m]:8s} {cond['passive'][m]:12.6g} {cond['candidate'][m]:12.6g} {chs}{c}"
-                )
+                pas, opt = cond["passive"][m], cond["candidate"][m]
+                typer.echo(f"    {m:10s} {UNITS[m]:8s} {pas:12.6g} {opt:12.6g} {chs}{c}")
         if any(c.get("configured") for c in s["conditions"].values()):
             typer.echo("  (configured = the config's own suspension.values, e.g. the paper's Table 2)")

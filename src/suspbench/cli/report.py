@@ -178,10 +178,14 @@ def calibrate_cmd(
 def reproduction_cmd(
     results_dir: Annotated[Path, typer.Argument(help="Results of configs/paper.yaml (e.g. results/paper).")],
     out: Annotated[Path, typer.Option(help="Markdown file to write.")] = Path("REPRODUCTION.md"),
+    crosscheck: Annotated[
+        Path | None,
+        typer.Option(help="Results of an independent optimisation of the same experiment (configs/paper_de.yaml)."),
+    ] = None,
 ) -> None:
     """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""
     from suspbench.report import reproduction
 
-    text = reproduction.build_report(results_dir)
+    text = reproduction.build_report(results_dir, crosscheck)
     out.write_text(text, encoding="utf-8")
     typer.echo(str(out))

@@ -35,8 +35,10 @@ __all__ = [
     "build_experiment",
     "build_model",
     "conditions",
+    "pulse_dt",
     "pulse_for",
     "rear_strut",
+    "road_class_label",
     "road_for",
     "vehicle_params",
 ]

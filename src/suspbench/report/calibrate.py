@@ -191,13 +191,28 @@ def calibrate(
     condition: str | None = None,
 ) -> Fit:
     """Fit ``road.scale`` and ``road.coherence`` of ``config`` to the passive RMS values of ``reference``."""
-    from scipy.optimize import least_squares
-
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import load_config
+
+    ref = read_reference(reference)  # bad references fail before the config is read
+    exp = build_experiment(load_config(config, list(overrides or [])))
+    return calibrate_experiment(exp, reference, metrics, condition, str(config), ref)
+
+
+def calibrate_experiment(
+    exp,
+    reference: str,
+    metrics: list[str] | None = None,
+    condition: str | None = None,
+    config: str = "",
+    ref: tuple[dict[str, float], str] | None = None,
+) -> Fit:
+    """:func:`calibrate` on already built physics (``config.build.Experiment``)."""
+    from scipy.optimize import least_squares
+
     from suspbench.physics import spectral
 
-    ref, ref_desc = read_reference(reference)
+    ref, ref_desc = ref or read_reference(reference)
     if metrics:
         missing = [m for m in metrics if m not in ref]
         if missing:
@@ -206,8 +221,6 @@ def calibrate(
     names = [m for m in METRICS if m in ref]
     if len(names) < 2:
         raise UserError("--metrics", ",".join(names), "at least two metrics to fit two parameters")
-    cfg = load_config(config, list(overrides or []))
-    exp = build_experiment(cfg)
     road0, road_desc = _road_for_fit(exp, condition, reference)
     grid = spectral.default_grid(road0)
     log_ref = np.log([ref[m] for m in names])
@@ -239,7 +252,7 @@ def calibrate(
     if "roll_acc" not in names:
         notes.append("no roll_acc in the reference: the coherence is poorly determined without it")
     return Fit(
-        config=str(config),
+        config=config,
         reference=reference,
         road=road_desc,
         metrics=names,

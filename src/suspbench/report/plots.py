@@ -188,7 +188,7 @@ def plot_impedance(res: compare.Results, networks: list[str] | None, out: Path) 
     f = np.geomspace(*IMPEDANCE_RANGE_HZ, 1000)
     s = 2j * np.pi * f
     fig, (ax_m, ax_p) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
-    drawn = 0
+    drawn = positive = 0
     for row in best.itertuples():
         exp = experiment(res, row.job_id)
         net = exp.car.struts[exp.car.tuned[0]].network
@@ -197,11 +197,23 @@ def plot_impedance(res: compare.Results, networks: list[str] | None, out: Path) 
         values = {**exp.car.struts[exp.car.tuned[0]].values, **optimised_values(res, row.job_id)}
         values = {k: v for k, v in values.items() if k in net.names}
         z = np.asarray(netlist.impedance(net, values, s)).reshape(-1)
-        ax_m.loglog(f, np.abs(z), label=row.group)
-        ax_p.semilogx(f, np.degrees(np.angle(z)), label=row.group)
+        mag = np.abs(z)
+        if not np.any(mag > 0):  # an optimum that shorts the port: nothing to draw on log axes
+            ax_m.plot([], [], label=f"{row.group} (Z = 0: port shorted)")
+            drawn += 1
+            continue
+        ok = mag > 0
+        ax_m.plot(f, np.where(ok, mag, np.nan), label=row.group)
+        ax_p.plot(f, np.where(ok, np.degrees(np.angle(z)), np.nan), label=row.group)
+        positive += 1
         drawn += 1
     if not drawn:
         raise UserError("--networks", networks, "jobs whose rear strut has an electrical network")
+    ax_m.set_xscale("log")
+    ax_p.set_xscale("log")
+    ax_p.set_xlim(*IMPEDANCE_RANGE_HZ)
+    if positive:
+        ax_m.set_yscale("log")
     ax_m.set_ylabel("|Z| [Ω]")
     ax_p.set_ylabel("phase of Z [deg]")
     ax_p.set_xlabel("frequency [Hz]")

@@ -80,9 +80,11 @@ def improvement_ok(ours: float, published: float) -> bool:
 class Evidence:
     """Read-only access to a results directory, tolerant of missing networks and conditions."""
 
-    def __init__(self, res: compare.Results, label: str):
+    def __init__(self, res: compare.Results, label: str, cross: Evidence | None = None):
         self.res = res
         self.label = label
+        #: an independent optimisation of the same experiment (e.g. configs/paper_de.yaml), or None
+        self.cross = cross
         try:
             self.groups = compare.job_groups(res)
         except UserError:
@@ -423,6 +425,23 @@ def _ranking_claim(
     missing = [o for o in others if o not in present]
     extra = f"; not run: {', '.join(missing)}" if missing else ""
     extra += _degenerate_note(ev, (winner, *present))
+    cross = ev.cross
+    if cross is not None and cross.has(winner) and all(cross.has(o) for o in present):
+        cobj = {n: cross.objective(n) for n in (winner, *present)}
+        if all(v is not None for v in cobj.values()):
+            cok = all(cobj[winner] < cobj[o] - OBJ_EPS for o in present)
+            extra += (
+                f"; cross-check {cross.label} (independent optimiser): "
+                + ", ".join(f"{n} {cobj[n]:.6g}" for n in (winner, *present))
+                + ("" if cok else " -- it does not confirm the ranking")
+            )
+            if ok and not cok:
+                extra += (
+                    "; the two optimisers disagree, so the ranking reflects which optimiser found a "
+                    "narrow basin, not the networks"
+                )
+            ok = ok and cok
+            cmd += "; " + cross.cmd("compare {dir} --table objective")
     return Claim(
         cid,
         where,
@@ -791,18 +810,20 @@ def claims(ev: Evidence) -> list[Claim]:
     if not ev.has("bridge_a", "sp_d"):
         out.append(Claim("S6.1", "Sec. 6", text, PENDING, _needs("bridge_a and sp_d", ev), cmd))
     else:
-        wins, total, missing = [], 0, False
+        wins, missing = [], False
         for stat, exc, sp_ in (("rms", "random", V20MPS), ("p2p", "pulse", V20KMH)):
-            n = 0
+            if ev.long(stat, exc, sp_) is None:
+                missing = True
+                continue
+            n = k = 0
             for m in PAPER_METRICS:
                 a = ev.improvement("bridge_a", m, stat, exc, sp_)
                 d = ev.improvement("sp_d", m, stat, exc, sp_)
-                if a is None or d is None:
-                    missing = True
+                if a is None or d is None:  # e.g. roll on a pulse equal on both tracks: numerically zero
                     continue
+                k += 1
                 n += a > d + EPS_PP
-            wins.append((stat, n))
-            total += n
+            wins.append((stat, n, k))
         if missing:
             out.append(
                 Claim(
@@ -815,9 +836,9 @@ def claims(ev: Evidence) -> list[Claim]:
                 )
             )
         else:
-            ok = all(n >= 4 for _, n in wins)
+            ok = all(k and n > k / 2 for _, n, k in wins)
             shown = "; ".join(
-                f"{'random RMS' if s == 'rms' else 'pulse p2p'}: (a) better on {n} of 7" for s, n in wins
+                f"{'random RMS' if s == 'rms' else 'pulse p2p'}: (a) better on {n} of {k}" for s, n, k in wins
             )
             out.append(
                 Claim(
@@ -825,7 +846,7 @@ def claims(ev: Evidence) -> list[Claim]:
                     "Sec. 6",
                     text,
                     REPRODUCED if ok else NOT_REPRODUCED,
-                    f"{shown} metrics (criterion: at least 4 of 7 in both)",
+                    f"{shown} metrics (criterion: a majority in both, by more than {EPS_PP} points)",
                     cmd,
                 )
             )
@@ -868,6 +889,26 @@ def _cfg_get(cfg: dict | None, *path: str, default: object = "(not recorded)") -
             return default
         cur = cur[p]
     return cur
+
+
+def _calibration(ev: Evidence) -> str:
+    """What calibrating this run's config to Table 3's passive RMS gives (deterministic)."""
+    if ev.config is None:
+        return "(no resolved config in the results to calibrate)"
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.report.calibrate import calibrate_experiment
+
+    try:
+        fit = calibrate_experiment(build_experiment(Config.model_validate(ev.config)), "paper")
+    except (UserError, ValueError) as err:
+        return f"(calibration not possible for this config: {err})"
+    worst = max(abs(math.expm1(r)) for r in fit.residuals.values()) * 100.0
+    return (
+        f"calibrating this run's passive car on the {fit.road} to Table 3 gives road.scale = "
+        f"{fit.scale:.4g} and road.coherence = {fit.coherence:.4g}, matching the seven passive RMS values "
+        f"within {worst:.1f} %"
+    )
 
 
 def interpretations(ev: Evidence) -> list[tuple[str, str, str]]:
@@ -916,7 +957,7 @@ def interpretations(ev: Evidence) -> list[tuple[str, str, str]]:
             "cannot be taken literally; the ISO 8608 filtered white noise is used and its amplitude (and the "
             "left/right coherence) can be calibrated to Table 3's passive RMS with "
             "`suspbench calibrate configs/paper.yaml --reference paper` (a calibration, not a road "
-            "property).",
+            "property): " + _calibration(ev) + ".",
         ),
         (
             "Rear-wheel delay",
@@ -946,9 +987,9 @@ def interpretations(ev: Evidence) -> list[tuple[str, str, str]]:
             f"{_fmt(_cfg_get(pulse, 'length'))} m, at {_fmt(_cfg_get(pulse, 'speed'))} m/s (the "
             "config's `pulse`; evaluate conditions may override it), the same on both tracks",
             "the paper gives no pulse; Table 7 is a road-test measurement, so our pulse peak-to-peak values "
-            "are comparable in trend only, not in magnitude. A bump equal on both tracks excites no roll: our "
-            "roll peak-to-peak is numerically zero and its improvement is not shown, while the road test's "
-            "4.97 rad/s² reflects the real road's left/right differences.",
+            "are comparable in trend only, not in magnitude. A bump equal on both tracks excites no roll: "
+            "our roll peak-to-peak is numerically zero and its improvement is not shown, while the road "
+            "test's 4.97 rad/s² reflects the real road's left/right differences.",
         ),
         (
             "Networks (b)-(f)",
@@ -988,11 +1029,12 @@ def _provenance(ev: Evidence) -> list[str]:
     return lines
 
 
-def build_report(results_dir: str | Path) -> str:
-    """The text of REPRODUCTION.md for a results directory."""
+def build_report(results_dir: str | Path, crosscheck: str | Path | None = None) -> str:
+    """The text of REPRODUCTION.md for a results directory (and an optional cross-check run)."""
     label = str(results_dir)
     res = compare.load_results(results_dir)
-    ev = Evidence(res, label)
+    cross = Evidence(compare.load_results(crosscheck), str(crosscheck)) if crosscheck else None
+    ev = Evidence(res, label, cross)
     cl = claims(ev)
     counts = {v: sum(c.verdict == v for c in cl) for v in VERDICTS}
     out = [
@@ -1000,7 +1042,9 @@ def build_report(results_dir: str | Path) -> str:
         "",
         f"Paper: *{TITLE}* (tables in `suspbench/data/paper_tables.csv`).",
         "",
-        f"Generated by `suspbench report reproduction {label}` from the results and the paper's published "
+        f"Generated by `suspbench report reproduction {label}"
+        + (f" --crosscheck {crosscheck}" if crosscheck else "")
+        + "` from the results and the paper's published "
         "tables; do not edit by hand. Regenerate it after a new run (`make reproduce`).",
         "",
         *_provenance(ev),
