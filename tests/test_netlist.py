@@ -32,23 +32,9 @@ def random_values(rng, n=1):
 
 
 def eq10(R1, R2, R3, C1, L1):
-    """The paper's Eq. 10 coefficients, transcribed term by term: 1/Z = (A..E)/(F..J)."""
-    A = (R1 + R2 + R3) * L1**2 * C1**2
-    B = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * L1 * C1 + (R1 + R2 + R3) * R1 * L1 * C1**2
-    C = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 * C1 + (R1 + 2 * R2 + 2 * R3) * L1 * C1
-    D = 2 * R1 * C1 * (R2 + R3) + L1
-    E = R2 + R3
-    F = (R1 + R2) * R3 * L1**2 * C1**2
-    G = (R1 + R2) * (R1 * R3 * C1 + L1) * L1 * C1 + R1 * R2 * R3 * L1 * C1**2
-    H = (
-        (R1 + R2 + R3) * R1 * L1 * C1
-        + (R1 + R2) * R3 * L1 * C1
-        + (R1 * R3 * C1 + L1) * R1 * R2 * C1
-        + R2 * R3 * L1 * C1
-    )
-    I = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 + R1 * R2 * R3 * C1 + (R1 * R3 * C1 + L1) * R2
-    J = (R2 + R3) * R1 + R2 * R3
-    return np.array([A, B, C, D, E]), np.array([F, G, H, I, J])
+    """The paper's Eq. 10 (1/Z = (A..E)/(F..J)), as transcribed in the library."""
+    num, den = library.paper_eq10(R1, R2, R3, C1, L1)
+    return np.array(num), np.array(den)
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -180,7 +180,9 @@ def reproduction_cmd(
     out: Annotated[Path, typer.Option(help="Markdown file to write.")] = Path("REPRODUCTION.md"),
     crosscheck: Annotated[
         Path | None,
-        typer.Option(help="Results of an independent optimisation of the same experiment (configs/paper_de.yaml)."),
+        typer.Option(
+            help="Results of an independent optimisation of the same experiment (configs/paper_de.yaml)."
+        ),
     ] = None,
 ) -> None:
     """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""

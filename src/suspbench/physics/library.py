@@ -88,3 +88,28 @@ PAPER_VALUES: dict[str, dict[str, float]] = {
     "sp_e": {"C1": 2.5e-3, "L1": 13.7e-3, "R1": 2856.0, "R2": 2708.0, "R3": 2158.0},
     "sp_f": {"C1": 7.5e-3, "L1": 15e-3, "R1": 2598.0, "R2": 2714.0, "R3": 2944.0},
 }
+
+
+def paper_eq10(R1: float, R2: float, R3: float, C1: float, L1: float):
+    """The paper's Eq. 10, transcribed term by term: 1/Z_a(s) = (A1..E1 s^k) / (F1..J1 s^k).
+
+    Returns (admittance numerator [A1, B1, C1, D1, E1], admittance denominator [F1, G1, H1, I1, J1]),
+    highest power first. This is the *published* form (unreduced, 4th order); the tests compare it with
+    the nodal analysis of ``bridge_a``.
+    """
+    A = (R1 + R2 + R3) * L1**2 * C1**2
+    B = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * L1 * C1 + (R1 + R2 + R3) * R1 * L1 * C1**2
+    C = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 * C1 + (R1 + 2 * R2 + 2 * R3) * L1 * C1
+    D = 2 * R1 * C1 * (R2 + R3) + L1
+    E = R2 + R3
+    F = (R1 + R2) * R3 * L1**2 * C1**2
+    G = (R1 + R2) * (R1 * R3 * C1 + L1) * L1 * C1 + R1 * R2 * R3 * L1 * C1**2
+    H = (
+        (R1 + R2 + R3) * R1 * L1 * C1
+        + (R1 + R2) * R3 * L1 * C1
+        + (R1 * R3 * C1 + L1) * R1 * R2 * C1
+        + R2 * R3 * L1 * C1
+    )
+    I = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 + R1 * R2 * R3 * C1 + (R1 * R3 * C1 + L1) * R2
+    J = (R2 + R3) * R1 + R2 * R3
+    return [A, B, C, D, E], [F, G, H, I, J]

@@ -214,22 +214,8 @@ def _eq9_check() -> dict[str, float]:
     from suspbench.physics import library, netlist
 
     R1, R2, R3, C1, L1 = (paper.paper_value(2, "bridge_a", e) for e in ("R1", "R2", "R3", "C1", "L1"))
-    A = (R1 + R2 + R3) * L1**2 * C1**2
-    B = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * L1 * C1 + (R1 + R2 + R3) * R1 * L1 * C1**2
-    C = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 * C1 + (R1 + 2 * R2 + 2 * R3) * L1 * C1
-    D = 2 * R1 * C1 * (R2 + R3) + L1
-    E = R2 + R3
-    F = (R1 + R2) * R3 * L1**2 * C1**2
-    G = (R1 + R2) * (R1 * R3 * C1 + L1) * L1 * C1 + R1 * R2 * R3 * L1 * C1**2
-    H = (
-        (R1 + R2 + R3) * R1 * L1 * C1
-        + (R1 + R2) * R3 * L1 * C1
-        + (R1 * R3 * C1 + L1) * R1 * R2 * C1
-        + R2 * R3 * L1 * C1
-    )
-    I_ = (R1 * R2 * C1 + R1 * R3 * C1 + L1) * R1 + R1 * R2 * R3 * C1 + (R1 * R3 * C1 + L1) * R2
-    J = (R2 + R3) * R1 + R2 * R3
-    eq9 = netlist.Rational(np.array([A, B, C, D, E]), np.array([F, G, H, I_, J]))  # 1/Z
+    adm_num, adm_den = library.paper_eq10(R1, R2, R3, C1, L1)
+    eq9 = netlist.Rational(np.array(adm_num), np.array(adm_den))  # 1/Z
     d = library.NETWORKS["bridge_a"]
     net = netlist.parse_netlist(d.netlist, port=d.port)
     vals = {"R1": R1, "R2": R2, "R3": R3, "C1": C1, "L1": L1}
