@@ -63,6 +63,11 @@ evaluate:
   - {name: random_20mps, road: {speed: 20 m/s}}    # Tables 3-4
   - {name: random_20kmh, road: {speed: 20 km/h}}   # the optimisation condition
   - {name: pulse_20kmh, pulse: {speed: 20 km/h}}   # Table 7
+  # CALIBRATION (not a road property): road.scale and road.coherence fitted to Table 3's passive
+  # column by `suspbench calibrate configs/paper.yaml --reference paper` (least squares on log ratios;
+  # the fit matches all seven passive RMS within 4.3 %). It stands in for the paper's Eq. 17, which
+  # cannot be taken literally. Only this evaluation uses it; the optimisation road is ISO class C.
+  - {name: calibration_random_20mps, road: {speed: 20 m/s, scale: 2.3072, coherence: 0.996194}}
 
 # Table 2, one column per network: (a)      (b)       (c)       (d)       (e)       (f)
 zip:

@@ -168,7 +168,10 @@ def test_paper_config_is_six_jobs_with_table2_values():
         net = j.config.suspension.network
         assert j.config.suspension.values == library.PAPER_VALUES[net]
         assert (j.config.road.road_class, j.config.road.speed) == ("C", 20 / 3.6)
-        assert [c.name for c in j.config.evaluate] == ["random_20mps", "random_20kmh", "pulse_20kmh"]
+        names = [c.name for c in j.config.evaluate]
+        assert names == ["random_20mps", "random_20kmh", "pulse_20kmh", "calibration_random_20mps"]
+        cal = j.config.evaluate[3].road
+        assert cal.scale != 1 and cal.coherence > 0.99  # labelled calibration, used only there
         # the same computation as the one-network config: the same id
         assert j.job_id == job_id(load_config(CONFIGS / f"{net}.yaml"))
 

@@ -257,6 +257,10 @@ def conditions(res: Results) -> pd.DataFrame:
     return m[cols].drop_duplicates().sort_values(cols[:3]).reset_index(drop=True)
 
 
+#: Evaluate conditions whose name starts with this hold calibrated road settings (labelled as such).
+CALIBRATION_PREFIX = "calibration"
+
+
 def select_condition(
     res: Results,
     statistic: str,
@@ -278,6 +282,10 @@ def select_condition(
         at = sel[np.isclose(sel["speed_mps"].astype(float), PAPER_DEFAULT_SPEED[statistic], rtol=1e-6)]
         names_at = list(dict.fromkeys(at["condition"]))
         names = names_at or names
+    if len(names) > 1 and condition is None:
+        # a calibrated evaluation (a condition named calibration*) is shown only when asked for
+        uncal = [n for n in names if not n.startswith(CALIBRATION_PREFIX)]
+        names = uncal or names
     if len(names) > 1:
         non_opt = [n for n in names if n != "optimisation"]
         if len(non_opt) == 1:

@@ -96,11 +96,27 @@ class Evidence:
     def has(self, *networks: str) -> bool:
         return all(n in self.networks for n in networks)
 
-    def condition(self, statistic: str, excitation: str, speed: float) -> str | None:
+    def condition(
+        self, statistic: str, excitation: str, speed: float, calibrated: bool = False
+    ) -> str | None:
+        """The condition for a paper table; ``calibrated`` picks the one named ``calibration*``."""
         if self.best.empty:
             return None
         try:
-            return compare.select_condition(self.res, statistic, excitation, speed)
+            if not calibrated:
+                return compare.select_condition(self.res, statistic, excitation, speed)
+            c = compare.conditions(self.res)
+            names = [
+                n
+                for n, st, ex, sp in zip(
+                    c["condition"], c["statistic"], c["excitation"], c["speed_mps"], strict=True
+                )
+                if n.startswith(compare.CALIBRATION_PREFIX)
+                and st == statistic
+                and ex == excitation
+                and np.isclose(float(sp), speed, rtol=1e-6)
+            ]
+            return names[0] if names else None
         except UserError:
             return None
 
@@ -110,10 +126,10 @@ class Evidence:
         present = set(self.res.metrics["case"])
         return tuple(c for c in compare.CASES if c in present)
 
-    def long(self, statistic: str, excitation: str, speed: float, case: str = "optimised"):
-        key = (statistic, excitation, speed, case)
+    def long(self, statistic: str, excitation: str, speed: float, case: str = "optimised", calibrated=False):
+        key = (statistic, excitation, speed, case, calibrated)
         if key not in self._long:
-            cond = self.condition(statistic, excitation, speed)
+            cond = self.condition(statistic, excitation, speed, calibrated)
             self._long[key] = (
                 None
                 if cond is None or case not in self.cases
@@ -121,8 +137,8 @@ class Evidence:
             )
         return self._long[key]
 
-    def row(self, network, metric, statistic, excitation, speed, case="optimised"):
-        lg = self.long(statistic, excitation, speed, case)
+    def row(self, network, metric, statistic, excitation, speed, case="optimised", calibrated=False):
+        lg = self.long(statistic, excitation, speed, case, calibrated)
         if lg is None:
             return None
         hit = lg[(lg["group"] == network) & (lg["metric"] == metric)]
@@ -132,8 +148,8 @@ class Evidence:
         r = self.row(network, metric, statistic, excitation, speed, case)
         return None if r is None or pd.isna(r["improvement_pct"]) else float(r["improvement_pct"])
 
-    def passive(self, metric: str, statistic: str, excitation: str, speed: float):
-        lg = self.long(statistic, excitation, speed)
+    def passive(self, metric: str, statistic: str, excitation: str, speed: float, calibrated=False):
+        lg = self.long(statistic, excitation, speed, calibrated=calibrated)
         if lg is None or lg.empty:
             return None
         hit = lg[lg["metric"] == metric]
@@ -264,12 +280,17 @@ def _mechanical_equivalents() -> dict[str, float]:
 
 # ---------------------------------------------------------------------------------------------- tables
 def _paper_vs_ours_metrics(
-    ev: Evidence, tables: tuple[int, ...], statistic: str, excitation: str, speed: float
+    ev: Evidence,
+    tables: tuple[int, ...],
+    statistic: str,
+    excitation: str,
+    speed: float,
+    calibrated: bool = False,
 ):
     """Rows (network, metric): paper value, ours, Δ %, paper improvement %, ours improvement %."""
     pub = paper.paper_data()
     pub = pub[pub["table"].isin(tables)].drop_duplicates(["network", "metric"])
-    cond = ev.condition(statistic, excitation, speed)
+    cond = ev.condition(statistic, excitation, speed, calibrated)
     cases = ev.cases or ("optimised",)
     label = {"optimised": "ours", "configured": "ours @T2"}
     rows = []
@@ -284,9 +305,9 @@ def _paper_vs_ours_metrics(
         row: list = [r.network, r.metric, r.unit_si, r.value_si, p_imp]
         for case in cases:
             if r.network == "passive":
-                ours, o_imp = ev.passive(r.metric, statistic, excitation, speed), None
+                ours, o_imp = ev.passive(r.metric, statistic, excitation, speed, calibrated), None
             else:
-                hit = ev.row(r.network, r.metric, statistic, excitation, speed, case)
+                hit = ev.row(r.network, r.metric, statistic, excitation, speed, case, calibrated)
                 ours = None if hit is None else float(hit["value"])
                 o_imp = None if hit is None else float(hit["improvement_pct"])
             delta = None if ours is None else 100.0 * (ours - r.value_si) / r.value_si
@@ -308,11 +329,19 @@ def _paper_vs_ours_metrics(
     names = " and ".join(f"Table {t}" for t in tables)
     stat = {"rms": "RMS", "p2p": "peak-to-peak"}[statistic]
     title = f"{names}: {stat}, {excitation} at {speed:.4g} m/s ({speed * 3.6:.4g} km/h), paper vs ours"
+    if calibrated:
+        title += " on the CALIBRATED road"
     notes = [
         compare.IMPROVEMENT_NOTE + "; the paper's is computed from its printed values where it prints none",
         "ours: our optimised values (best seed); ours @T2: the paper's Table 2 values in our model; "
         "Δ % = (ours - paper) / paper",
     ]
+    if calibrated:
+        notes.append(
+            "CALIBRATION: this condition's road.scale and road.coherence were fitted to Table 3's passive "
+            "column (`suspbench calibrate configs/paper.yaml --reference paper`), so the passive rows match "
+            "by construction; the network rows are predictions"
+        )
     if cond is None:
         notes.append(_needs(f"a {excitation} {statistic} condition at {speed:.4g} m/s", ev))
     else:
@@ -1059,6 +1088,11 @@ def build_report(results_dir: str | Path, crosscheck: str | Path | None = None) 
     for t in (
         _table2(ev),
         _paper_vs_ours_metrics(ev, (3, 4), "rms", "random", V20MPS),
+        *(
+            [_paper_vs_ours_metrics(ev, (3, 4), "rms", "random", V20MPS, calibrated=True)]
+            if ev.condition("rms", "random", V20MPS, calibrated=True)
+            else []
+        ),
         _paper_vs_ours_metrics(ev, (6,), "rms", "random", V20KMH),
         _paper_vs_ours_metrics(ev, (7,), "p2p", "pulse", V20KMH),
     ):
