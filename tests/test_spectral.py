@@ -165,6 +165,18 @@ def test_rms_scales_with_amplitude_and_is_linear_in_coherence_power():
     assert p1["roll_acc"][0] == 0.0
 
 
+def dense_reference(car, r, params=None, n=200_000):
+    """Independent reference: the output PSD sampled pointwise (|H|^2 with the delay inside) on a dense
+    log grid, trapezoid rule, no Filon weights, no refinement, no tail correction (grid to 1e5 Hz)."""
+    f = np.geomspace(1e-4, 1e5, n)
+    band = r.band_hz()
+    if band is not None:
+        f = np.unique(np.concatenate([f, band]))
+    psd = spectral.output_psd(car, r, f, params)
+    var = np.einsum("bfk,f->bk", psd, spectral.trapezoid_weights(f))
+    return {m: np.sqrt(var[:, j]) for j, m in enumerate(METRICS)}
+
+
 @pytest.mark.parametrize("model", ["filtered", "iso8608", "eq17"])
 @pytest.mark.parametrize("speed", [20 / 3.6, 20.0])
 @pytest.mark.parametrize("name", ["passive", "series_a"])
@@ -175,14 +187,48 @@ def test_default_grid_within_half_percent_of_40000_points(model, speed, name):
         warnings.simplefilter("ignore")
         r = road(speed=speed, coherence=0.9, model=model)
     car = cars()[name]
-    dense_f = np.geomspace(1e-4, 1e4, 40_000)
-    if model == "iso8608":
-        lo, hi = 0.011 * speed, 2.83 * speed
-        dense_f = np.unique(np.concatenate([dense_f, [lo, hi]]))
-    ref = spectral.rms(car, r, grid=(dense_f, spectral.trapezoid_weights(dense_f)))
+    ref = dense_reference(car, r, n=40_000)
     fast = spectral.rms(car, r)
     for m in METRICS:
         assert fast[m][0] == pytest.approx(ref[m][0], rel=5e-3), m
+
+
+@pytest.mark.parametrize("speed", [20 / 3.6, 20.0])
+def test_accuracy_on_sharp_and_oscillating_integrands(speed):
+    """The cases an optimiser exploits when the quadrature is poor: a high-Q parallel L-C network
+    (Q ~ 1800, a 0.006 Hz wide resonance at 10.5 Hz) and the front/rear delay oscillation (period
+    1/tau = 2 Hz at 20 km/h, unresolved by a 4 % log grid above ~25 Hz). Ratios to passive must be
+    right to 5e-4 (measured: <= 2.4e-4 for the Q ~ 1800 network, <= 6e-5 otherwise)."""
+    car = cars()["series_a"]
+    pas = passive_car()
+    r = road(speed=speed, coherence=0.0)
+    params = {
+        "C1": np.array([5.40301e-3, 2.53766e-4, 8e-3]),
+        "L1": np.array([42.3067e-3, 35.1141e-3, 18.8e-3]),
+        "R1": np.array([0.0, 0.0, 2908.0]),
+        "R2": np.array([4983.5, 60.6401, 2984.0]),
+        "R3": np.array([0.0, 0.0, 2992.0]),
+    }
+    ref = dense_reference(car, r, params)
+    ref_p = dense_reference(pas, r)
+    got = spectral.rms(car, r, params)
+    got_p = spectral.rms(pas, r)
+    for m in ("body_acc", "pitch_acc", "roll_acc", "sws_lr", "dtl_lr", "sws_lf", "dtl_lf"):
+        np.testing.assert_allclose(got[m] / got_p[m][0], ref[m] / ref_p[m][0], rtol=5e-4, err_msg=m)
+
+
+def test_filon_weights_known_integrals():
+    """int_a^b g(f) e^{-j 2 pi f tau} df, g linear, on an uneven grid: exact; tau = 0: trapezoid."""
+    f = np.sort(np.concatenate([[0.0, 7.0], np.random.default_rng(0).uniform(0, 7, 50)]))
+    tau = 0.37
+    t = -2 * np.pi * tau  # e^{i t f}
+    g = 2.0 + 3.0 * f
+    # int (2 + 3 f) e^{i t f} df = [(2 + 3f) e^{itf} / (it)] - 3 [e^{itf} / (it)^2]
+    F = lambda x: (2 + 3 * x) * np.exp(1j * t * x) / (1j * t) - 3 * np.exp(1j * t * x) / (1j * t) ** 2  # noqa: E731
+    np.testing.assert_allclose(spectral.filon_weights(f, tau) @ g, F(7.0) - F(0.0), rtol=1e-8)
+    np.testing.assert_allclose(spectral.filon_weights(f, 0.0), spectral.trapezoid_weights(f), rtol=1e-12)
+    tiny = spectral.filon_weights(f, 1e-9) @ g  # the small-x series branch
+    np.testing.assert_allclose(tiny, np.trapezoid(g, f), rtol=1e-6)
 
 
 def test_passive_networks_are_stable():

@@ -311,10 +311,11 @@ def polyadd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Batched polynomial sum, aligning the lowest powers."""
     a = np.atleast_2d(a)
     b = np.atleast_2d(b)
-    n = max(a.shape[1], b.shape[1])
-    a = np.pad(a, ((0, 0), (n - a.shape[1], 0)))
-    b = np.pad(b, ((0, 0), (n - b.shape[1], 0)))
-    return a + b
+    if a.shape[1] < b.shape[1]:
+        a, b = b, a
+    out = np.array(np.broadcast_to(a, (max(a.shape[0], b.shape[0]), a.shape[1])), dtype=np.result_type(a, b))
+    out[:, a.shape[1] - b.shape[1] :] += b
+    return out
 
 
 def polyval(c: np.ndarray, s: np.ndarray) -> np.ndarray:

@@ -27,12 +27,13 @@ from collections.abc import Mapping
 import numpy as np
 
 from suspbench.physics.metrics import CORNERS, METRICS
+from suspbench.physics.netlist import polyval
 from suspbench.physics.vehicle import CarModel
 
 #: Default frequency grid: log-spaced, 0.005 .. 1000 Hz. Within 0.5 % of a 40,000-point grid (tested).
 GRID_FMIN = 0.005
 GRID_FMAX = 1000.0
-GRID_POINTS = 500
+GRID_POINTS = 300
 
 
 def log_grid(fmin: float = GRID_FMIN, fmax: float = GRID_FMAX, n: int = GRID_POINTS, extra=()) -> tuple:
@@ -62,16 +63,29 @@ def default_grid(road=None) -> tuple[np.ndarray, np.ndarray]:
     return log_grid(extra=edges)
 
 
-def _corner_terms(car: CarModel, s: np.ndarray, params):
+def strut_polys(car: CarModel, params) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """(num, den) of each corner's strut admittance, each distinct strut computed once."""
+    out: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    done: dict[tuple[int, bool], tuple[np.ndarray, np.ndarray]] = {}
+    for c in CORNERS:
+        key = (id(car.struts[c]), c in car.tuned)
+        if key not in done:
+            done[key] = car.struts[c].polys(params if c in car.tuned else None)
+        out[c] = done[key]
+    return out
+
+
+def _corner_terms(car: CarModel, s: np.ndarray, params, polys=None):
     """Per corner: k(s), den = m s^2 + Kt + k, T = k Kt / den, E = k (m s^2 + Kt) / den. Each (B, F)."""
     v = car.vehicle
+    polys = polys if polys is not None else strut_polys(car, params)
     out = {}
     cache: dict[int, np.ndarray] = {}
     for c in CORNERS:
-        strut = car.struts[c]
-        key = (id(strut), c in car.tuned)
+        num, den_y = polys[c]
+        key = id(num)
         if key not in cache:
-            cache[key] = strut.dynamic_stiffness(s, params if c in car.tuned else None)
+            cache[key] = s * polyval(num, s) / polyval(den_y, s)
         k = cache[key]
         ms2 = v.unsprung(c) * s * s
         den = ms2 + v.kt + k
@@ -84,15 +98,19 @@ _UNIQUE = ("body_acc", "roll_acc", "pitch_acc", "sws_lf", "sws_lr", "dtl_lf", "d
 _MIRROR = {"sws_rf": "sws_lf", "sws_rr": "sws_lr", "dtl_rf": "dtl_lf", "dtl_rr": "dtl_lr"}
 
 
-def _track_frf_unique(car: CarModel, s: np.ndarray, params, delay: float):
-    """Symmetric / antisymmetric responses of the left-side outputs (None where identically zero)."""
+def _track_frf_parts(car: CarModel, s: np.ndarray, params, polys=None):
+    """Symmetric / antisymmetric responses of the left-side outputs to the front and rear inputs.
+
+    Returns (hs, ha): dicts metric -> (front, rear) pair of (B, F) arrays, or None where identically
+    zero. Every output is affine in the two inputs, y = front + rear * e^{-s tau}; keeping the parts
+    apart lets ``rms`` integrate the oscillating cross term exactly (Filon) instead of sampling it.
+    """
     if not car.symmetric:
         raise ValueError("the fast path needs a left/right-symmetric car; use wheel_frf")
     v = car.vehicle
-    ct = _corner_terms(car, s, params)
+    ct = _corner_terms(car, s, params, polys)
     _, denf, Tf, Ef, msf = ct["lf"]
     _, denr, Tr, Er, msr = ct["lr"]
-    qr = np.exp(-s * delay)
     s2 = s * s
     l1, l2, d, kt = v.l1, v.l2, v.track, v.kt
 
@@ -100,39 +118,86 @@ def _track_frf_unique(car: CarModel, s: np.ndarray, params, delay: float):
     a11 = v.ms * s2 + 2 * Ef + 2 * Er
     a12 = -2 * l1 * Ef + 2 * l2 * Er
     a22 = v.Iy * s2 + 2 * l1 * l1 * Ef + 2 * l2 * l2 * Er
-    b1 = 2 * Tf + 2 * Tr * qr
-    b2 = 2 * l2 * Tr * qr - 2 * l1 * Tf
     det = a11 * a22 - a12 * a12
-    z = (b1 * a22 - a12 * b2) / det
-    phi = (a11 * b2 - a12 * b1) / det
-    zb_f = z - l1 * phi
-    zb_r = z + l2 * phi
-    sws_f = (kt - (msf + kt) * zb_f) / denf
-    sws_r = (kt * qr - (msr + kt) * zb_r) / denr
-    hs = {
-        "body_acc": s2 * z,
-        "roll_acc": None,
-        "pitch_acc": s2 * phi,
-        "sws_lf": sws_f,
-        "sws_lr": sws_r,
-        "dtl_lf": kt * (1.0 - zb_f - sws_f),
-        "dtl_lr": kt * (qr - zb_r - sws_r),
-    }
     # antisymmetric input (left +1, right -1): roll theta only
-    theta = -d * (Tf + Tr * qr) / (v.Ix * s2 + 0.5 * d * d * (Ef + Er))
-    zb_l = -0.5 * d * theta  # left attachment points; the right ones are the negatives
-    sws_af = (kt - (msf + kt) * zb_l) / denf
-    sws_ar = (kt * qr - (msr + kt) * zb_l) / denr
-    ha = {
-        "body_acc": None,
-        "roll_acc": s2 * theta,
-        "pitch_acc": None,
-        "sws_lf": sws_af,
-        "sws_lr": sws_ar,
-        "dtl_lf": kt * (1.0 - zb_l - sws_af),
-        "dtl_lr": kt * (qr - zb_l - sws_ar),
-    }
+    droll = v.Ix * s2 + 0.5 * d * d * (Ef + Er)
+
+    # reciprocals once: divisions are the expensive part of the complex arithmetic
+    inv_det, inv_f, inv_r, inv_roll = 1.0 / det, 1.0 / denf, 1.0 / denr, 1.0 / droll
+    cf_, cr_ = (msf + kt) * inv_f, (msr + kt) * inv_r
+
+    def outputs(qf: float, qr: float):
+        b1 = 2 * Tf * qf + 2 * Tr * qr
+        b2 = 2 * l2 * Tr * qr - 2 * l1 * Tf * qf
+        z = (b1 * a22 - a12 * b2) * inv_det
+        phi = (a11 * b2 - a12 * b1) * inv_det
+        zb_f = z - l1 * phi
+        zb_r = z + l2 * phi
+        sws_f = (kt * qf) * inv_f - cf_ * zb_f
+        sws_r = (kt * qr) * inv_r - cr_ * zb_r
+        hs = {
+            "body_acc": s2 * z,
+            "pitch_acc": s2 * phi,
+            "sws_lf": sws_f,
+            "sws_lr": sws_r,
+            "dtl_lf": kt * (qf - zb_f - sws_f),
+            "dtl_lr": kt * (qr - zb_r - sws_r),
+        }
+        theta = -d * (Tf * qf + Tr * qr) * inv_roll
+        zb_l = -0.5 * d * theta  # left attachment points; the right ones are the negatives
+        sws_af = (kt * qf) * inv_f - cf_ * zb_l
+        sws_ar = (kt * qr) * inv_r - cr_ * zb_l
+        ha = {
+            "roll_acc": s2 * theta,
+            "sws_lf": sws_af,
+            "sws_lr": sws_ar,
+            "dtl_lf": kt * (qf - zb_l - sws_af),
+            "dtl_lr": kt * (qr - zb_l - sws_ar),
+        }
+        return hs, ha
+
+    hs_f, ha_f = outputs(1.0, 0.0)
+    hs_r, ha_r = outputs(0.0, 1.0)
+    hs = {m: (hs_f[m], hs_r[m]) if m in hs_f else None for m in _UNIQUE}
+    ha = {m: (ha_f[m], ha_r[m]) if m in ha_f else None for m in _UNIQUE}
     return hs, ha
+
+
+def _track_frf_unique(car: CarModel, s: np.ndarray, params, delay: float):
+    """Symmetric / antisymmetric responses of the left-side outputs (None where identically zero)."""
+    hs, ha = _track_frf_parts(car, s, params)
+    e = np.exp(-s * delay)
+    comb = {}
+    for part in (hs, ha):
+        comb[id(part)] = {m: None if v is None else v[0] + v[1] * e for m, v in part.items()}
+    return comb[id(hs)], comb[id(ha)]
+
+
+def filon_weights(f: np.ndarray, tau: float) -> np.ndarray:
+    """Complex weights W with sum(W * g(f)) = int g(f) e^{-j 2 pi f tau} df for piecewise-linear g.
+
+    Exact for the oscillation (Filon's method): the delay term e^{-j w tau} oscillates with period
+    1/tau Hz, far faster than a log grid resolves at high frequency, while g (a product of smooth
+    responses and the road PSD) is resolved. tau = 0 gives the trapezoid weights.
+    """
+    f = np.asarray(f, dtype=float)
+    theta = -2.0 * np.pi * tau
+    h = np.diff(f)
+    ea, eb = np.exp(1j * theta * f[:-1]), np.exp(1j * theta * f[1:])
+    x = theta * h
+    small = np.abs(x) < 0.05
+    xs = np.where(small, 1.0, x)  # avoid 0/0 in the unused branch
+    # wL = E_a h [ i/x - (e^{ix} - 1)/x^2 ],  wR = E_b h [ -i/x + (1 - e^{-ix})/x^2 ]
+    wl_exact = ea * h * (1j / xs - np.expm1(1j * xs) / xs**2)
+    wr_exact = eb * h * (-1j / xs - np.expm1(-1j * xs) / xs**2)
+    wl_series = ea * h * (0.5 + 1j * x / 6 - x**2 / 24 - 1j * x**3 / 120)
+    wr_series = eb * h * (0.5 - 1j * x / 6 - x**2 / 24 + 1j * x**3 / 120)
+    wl = np.where(small, wl_series, wl_exact)
+    wr = np.where(small, wr_series, wr_exact)
+    w = np.zeros(f.shape, dtype=complex)
+    w[:-1] += wl
+    w[1:] += wr
+    return w
 
 
 def track_frf(car: CarModel, f: np.ndarray, params: Mapping[str, object] | None = None, delay: float = 0.0):
@@ -230,30 +295,200 @@ def output_psd(car: CarModel, road, f: np.ndarray, params=None, method: str = "a
     return out * g[None, :, None]
 
 
-def rms(car: CarModel, road, params=None, grid=None, method: str = "auto") -> dict[str, np.ndarray]:
-    """Exact stationary RMS of the 11 outputs, each (B,). ``grid`` = (f, weights) or None (default)."""
+def rms(
+    car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True
+) -> dict[str, np.ndarray]:
+    """Exact stationary RMS of the 11 outputs, each (B,). ``grid`` = (f, weights) or None (default).
+
+    ``refine`` (default): parameter sets whose struts have a lightly damped pole or zero (a sharp
+    resonance, e.g. a high-Q parallel L-C network) are integrated again on the grid plus local points
+    around each such root, so that a resonance narrower than the grid spacing is not missed (or
+    over-counted). Without this an optimiser finds and exploits the quadrature error.
+    """
     f, w = grid if grid is not None else default_grid(road)
+    polys = strut_polys(car, params)
+    out = _rms_on_grid(car, road, params, f, w, method, polys)
+    if not refine:
+        return out
+    for i, extra in sharp_frequencies(car, params, f[0], f[-1], polys).items():
+        fi = np.unique(np.concatenate([f, extra]))
+        one = _rms_on_grid(car, road, _member(params, i), fi, trapezoid_weights(fi), method)
+        for name in METRICS:
+            out[name][i] = one[name][0]
+    return out
+
+
+def _member(params, i: int):
+    if not params:
+        return params
+    return {
+        k: np.asarray(v, dtype=float).reshape(-1)[i : i + 1] if np.size(v) > 1 else v
+        for k, v in params.items()
+    }
+
+
+#: A strut root with damping ratio below this is "sharp" on the default grid (4 % steps) and refined.
+SHARP_ZETA = 0.08
+
+
+def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=None) -> dict[int, np.ndarray]:
+    """Per parameter-set index, extra frequencies around the struts' lightly damped poles and zeros.
+
+    Roots r = -zeta w0 + j w0 sqrt(1 - zeta^2) of the strut admittance with zeta < SHARP_ZETA and
+    w0 / 2 pi inside [fmin, fmax] get 81 points f0 (1 + zeta t), t sinh-spaced over +-max(10, 0.2/zeta)
+    (about 40 half-bandwidths, out to where the default grid resolves the flank again).
+    """
+    extra: dict[int, list[np.ndarray]] = {}
+    polys = polys if polys is not None else strut_polys(car, params)
+    seen: set[int] = set()
+    for c in CORNERS:
+        num, den = polys[c]
+        if id(num) in seen:
+            continue
+        seen.add(id(num))
+        if not _any_sharp(num, den, fmin, fmax):
+            continue
+        for i, (rn, rd) in enumerate(zip(_batched_roots(num), _batched_roots(den), strict=True)):
+            for r in _uncancelled(rn, rd):
+                w0 = abs(r)
+                if w0 == 0 or r.imag == 0:
+                    continue
+                zeta = -r.real / w0
+                f0 = w0 / (2 * np.pi)
+                if zeta >= SHARP_ZETA or not (fmin <= f0 <= fmax):
+                    continue
+                z = max(abs(zeta), 1e-12)
+                span = max(10.0, 0.5 / z)
+                t = np.sinh(np.linspace(-np.arcsinh(span), np.arcsinh(span), 81))
+                pts = f0 * (1.0 + z * t)
+                extra.setdefault(i, []).append(pts[(pts > fmin) & (pts < fmax)])
+    return {i: np.concatenate(v) for i, v in extra.items()}
+
+
+def _any_sharp(num: np.ndarray, den: np.ndarray, fmin: float, fmax: float) -> bool:
+    """Cheap screen before the per-root work: does any row have a lightly damped root in band?"""
+    for poly in (num, den):
+        for roots in _root_groups(poly):
+            w0 = np.abs(roots)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                zeta = -roots.real / w0
+            f0 = w0 / (2 * np.pi)
+            if np.any((roots.imag != 0) & (zeta < SHARP_ZETA) & (f0 >= fmin) & (f0 <= fmax)):
+                return True
+    return False
+
+
+def _root_groups(poly: np.ndarray):
+    """Yield (rows, roots) blocks: the roots of rows with the same effective degree, vectorised."""
+    for _rows, vals in _companion_blocks(np.atleast_2d(np.asarray(poly, dtype=float))):
+        yield vals
+
+
+def _companion_blocks(poly: np.ndarray):
+    nz = poly != 0
+    first = np.where(nz.any(axis=1), nz.argmax(axis=1), poly.shape[1])
+    last = np.where(nz.any(axis=1), poly.shape[1] - 1 - nz[:, ::-1].argmax(axis=1), -1)
+    for lead in np.unique(first):
+        for tail in np.unique(last[first == lead]):
+            rows = np.flatnonzero((first == lead) & (last == tail))
+            c = poly[rows, lead : tail + 1]  # trailing zeros are roots at s = 0: dropped
+            deg = c.shape[1] - 1
+            if deg < 1:
+                continue
+            comp = np.zeros((len(rows), deg, deg))
+            comp[:, 0, :] = -c[:, 1:] / c[:, :1]
+            if deg > 1:
+                comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
+            yield rows, np.linalg.eigvals(comp)
+
+
+def _uncancelled(rn: np.ndarray, rd: np.ndarray, rtol: float = 1e-6) -> list[complex]:
+    """Roots of numerator and denominator that do not cancel a root of the other (the cleared form
+    carries common factors, which are no feature of the function)."""
+    rd_left = list(rd)
+    keep = []
+    for r in rn:
+        j = next((k for k, q in enumerate(rd_left) if abs(r - q) <= rtol * max(abs(r), 1e-300)), None)
+        if j is None:
+            keep.append(r)
+        else:
+            rd_left.pop(j)
+    return keep + rd_left
+
+
+def _batched_roots(poly: np.ndarray) -> list[np.ndarray]:
+    """Roots of each row of a (B, n) coefficient array (highest power first), via companion matrices."""
+    poly = np.atleast_2d(np.asarray(poly, dtype=float))
+    out: list[np.ndarray] = [np.array([])] * poly.shape[0]
+    for rows, vals in _companion_blocks(poly):
+        for k, i in enumerate(rows):
+            out[i] = vals[k]
+    return out
+
+
+def _tail_variance(car: CarModel, road, fmax: float) -> float:
+    """Variance of a tyre load above the grid's last frequency, in closed form.
+
+    Far above wheel hop the wheel no longer follows the road, so dtl -> K_t Q and its PSD -> K_t^2 G(f)
+    (both tracks alike, whatever the coherence); every other output falls off at least as f^-2 faster.
+    ``road.band_variance`` integrates G exactly. Without this the 1/f^2 road tail truncated at fmax
+    costs ~0.1 % of the tyre-load RMS.
+    """
+    if not hasattr(road, "band_variance"):
+        return 0.0
+    return float(car.vehicle.kt**2 * road.band_variance(fmax, np.inf))
+
+
+_DTL = tuple(m for m in METRICS if m.startswith("dtl_"))
+
+
+def _rms_on_grid(car: CarModel, road, params, f, w, method: str, polys=None) -> dict[str, np.ndarray]:
     if method == "auto":
         method = "fast" if car.symmetric else "general"
+    tail = _tail_variance(car, road, float(f[-1]))
+    if method == "general":
+        h = wheel_frf(car, f, params)  # (B, F, 11, 4): lf rf lr rr
+        pl, pr, ql, qr = h[..., 0], h[..., 1], h[..., 2], h[..., 3]
+        rho = float(road.coherence)
+        smooth = (
+            np.abs(pl) ** 2
+            + np.abs(ql) ** 2
+            + np.abs(pr) ** 2
+            + np.abs(qr) ** 2
+            + 2 * rho * np.real(pl * np.conj(pr) + ql * np.conj(qr))
+        )
+        cross = np.conj(pl) * ql + np.conj(pr) * qr + rho * (ql * np.conj(pr) + np.conj(pl) * qr)
+        g = np.asarray(road.psd(f), dtype=float)
+        var = np.einsum("bfk,f->bk", smooth, g * w)
+        var += 2.0 * np.real(np.einsum("bfk,f->bk", cross, g * filon_weights(f, road.delay)))
+        for m in _DTL:
+            var[:, METRICS.index(m)] += tail
+        return {name: np.sqrt(np.maximum(var[:, j], 0.0)) for j, name in enumerate(METRICS)}
     if method != "fast":
-        psd = output_psd(car, road, f, params, method)
-        var = np.einsum("bfk,f->bk", psd, w)
-        return {name: np.sqrt(var[:, j]) for j, name in enumerate(METRICS)}
-    gw = np.asarray(road.psd(f), dtype=float) * w
+        raise ValueError(f"method {method!r}: expected auto, fast or general")
+    g = np.asarray(road.psd(f), dtype=float)
     rho = float(road.coherence)
-    ws, wa = 0.5 * (1 + rho) * gw, 0.5 * (1 - rho) * gw
+    cs, ca = 0.5 * (1 + rho), 0.5 * (1 - rho)
+    gw = g * w
+    gwe = g * filon_weights(f, road.delay)  # the cross term front x rear carries e^{-j w tau}
     s = 2j * np.pi * np.asarray(f, dtype=float)
-    hs, ha = _track_frf_unique(car, s, params, road.delay)
+    hs, ha = _track_frf_parts(car, s, params, polys)
+    zero = np.zeros(hs["body_acc"][0].shape[0])
     out: dict[str, np.ndarray] = {}
     for name in _UNIQUE:
-        var = 0.0
-        if hs[name] is not None:
-            var = var + (hs[name].real ** 2 + hs[name].imag ** 2) @ ws
-        if ha[name] is not None:
-            var = var + (ha[name].real ** 2 + ha[name].imag ** 2) @ wa
-        out[name] = np.sqrt(var)
+        var = zero
+        for part, c in ((hs[name], cs), (ha[name], ca)):
+            if part is None or c == 0:
+                continue
+            p, q = part  # y = p + q e^{-j w tau}: |y|^2 = |p|^2 + |q|^2 + 2 Re(conj(p) q e^{-j w tau})
+            smooth = p.real**2 + p.imag**2 + q.real**2 + q.imag**2
+            cross = np.conj(p) * q
+            var = var + c * (smooth @ gw + 2.0 * np.real(cross @ gwe))
+        if name in _DTL:
+            var = var + tail
+        out[name] = np.sqrt(np.maximum(var, 0.0))
     for right, left in _MIRROR.items():
-        out[right] = out[left]
+        out[right] = out[left].copy()
     return {name: out[name] for name in METRICS}
 
 

@@ -114,7 +114,16 @@ class StrutModel:
         return mech, elec
 
     def polys(self, params: Mapping[str, object] | None = None):
-        """Strut admittance Y(s) = num/den as batched coefficient arrays."""
+        """Strut admittance Y(s) = num/den as batched coefficient arrays (cached when params is None)."""
+        if not params:
+            cached = self.__dict__.get("_polys")
+            if cached is None:
+                cached = self._polys(None)
+                object.__setattr__(self, "_polys", cached)  # frozen dataclass: a private memo
+            return cached
+        return self._polys(params)
+
+    def _polys(self, params):
         mech, elec = self._split(params)
         extra = {}
         if self.has_mechatronic:
