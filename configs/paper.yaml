@@ -63,7 +63,7 @@ evaluate:
   # column by `suspbench calibrate configs/paper.yaml --reference paper` (least squares on log ratios;
   # the fit matches all seven passive RMS within 4.3 %). It stands in for the paper's Eq. 17, which
   # cannot be taken literally. Only this evaluation uses it; the optimisation road is ISO class C.
-  - {name: calibration_random_20mps, road: {speed: 20 m/s, scale: 2.3072, coherence: 0.996194}}
+  - {name: calibration_random_20mps, road: {speed: 20 m/s, scale: 2.3059, coherence: 0.996191}}
 
 # Table 2, one column per network: (a)      (b)       (c)       (d)       (e)       (f)
 zip:

@@ -41,7 +41,9 @@ TOL_PP = 1.0  # percentage points
 TOL_REL = 0.25  # of the paper's improvement
 PARAM_TOL_PCT = 10.0  # Table 2 element values
 EPS_PP = 0.05  # an improvement (or a difference of two) counts only from half the printed 0.1 %
-OBJ_EPS = 1e-6  # Eq. 13 objectives closer than this are a tie
+#: Eq. 13 objectives closer than this are a tie: the PSO-vs-DE cross-check tolerance of the optimisation
+#: issue, and the order of the evaluator's worst-case error on sharp networks (ratios to 2.4e-4 each).
+OBJ_EPS = 1e-3
 BRIDGES = ("bridge_a", "bridge_b", "bridge_c")
 SERIES_PARALLEL = ("sp_d", "sp_e", "sp_f")
 V20MPS = 20.0
@@ -462,7 +464,8 @@ def _ranking_claim(
         where,
         text,
         REPRODUCED if ok else NOT_REPRODUCED,
-        f"Eq. 13 objective on the optimisation road (lower = better): {shown}{extra}",
+        f"Eq. 13 objective on the optimisation road (lower = better; differences under {OBJ_EPS:g} are "
+        f"ties, within the optimisers' spread and the evaluator's accuracy): {shown}{extra}",
         cmd,
     )
 
