@@ -319,9 +319,10 @@ def polyadd(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def polyval(c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Batched Horner: coefficients (B, p), points (F,) -> (B, F)."""
+    """Batched Horner: coefficients (B, p), points (F,) or per row (B, F) -> (B, F)."""
     c = np.atleast_2d(c)
-    out = np.broadcast_to(c[:, :1], (c.shape[0], s.shape[0])).astype(np.result_type(c, s))
+    shape = np.broadcast_shapes((c.shape[0], 1), s.shape if s.ndim == 2 else (1, s.shape[0]))
+    out = np.broadcast_to(c[:, :1], shape).astype(np.result_type(c, s))
     for j in range(1, c.shape[1]):
         out = out * s + c[:, j : j + 1]
     return out

@@ -44,8 +44,10 @@ def log_grid(fmin: float = GRID_FMIN, fmax: float = GRID_FMAX, n: int = GRID_POI
     return f, trapezoid_weights(f)
 
 
-def trapezoid_weights(f: np.ndarray) -> np.ndarray:
+def trapezoid_weights(f: np.ndarray, use=None) -> np.ndarray:
     df = np.diff(f)
+    if use is not None:  # only these intervals (a union of disjoint segments)
+        df = df * use
     w = np.zeros_like(f)
     w[:-1] += 0.5 * df
     w[1:] += 0.5 * df
@@ -173,7 +175,7 @@ def _track_frf_unique(car: CarModel, s: np.ndarray, params, delay: float):
     return comb[id(hs)], comb[id(ha)]
 
 
-def filon_weights(f: np.ndarray, tau: float) -> np.ndarray:
+def filon_weights(f: np.ndarray, tau: float, use=None) -> np.ndarray:
     """Complex weights W with sum(W * g(f)) = int g(f) e^{-j 2 pi f tau} df for piecewise-linear g.
 
     Exact for the oscillation (Filon's method): the delay term e^{-j w tau} oscillates with period
@@ -194,6 +196,8 @@ def filon_weights(f: np.ndarray, tau: float) -> np.ndarray:
     wr_series = eb * h * (0.5 - 1j * x / 6 - x**2 / 24 + 1j * x**3 / 120)
     wl = np.where(small, wl_series, wl_exact)
     wr = np.where(small, wr_series, wr_exact)
+    if use is not None:  # only these intervals (a union of disjoint segments)
+        wl, wr = wl * use, wr * use
     w = np.zeros(f.shape, dtype=complex)
     w[:-1] += wl
     w[1:] += wr
@@ -301,28 +305,89 @@ def rms(
     """Exact stationary RMS of the 11 outputs, each (B,). ``grid`` = (f, weights) or None (default).
 
     ``refine`` (default): parameter sets whose struts have a lightly damped pole or zero (a sharp
-    resonance, e.g. a high-Q parallel L-C network) are integrated again on the grid plus local points
-    around each such root, so that a resonance narrower than the grid spacing is not missed (or
-    over-counted). Without this an optimiser finds and exploits the quadrature error.
+    resonance, e.g. a high-Q parallel L-C network) get a local correction: on each window around such a
+    root the integral is taken again on the grid's nodes plus 81 extra points, and the difference to
+    the grid's own integral over that window is added. Outside the windows nothing changes, so ratios
+    to a smooth (e.g. passive) car keep the grid's error cancellation. Without this an optimiser finds
+    and exploits the quadrature error.
     """
     f, w = grid if grid is not None else default_grid(road)
+    if method == "auto":
+        method = "fast" if car.symmetric else "general"
     polys = strut_polys(car, params)
-    out = _rms_on_grid(car, road, params, f, w, method, polys)
-    if not refine:
-        return out
-    for i, extra in sharp_frequencies(car, params, f[0], f[-1], polys).items():
-        fi = np.unique(np.concatenate([f, extra]))
-        one = _rms_on_grid(car, road, _member(params, i), fi, trapezoid_weights(fi), method)
-        for name in METRICS:
-            out[name][i] = one[name][0]
+    var = _variances(car, road, params, f, w[:, None], filon_weights(f, road.delay)[:, None], method, polys)
+    var = {name: v[:, 0] for name, v in var.items()}
+    if refine:
+        sharp = sharp_windows(car, params, f, polys)
+        if sharp and method == "fast":
+            # all refined sets in one batched call: each row has its own nodes (padded, zero weight)
+            idx = np.array(sorted(sharp))
+            rules = [_window_rules(f, sharp[i], road.delay) for i in idx]
+            n = max(len(r[0]) for r in rules)
+            nodes = np.array([np.pad(r[0], (0, n - len(r[0])), mode="edge") for r in rules])
+            wts = np.array([np.pad(r[1], ((0, n - len(r[1])), (0, 0))) for r in rules])
+            wts_e = np.array([np.pad(r[2], ((0, n - len(r[2])), (0, 0))) for r in rules])
+            d = _variances(car, road, _member(params, idx), nodes, wts, wts_e, method, _member_polys(car, polys, idx))
+            for name in METRICS:
+                var[name][idx] += d[name][:, 0] - d[name][:, 1]
+        else:
+            for i, windows in sharp.items():
+                nodes, wts, wts_e = _window_rules(f, windows, road.delay)
+                d = _variances(car, road, _member(params, i), nodes, wts, wts_e, method, None)
+                for name in METRICS:
+                    var[name][i] += d[name][0, 0] - d[name][0, 1]
+    tail = _tail_variance(car, road, float(f[-1]))
+    return {name: np.sqrt(np.maximum(var[name] + (tail if name in _DTL else 0.0), 0.0)) for name in METRICS}
+
+
+def _window_rules(f: np.ndarray, windows: list[tuple[int, int, np.ndarray]], tau: float):
+    """Nodes and two quadrature rules over the refinement windows: column 0 uses the grid nodes plus
+    the extra points, column 1 the grid nodes alone (the grid's own contribution, to be replaced)."""
+    segs, is_base = [], []
+    for ka, kb, extra in windows:
+        base = f[ka : kb + 1]
+        fine = np.unique(np.concatenate([base, extra[(extra > base[0]) & (extra < base[-1])]]))
+        segs.append(fine)
+        is_base.append(np.isin(fine, base))
+    nodes = np.concatenate(segs)
+    is_base = np.concatenate(is_base)
+    # intervals inside a segment are used; the gaps between segments are not
+    use = np.ones(len(nodes) - 1)
+    ends = np.cumsum([len(x) for x in segs])[:-1]
+    use[ends - 1] = 0.0
+    wf, ef = trapezoid_weights(nodes, use), filon_weights(nodes, tau, use)
+    bn = nodes[is_base]
+    use_b = np.ones(len(bn) - 1)
+    ends_b = np.cumsum([int(m.sum()) for m in np.split(is_base, ends)])[:-1]
+    use_b[ends_b - 1] = 0.0
+    wb = np.zeros(len(nodes))
+    eb = np.zeros(len(nodes), dtype=complex)
+    wb[is_base] = trapezoid_weights(bn, use_b)
+    eb[is_base] = filon_weights(bn, tau, use_b)
+    return nodes, np.column_stack([wf, wb]), np.column_stack([ef, eb])
+
+
+def _member_polys(car: CarModel, polys, i):
+    """The strut polynomials of the parameter sets i (tuned corners sliced, the others shared)."""
+    rows = np.atleast_1d(i)
+    out, done = {}, {}
+    for c, (num, den) in polys.items():
+        if c in car.tuned and num.shape[0] > 1:
+            if id(num) not in done:
+                done[id(num)] = (num[rows], den[rows])
+            out[c] = done[id(num)]
+        else:
+            out[c] = (num, den)
     return out
 
 
-def _member(params, i: int):
+def _member(params, i):
+    """The parameter sets with index (or index array) i."""
     if not params:
         return params
+    rows = np.atleast_1d(i)
     return {
-        k: np.asarray(v, dtype=float).reshape(-1)[i : i + 1] if np.size(v) > 1 else v
+        k: np.asarray(v, dtype=float).reshape(-1)[rows] if np.size(v) > 1 else v
         for k, v in params.items()
     }
 
@@ -334,9 +399,9 @@ SHARP_ZETA = 0.08
 def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=None) -> dict[int, np.ndarray]:
     """Per parameter-set index, extra frequencies around the struts' lightly damped poles and zeros.
 
-    Roots r = -zeta w0 + j w0 sqrt(1 - zeta^2) of the strut admittance with zeta < SHARP_ZETA and
-    w0 / 2 pi inside [fmin, fmax] get 81 points f0 (1 + zeta t), t sinh-spaced over +-max(10, 0.2/zeta)
-    (about 40 half-bandwidths, out to where the default grid resolves the flank again).
+    Roots r = -zeta w0 + j w0 sqrt(1 - zeta^2) of the strut admittance (common factors of the cleared
+    form excluded) with zeta < SHARP_ZETA and w0 / 2 pi inside [fmin, fmax] get 81 points
+    f0 (1 + zeta t), t sinh-spaced over +-max(10, 0.5/zeta): out to where the grid resolves the flank.
     """
     extra: dict[int, list[np.ndarray]] = {}
     polys = polys if polys is not None else strut_polys(car, params)
@@ -363,6 +428,27 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
                 pts = f0 * (1.0 + z * t)
                 extra.setdefault(i, []).append(pts[(pts > fmin) & (pts < fmax)])
     return {i: np.concatenate(v) for i, v in extra.items()}
+
+
+def sharp_windows(car: CarModel, params, f: np.ndarray, polys=None) -> dict[int, list]:
+    """Per parameter-set index, disjoint windows (ka, kb, extra points) of grid-node index ranges that
+    enclose the extra points of :func:`sharp_frequencies` (overlapping windows merged)."""
+    out: dict[int, list] = {}
+    for i, pts in sharp_frequencies(car, params, f[0], f[-1], polys).items():
+        pts = np.sort(pts)
+        # split the points where they leave a grid interval gap, then snap each run outward to nodes
+        ka = np.clip(np.searchsorted(f, pts, side="right") - 1, 0, len(f) - 1)
+        kb = np.clip(np.searchsorted(f, pts, side="left"), 0, len(f) - 1)
+        start = np.ones(len(pts), dtype=bool)
+        start[1:] = ka[1:] > np.maximum.accumulate(kb)[:-1]
+        group = np.cumsum(start) - 1
+        firsts = np.flatnonzero(start)
+        lo = ka[firsts]
+        hi = np.maximum.reduceat(kb, firsts)
+        out[i] = [
+            (int(a), int(b), pts[group == g]) for g, (a, b) in enumerate(zip(lo, hi, strict=True)) if b > a
+        ]
+    return out
 
 
 def _any_sharp(num: np.ndarray, den: np.ndarray, fmin: float, fmax: float) -> bool:
@@ -442,14 +528,21 @@ def _tail_variance(car: CarModel, road, fmax: float) -> float:
 _DTL = tuple(m for m in METRICS if m.startswith("dtl_"))
 
 
-def _rms_on_grid(car: CarModel, road, params, f, w, method: str, polys=None) -> dict[str, np.ndarray]:
-    if method == "auto":
-        method = "fast" if car.symmetric else "general"
-    tail = _tail_variance(car, road, float(f[-1]))
+def _variances(car: CarModel, road, params, f, W, WE, method: str, polys) -> dict[str, np.ndarray]:
+    """Variance contributions of the 11 outputs, (B, K) each, for K quadrature rules on the nodes f:
+    W (F, K) real weights for the smooth part of |H|^2 G, WE (F, K) complex Filon weights for the
+    front/rear cross term. No tail correction."""
+    g = np.asarray(road.psd(f), dtype=float)
+    gw, gwe = g[..., None] * W, g[..., None] * WE
+    rho = float(road.coherence)
+    per_row = gw.ndim == 3  # (B, F, K): each parameter set on its own nodes
+
+    def contract(x, wk):
+        return np.einsum("bf,bfk->bk", x, wk) if per_row else x @ wk
+
     if method == "general":
         h = wheel_frf(car, f, params)  # (B, F, 11, 4): lf rf lr rr
         pl, pr, ql, qr = h[..., 0], h[..., 1], h[..., 2], h[..., 3]
-        rho = float(road.coherence)
         smooth = (
             np.abs(pl) ** 2
             + np.abs(ql) ** 2
@@ -458,22 +551,14 @@ def _rms_on_grid(car: CarModel, road, params, f, w, method: str, polys=None) -> 
             + 2 * rho * np.real(pl * np.conj(pr) + ql * np.conj(qr))
         )
         cross = np.conj(pl) * ql + np.conj(pr) * qr + rho * (ql * np.conj(pr) + np.conj(pl) * qr)
-        g = np.asarray(road.psd(f), dtype=float)
-        var = np.einsum("bfk,f->bk", smooth, g * w)
-        var += 2.0 * np.real(np.einsum("bfk,f->bk", cross, g * filon_weights(f, road.delay)))
-        for m in _DTL:
-            var[:, METRICS.index(m)] += tail
-        return {name: np.sqrt(np.maximum(var[:, j], 0.0)) for j, name in enumerate(METRICS)}
+        var = np.einsum("bfm,fk->bmk", smooth, gw) + 2.0 * np.real(np.einsum("bfm,fk->bmk", cross, gwe))
+        return {name: var[:, j, :] for j, name in enumerate(METRICS)}
     if method != "fast":
         raise ValueError(f"method {method!r}: expected auto, fast or general")
-    g = np.asarray(road.psd(f), dtype=float)
-    rho = float(road.coherence)
     cs, ca = 0.5 * (1 + rho), 0.5 * (1 - rho)
-    gw = g * w
-    gwe = g * filon_weights(f, road.delay)  # the cross term front x rear carries e^{-j w tau}
     s = 2j * np.pi * np.asarray(f, dtype=float)
     hs, ha = _track_frf_parts(car, s, params, polys)
-    zero = np.zeros(hs["body_acc"][0].shape[0])
+    zero = np.zeros((hs["body_acc"][0].shape[0], W.shape[-1]))
     out: dict[str, np.ndarray] = {}
     for name in _UNIQUE:
         var = zero
@@ -483,10 +568,8 @@ def _rms_on_grid(car: CarModel, road, params, f, w, method: str, polys=None) -> 
             p, q = part  # y = p + q e^{-j w tau}: |y|^2 = |p|^2 + |q|^2 + 2 Re(conj(p) q e^{-j w tau})
             smooth = p.real**2 + p.imag**2 + q.real**2 + q.imag**2
             cross = np.conj(p) * q
-            var = var + c * (smooth @ gw + 2.0 * np.real(cross @ gwe))
-        if name in _DTL:
-            var = var + tail
-        out[name] = np.sqrt(np.maximum(var, 0.0))
+            var = var + c * (contract(smooth, gw) + 2.0 * np.real(contract(cross, gwe)))
+        out[name] = var
     for right, left in _MIRROR.items():
         out[right] = out[left].copy()
     return {name: out[name] for name in METRICS}
