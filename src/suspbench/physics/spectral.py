@@ -45,12 +45,14 @@ def log_grid(fmin: float = GRID_FMIN, fmax: float = GRID_FMAX, n: int = GRID_POI
 
 
 def trapezoid_weights(f: np.ndarray, use=None) -> np.ndarray:
-    df = np.diff(f)
+    """Trapezoid weights along the last axis; ``use`` (same shape as diff) selects intervals."""
+    f = np.asarray(f, dtype=float)
+    df = np.diff(f, axis=-1)
     if use is not None:  # only these intervals (a union of disjoint segments)
         df = df * use
     w = np.zeros_like(f)
-    w[:-1] += 0.5 * df
-    w[1:] += 0.5 * df
+    w[..., :-1] += 0.5 * df
+    w[..., 1:] += 0.5 * df
     return w
 
 
@@ -184,8 +186,8 @@ def filon_weights(f: np.ndarray, tau: float, use=None) -> np.ndarray:
     """
     f = np.asarray(f, dtype=float)
     theta = -2.0 * np.pi * tau
-    h = np.diff(f)
-    ea, eb = np.exp(1j * theta * f[:-1]), np.exp(1j * theta * f[1:])
+    h = np.diff(f, axis=-1)
+    ea, eb = np.exp(1j * theta * f[..., :-1]), np.exp(1j * theta * f[..., 1:])
     x = theta * h
     small = np.abs(x) < 0.05
     xs = np.where(small, 1.0, x)  # avoid 0/0 in the unused branch
@@ -199,8 +201,8 @@ def filon_weights(f: np.ndarray, tau: float, use=None) -> np.ndarray:
     if use is not None:  # only these intervals (a union of disjoint segments)
         wl, wr = wl * use, wr * use
     w = np.zeros(f.shape, dtype=complex)
-    w[:-1] += wl
-    w[1:] += wr
+    w[..., :-1] += wl
+    w[..., 1:] += wr
     return w
 
 
@@ -315,19 +317,15 @@ def rms(
     if method == "auto":
         method = "fast" if car.symmetric else "general"
     polys = strut_polys(car, params)
-    var = _variances(car, road, params, f, w[:, None], filon_weights(f, road.delay)[:, None], method, polys)
+    var = _variances(car, road, params, f, w[:, None], _grid_filon(f, road.delay)[:, None], method, polys)
     var = {name: v[:, 0] for name, v in var.items()}
     if refine:
         sharp = sharp_windows(car, params, f, polys)
         if sharp and method == "fast":
-            # all refined sets in one batched call: each row has its own nodes (padded, zero weight)
+            # all refined sets in one batched call per rule: each row has its own nodes (padded)
             idx = np.array(sorted(sharp))
-            rules = [_window_rules(f, sharp[i], road.delay) for i in idx]
-            n = max(len(r[0]) for r in rules)
-            nodes = np.array([np.pad(r[0], (0, n - len(r[0])), mode="edge") for r in rules])
-            wts = np.array([np.pad(r[1], ((0, n - len(r[1])), (0, 0))) for r in rules])
-            wts_e = np.array([np.pad(r[2], ((0, n - len(r[2])), (0, 0))) for r in rules])
-            d = _variances(car, road, _member(params, idx), nodes, wts, wts_e, method, _member_polys(car, polys, idx))
+            nodes, W, WE = _window_rules_batch(f, [sharp[i] for i in idx], road.delay)
+            d = _variances(car, road, _member(params, idx), nodes, W, WE, method, _member_polys(car, polys, idx))
             for name in METRICS:
                 var[name][idx] += d[name][:, 0] - d[name][:, 1]
         else:
@@ -365,6 +363,60 @@ def _window_rules(f: np.ndarray, windows: list[tuple[int, int, np.ndarray]], tau
     wb[is_base] = trapezoid_weights(bn, use_b)
     eb[is_base] = filon_weights(bn, tau, use_b)
     return nodes, np.column_stack([wf, wb]), np.column_stack([ef, eb])
+
+
+_FILON_CACHE: dict[tuple[bytes, float], np.ndarray] = {}
+
+
+def _grid_filon(f: np.ndarray, tau: float) -> np.ndarray:
+    """Filon weights of a (re-used) grid, memoised: an optimiser calls rms on one grid and delay."""
+    key = (np.ascontiguousarray(f, dtype=float).tobytes(), float(tau))
+    w = _FILON_CACHE.get(key)
+    if w is None:
+        if len(_FILON_CACHE) > 64:
+            _FILON_CACHE.clear()
+        w = _FILON_CACHE[key] = filon_weights(f, tau)
+    return w
+
+
+def _window_rules_batch(f: np.ndarray, members: list, tau: float):
+    """For each refined parameter set, two node sets over its windows, padded into (B, N) arrays:
+    fine = the grid nodes in the windows plus the extra points, base = those grid nodes alone, each
+    with trapezoid and Filon weights restricted to the windows' intervals (gaps between windows and
+    the padding get zero weight). The correction is integral(fine) - integral(base)."""
+
+    def pad(rows, fill_last=True):
+        n = max(len(r) for r in rows)
+        out = np.zeros((len(rows), n))
+        for k, r in enumerate(rows):
+            out[k, : len(r)] = r
+            if fill_last:
+                out[k, len(r) :] = r[-1]
+        return out
+
+    fines, bases, use_f, use_b = [], [], [], []
+    for windows in members:
+        lo = np.array([f[a] for a, _, _ in windows])
+        hi = np.array([f[b] for _, b, _ in windows])
+        base = np.unique(np.concatenate([f[a : b + 1] for a, b, _ in windows]))
+        extra = np.concatenate([e for _, _, e in windows])
+        fine = np.unique(np.concatenate([base, extra[(extra > lo.min()) & (extra < hi.max())]]))
+        for nodes, uses, out in ((fine, use_f, fines), (base, use_b, bases)):
+            mid = 0.5 * (nodes[1:] + nodes[:-1])
+            uses.append(((mid[:, None] > lo) & (mid[:, None] < hi)).any(axis=1).astype(float))
+            out.append(nodes)
+    F, U = pad(fines), pad(use_f, fill_last=False)
+    B, UB = pad(bases), pad(use_b, fill_last=False)
+    wb_pad, eb_pad = trapezoid_weights(B, UB), filon_weights(B, tau, UB)
+    # the base rule expressed on the fine nodes (the grid nodes are a subset of them)
+    W = np.zeros(F.shape + (2,))
+    WE = np.zeros(F.shape + (2,), dtype=complex)
+    W[..., 0], WE[..., 0] = trapezoid_weights(F, U), filon_weights(F, tau, U)
+    for k, (fine, base) in enumerate(zip(fines, bases, strict=True)):
+        pos = np.searchsorted(fine, base)
+        W[k, pos, 1] = wb_pad[k, : len(base)]
+        WE[k, pos, 1] = eb_pad[k, : len(base)]
+    return F, W, WE
 
 
 def _member_polys(car: CarModel, polys, i):
@@ -416,7 +468,7 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
         for i, (rn, rd) in enumerate(zip(_batched_roots(num), _batched_roots(den), strict=True)):
             for r in _uncancelled(rn, rd):
                 w0 = abs(r)
-                if w0 == 0 or r.imag == 0:
+                if w0 == 0 or r.imag <= 0:  # one of each conjugate pair
                     continue
                 zeta = -r.real / w0
                 f0 = w0 / (2 * np.pi)
