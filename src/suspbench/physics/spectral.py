@@ -190,14 +190,17 @@ def filon_weights(f: np.ndarray, tau: float, use=None) -> np.ndarray:
     ea, eb = np.exp(1j * theta * f[..., :-1]), np.exp(1j * theta * f[..., 1:])
     x = theta * h
     small = np.abs(x) < 0.05
-    xs = np.where(small, 1.0, x)  # avoid 0/0 in the unused branch
-    # wL = E_a h [ i/x - (e^{ix} - 1)/x^2 ],  wR = E_b h [ -i/x + (1 - e^{-ix})/x^2 ]
-    wl_exact = ea * h * (1j / xs - np.expm1(1j * xs) / xs**2)
-    wr_exact = eb * h * (-1j / xs - np.expm1(-1j * xs) / xs**2)
-    wl_series = ea * h * (0.5 + 1j * x / 6 - x**2 / 24 - 1j * x**3 / 120)
-    wr_series = eb * h * (0.5 - 1j * x / 6 - x**2 / 24 + 1j * x**3 / 120)
-    wl = np.where(small, wl_series, wl_exact)
-    wr = np.where(small, wr_series, wr_exact)
+    # wL = E_a h [ i/x - (e^{ix} - 1)/x^2 ],  wR = E_b h [ -i/x + (1 - e^{-ix})/x^2 ]; a series for small x
+    x2 = x * x
+    cl = 0.5 + 1j * x / 6 - x2 / 24 - 1j * x * x2 / 120
+    cr = 0.5 - 1j * x / 6 - x2 / 24 + 1j * x * x2 / 120
+    big = ~small
+    if big.any():
+        xb = x[big]
+        cl[big] = 1j / xb - np.expm1(1j * xb) / xb**2
+        cr[big] = -1j / xb - np.expm1(-1j * xb) / xb**2
+    wl = ea * h * cl
+    wr = eb * h * cr
     if use is not None:  # only these intervals (a union of disjoint segments)
         wl, wr = wl * use, wr * use
     w = np.zeros(f.shape, dtype=complex)
@@ -325,7 +328,9 @@ def rms(
             # all refined sets in one batched call per rule: each row has its own nodes (padded)
             idx = np.array(sorted(sharp))
             nodes, W, WE = _window_rules_batch(f, [sharp[i] for i in idx], road.delay)
-            d = _variances(car, road, _member(params, idx), nodes, W, WE, method, _member_polys(car, polys, idx))
+            d = _variances(
+                car, road, _member(params, idx), nodes, W, WE, method, _member_polys(car, polys, idx)
+            )
             for name in METRICS:
                 var[name][idx] += d[name][:, 0] - d[name][:, 1]
         else:
@@ -439,13 +444,15 @@ def _member(params, i):
         return params
     rows = np.atleast_1d(i)
     return {
-        k: np.asarray(v, dtype=float).reshape(-1)[rows] if np.size(v) > 1 else v
-        for k, v in params.items()
+        k: np.asarray(v, dtype=float).reshape(-1)[rows] if np.size(v) > 1 else v for k, v in params.items()
     }
 
 
 #: A strut root with damping ratio below this is "sharp" on the default grid (4 % steps) and refined.
 SHARP_ZETA = 0.08
+
+
+_SINH_U = np.linspace(-1.0, 1.0, 81)
 
 
 def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=None) -> dict[int, np.ndarray]:
@@ -465,21 +472,38 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
         seen.add(id(num))
         if not _any_sharp(num, den, fmin, fmax):
             continue
-        for i, (rn, rd) in enumerate(zip(_batched_roots(num), _batched_roots(den), strict=True)):
-            for r in _uncancelled(rn, rd):
-                w0 = abs(r)
-                if w0 == 0 or r.imag <= 0:  # one of each conjugate pair
-                    continue
-                zeta = -r.real / w0
-                f0 = w0 / (2 * np.pi)
-                if zeta >= SHARP_ZETA or not (fmin <= f0 <= fmax):
-                    continue
-                z = max(abs(zeta), 1e-12)
-                span = max(10.0, 0.5 / z)
-                t = np.sinh(np.linspace(-np.arcsinh(span), np.arcsinh(span), 81))
-                pts = f0 * (1.0 + z * t)
-                extra.setdefault(i, []).append(pts[(pts > fmin) & (pts < fmax)])
+        rn, rd = _padded_roots(num), _padded_roots(den)
+        # a numerator root that sits on a denominator root is a common factor, not a feature
+        with np.errstate(invalid="ignore"):
+            close = np.abs(rn[:, :, None] - rd[:, None, :]) <= 1e-6 * np.abs(rn)[:, :, None]
+        roots = np.concatenate(
+            [np.where(close.any(axis=2), np.nan, rn), np.where(close.any(axis=1), np.nan, rd)], axis=1
+        )
+        w0 = np.abs(roots)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            zeta = -roots.real / w0
+        f0 = w0 / (2 * np.pi)
+        with np.errstate(invalid="ignore"):
+            sel = (roots.imag > 0) & (zeta < SHARP_ZETA) & (f0 >= fmin) & (f0 <= fmax)  # one of each pair
+        rows, cols = np.nonzero(sel)
+        if rows.size == 0:
+            continue
+        z = np.maximum(np.abs(zeta[rows, cols]), 1e-12)
+        span = np.maximum(10.0, 0.5 / z)
+        t = np.sinh(np.arcsinh(span)[:, None] * _SINH_U[None, :])
+        pts = f0[rows, cols][:, None] * (1.0 + z[:, None] * t)
+        for r, p in zip(rows, pts, strict=True):
+            extra.setdefault(int(r), []).append(p[(p > fmin) & (p < fmax)])
     return {i: np.concatenate(v) for i, v in extra.items()}
+
+
+def _padded_roots(poly: np.ndarray) -> np.ndarray:
+    """(B, n) roots of each row (NaN-padded), via batched companion matrices."""
+    poly = np.atleast_2d(np.asarray(poly, dtype=float))
+    out = np.full((poly.shape[0], max(poly.shape[1] - 1, 1)), np.nan, dtype=complex)
+    for rows, vals in _companion_blocks(poly):
+        out[rows, : vals.shape[1]] = vals
+    return out
 
 
 def sharp_windows(car: CarModel, params, f: np.ndarray, polys=None) -> dict[int, list]:
@@ -538,30 +562,6 @@ def _companion_blocks(poly: np.ndarray):
             if deg > 1:
                 comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
             yield rows, np.linalg.eigvals(comp)
-
-
-def _uncancelled(rn: np.ndarray, rd: np.ndarray, rtol: float = 1e-6) -> list[complex]:
-    """Roots of numerator and denominator that do not cancel a root of the other (the cleared form
-    carries common factors, which are no feature of the function)."""
-    rd_left = list(rd)
-    keep = []
-    for r in rn:
-        j = next((k for k, q in enumerate(rd_left) if abs(r - q) <= rtol * max(abs(r), 1e-300)), None)
-        if j is None:
-            keep.append(r)
-        else:
-            rd_left.pop(j)
-    return keep + rd_left
-
-
-def _batched_roots(poly: np.ndarray) -> list[np.ndarray]:
-    """Roots of each row of a (B, n) coefficient array (highest power first), via companion matrices."""
-    poly = np.atleast_2d(np.asarray(poly, dtype=float))
-    out: list[np.ndarray] = [np.array([])] * poly.shape[0]
-    for rows, vals in _companion_blocks(poly):
-        for k, i in enumerate(rows):
-            out[i] = vals[k]
-    return out
 
 
 def _tail_variance(car: CarModel, road, fmax: float) -> float:
