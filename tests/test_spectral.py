@@ -198,7 +198,7 @@ def test_accuracy_on_sharp_and_oscillating_integrands(speed):
     """The cases an optimiser exploits when the quadrature is poor: a high-Q parallel L-C network
     (Q ~ 1800, a 0.006 Hz wide resonance at 10.5 Hz) and the front/rear delay oscillation (period
     1/tau = 2 Hz at 20 km/h, unresolved by a 4 % log grid above ~25 Hz). Ratios to passive must be
-    right to 5e-4 (measured: <= 2.4e-4 for the Q ~ 1800 network, <= 6e-5 otherwise)."""
+    right to 1e-4 (rms_ratio, measured <= 2.3e-5), each RMS to 0.1 %."""
     car = cars()["series_a"]
     pas = passive_car()
     r = road(speed=speed, coherence=0.0)
@@ -211,10 +211,15 @@ def test_accuracy_on_sharp_and_oscillating_integrands(speed):
     }
     ref = dense_reference(car, r, params)
     ref_p = dense_reference(pas, r)
-    got = spectral.rms(car, r, params)
-    got_p = spectral.rms(pas, r)
+    ratio = spectral.rms_ratio(car, pas, r, params)
+    got, got_p = spectral.rms(car, r, params), spectral.rms(pas, r)
     for m in ("body_acc", "pitch_acc", "roll_acc", "sws_lr", "dtl_lr", "sws_lf", "dtl_lf"):
-        np.testing.assert_allclose(got[m] / got_p[m][0], ref[m] / ref_p[m][0], rtol=5e-4, err_msg=m)
+        want = ref[m] / ref_p[m][0]
+        # the ratio on shared nodes: the vehicle modes' quadrature error cancels
+        np.testing.assert_allclose(ratio[m], want, rtol=1e-4, err_msg=m)
+        # separate evaluations: each RMS within 0.1 %
+        np.testing.assert_allclose(got[m], ref[m], rtol=1e-3, err_msg=m)
+        np.testing.assert_allclose(got_p[m], ref_p[m], rtol=1e-3, err_msg=m)
 
 
 def test_filon_weights_known_integrals():

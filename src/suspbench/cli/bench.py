@@ -98,7 +98,7 @@ def bench_pso() -> float:
     car = build_car(V, "series", "bridge_a", {})
     passive = {k: float(v[0]) for k, v in spectral.rms(passive_car(V), road).items()}
     names = ("C1", "L1", "R1", "R2", "R3")
-    obj = Objective(car, road, names, passive)
+    obj = Objective(car, road, names, passive, reference=passive_car(V))
     space = SearchSpace([0.0] * 5, [10e-3, 100e-3, 5000.0, 5000.0, 5000.0], "log", names=names)
     t0 = time.perf_counter()
     minimise(obj, space, seed=1, particles=40, iterations=100)

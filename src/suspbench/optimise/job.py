@@ -46,7 +46,13 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     names = tuned_names(exp.car, bounds)
     passive_rms = {k: float(v[0]) for k, v in spectral.rms(exp.passive, exp.road).items()}
     objective = Objective(
-        exp.car, exp.road, names, passive_rms, dict(opt.objective.terms), constraints=opt.constraints
+        exp.car,
+        exp.road,
+        names,
+        passive_rms,
+        dict(opt.objective.terms),
+        constraints=opt.constraints,
+        reference=exp.passive,
     )
     if not names:
         return names, None, objective, passive_rms

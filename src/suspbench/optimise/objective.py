@@ -45,6 +45,8 @@ class Objective:
     terms: Mapping[str, float] = field(default_factory=lambda: dict(PAPER_TERMS))
     constraints: str = "paper"
     check_stability: bool = False
+    #: the passive car: ratios are then integrated on the same nodes as the candidate (spectral.rms_ratio)
+    reference: CarModel | None = None
     evaluations: int = 0
 
     def __post_init__(self) -> None:
@@ -59,6 +61,9 @@ class Objective:
         return {name: X[:, j] for j, name in enumerate(self.names)}
 
     def ratios(self, X: np.ndarray) -> dict[str, np.ndarray]:
+        if self.reference is not None:
+            r = spectral.rms_ratio(self.car, self.reference, self.road, self.params(X), grid=self.grid)
+            return {t: r[t] for t, _, _ in self._terms}
         r = spectral.rms(self.car, self.road, self.params(X), grid=self.grid)
         return {t: r[t] / p for t, _, p in self._terms}
 

@@ -33,7 +33,7 @@ from suspbench.physics.vehicle import CarModel
 #: Default frequency grid: log-spaced, 0.005 .. 1000 Hz. Within 0.5 % of a 40,000-point grid (tested).
 GRID_FMIN = 0.005
 GRID_FMAX = 1000.0
-GRID_POINTS = 300
+GRID_POINTS = 240
 
 
 def log_grid(fmin: float = GRID_FMIN, fmax: float = GRID_FMAX, n: int = GRID_POINTS, extra=()) -> tuple:
@@ -312,62 +312,87 @@ def rms(
     ``refine`` (default): parameter sets whose struts have a lightly damped pole or zero (a sharp
     resonance, e.g. a high-Q parallel L-C network) get a local correction: on each window around such a
     root the integral is taken again on the grid's nodes plus 81 extra points, and the difference to
-    the grid's own integral over that window is added. Outside the windows nothing changes, so ratios
-    to a smooth (e.g. passive) car keep the grid's error cancellation. Without this an optimiser finds
-    and exploits the quadrature error.
+    the grid's own integral over that window is added. Without this an optimiser finds and exploits
+    the quadrature error. For ratios to a reference car use :func:`rms_ratio`, which applies the same
+    corrections to the reference so that the grid's error still cancels.
     """
+    var, _ = _variance_pair(car, None, road, params, grid, method, refine)
+    return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
+
+
+def rms_ratio(
+    car: CarModel,
+    reference: CarModel,
+    road,
+    params=None,
+    grid=None,
+    method: str = "auto",
+    refine: bool = True,
+) -> dict[str, np.ndarray]:
+    """RMS of ``car`` divided by the RMS of ``reference`` (e.g. passive), each (B,).
+
+    Both are integrated on the same nodes (the grid plus each parameter set's refinement windows), so
+    the quadrature error of the smooth vehicle modes cancels in the ratio: to ~1e-5 where separate
+    evaluations agree only to ~5e-4. This is what an objective of RMS ratios (Eq. 13) should call.
+    """
+    var, ref = _variance_pair(car, reference, road, params, grid, method, refine)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return {name: np.sqrt(np.maximum(var[name], 0.0) / ref[name]) for name in METRICS}
+
+
+def _variance_pair(car, reference, road, params, grid, method, refine):
+    """Variances (B,) per metric of ``car`` and, if given, of ``reference`` on the same nodes."""
     f, w = grid if grid is not None else default_grid(road)
     if method == "auto":
         method = "fast" if car.symmetric else "general"
+    rmethod = "fast" if reference is None or reference.symmetric else "general"
     polys = strut_polys(car, params)
-    var = _variances(car, road, params, f, w[:, None], _grid_filon(f, road.delay)[:, None], method, polys)
-    var = {name: v[:, 0] for name, v in var.items()}
+    W, WE = w[:, None], _grid_filon(f, road.delay)[:, None]
+    var = {n: v[:, 0] for n, v in _variances(car, road, params, f, W, WE, method, polys).items()}
+    bsz = len(var["body_acc"])
+    ref = None
+    if reference is not None:
+        rpolys = strut_polys(reference, None)
+        ref = {
+            n: np.repeat(v[:, 0], bsz)
+            for n, v in _variances(reference, road, None, f, W, WE, rmethod, rpolys).items()
+        }
     if refine:
         sharp = sharp_windows(car, params, f, polys)
-        if sharp and method == "fast":
-            # all refined sets in one batched call per rule: each row has its own nodes (padded)
+        if sharp:
             idx = np.array(sorted(sharp))
-            nodes, W, WE = _window_rules_batch(f, [sharp[i] for i in idx], road.delay)
-            d = _variances(
-                car, road, _member(params, idx), nodes, W, WE, method, _member_polys(car, polys, idx)
-            )
+            nodes, Wn, WEn = _window_rules_batch(f, [sharp[i] for i in idx], road.delay)
+            if method == "fast":
+                d = _variances(
+                    car, road, _member(params, idx), nodes, Wn, WEn, method, _member_polys(car, polys, idx)
+                )
+            else:  # the general solve takes one frequency vector: one set at a time
+                parts = [
+                    _variances(car, road, _member(params, i), nodes[k], Wn[k], WEn[k], method, None)
+                    for k, i in enumerate(idx)
+                ]
+                d = {n: np.concatenate([p[n] for p in parts]) for n in METRICS}
             for name in METRICS:
                 var[name][idx] += d[name][:, 0] - d[name][:, 1]
-        else:
-            for i, windows in sharp.items():
-                nodes, wts, wts_e = _window_rules(f, windows, road.delay)
-                d = _variances(car, road, _member(params, i), nodes, wts, wts_e, method, None)
+            if ref is not None:
+                if rmethod == "fast":
+                    dr = _variances(
+                        reference, road, None, nodes, Wn, WEn, rmethod, strut_polys(reference, None)
+                    )
+                else:
+                    parts = [
+                        _variances(reference, road, None, nodes[k], Wn[k], WEn[k], rmethod, None)
+                        for k in range(len(idx))
+                    ]
+                    dr = {n: np.concatenate([p[n] for p in parts]) for n in METRICS}
                 for name in METRICS:
-                    var[name][i] += d[name][0, 0] - d[name][0, 1]
+                    ref[name][idx] += dr[name][:, 0] - dr[name][:, 1]
     tail = _tail_variance(car, road, float(f[-1]))
-    return {name: np.sqrt(np.maximum(var[name] + (tail if name in _DTL else 0.0), 0.0)) for name in METRICS}
-
-
-def _window_rules(f: np.ndarray, windows: list[tuple[int, int, np.ndarray]], tau: float):
-    """Nodes and two quadrature rules over the refinement windows: column 0 uses the grid nodes plus
-    the extra points, column 1 the grid nodes alone (the grid's own contribution, to be replaced)."""
-    segs, is_base = [], []
-    for ka, kb, extra in windows:
-        base = f[ka : kb + 1]
-        fine = np.unique(np.concatenate([base, extra[(extra > base[0]) & (extra < base[-1])]]))
-        segs.append(fine)
-        is_base.append(np.isin(fine, base))
-    nodes = np.concatenate(segs)
-    is_base = np.concatenate(is_base)
-    # intervals inside a segment are used; the gaps between segments are not
-    use = np.ones(len(nodes) - 1)
-    ends = np.cumsum([len(x) for x in segs])[:-1]
-    use[ends - 1] = 0.0
-    wf, ef = trapezoid_weights(nodes, use), filon_weights(nodes, tau, use)
-    bn = nodes[is_base]
-    use_b = np.ones(len(bn) - 1)
-    ends_b = np.cumsum([int(m.sum()) for m in np.split(is_base, ends)])[:-1]
-    use_b[ends_b - 1] = 0.0
-    wb = np.zeros(len(nodes))
-    eb = np.zeros(len(nodes), dtype=complex)
-    wb[is_base] = trapezoid_weights(bn, use_b)
-    eb[is_base] = filon_weights(bn, tau, use_b)
-    return nodes, np.column_stack([wf, wb]), np.column_stack([ef, eb])
+    for name in _DTL:
+        var[name] = var[name] + tail
+        if ref is not None:
+            ref[name] = ref[name] + _tail_variance(reference, road, float(f[-1]))
+    return var, ref
 
 
 _FILON_CACHE: dict[tuple[bytes, float], np.ndarray] = {}
