@@ -113,9 +113,9 @@ def bench_sweep() -> dict[str, float]:
 
     cfg_path = os.path.join(os.getcwd(), "configs", "paper.yaml")
     jobs = expand(load_config(cfg_path))
-    # the speed-up matrix: the same six jobs with 4x the iterations, so that jobs are long enough for
-    # the measurement to be about parallel scaling rather than worker start-up (~1 s per spawn)
-    long_jobs = expand(load_config(cfg_path, ["optimise.pso.iterations=400"]))
+    # the speed-up matrix: the same six jobs with 10x the iterations (~15 s each), so that the measurement
+    # is about parallel scaling rather than worker start-up (~2 s to spawn and import)
+    long_jobs = expand(load_config(cfg_path, ["optimise.pso.iterations=1000"]))
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
