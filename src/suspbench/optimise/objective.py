@@ -11,8 +11,8 @@ undamped resonance gives an infinite RMS) get the finite worst values ``WORST_OB
 
 Stability: every element value is >= 0 (the bounds are checked), so each strut is a passive network
 and its admittance is positive-real; a positive-real strut on the passive vehicle cannot put a pole
-in the right half-plane. The per-candidate root check (``check_stability=True``) is therefore off in
-the swarm loop by default, and is run on the final optimum by the job (``spectral.is_stable``).
+in the right half-plane. The objective still checks every candidate (``spectral.is_stable``, batched
+companion matrices, cheap) and gives any right-half-plane root the worst values.
 """
 
 from __future__ import annotations
@@ -44,7 +44,7 @@ class Objective:
     passive_rms: Mapping[str, float]
     terms: Mapping[str, float] = field(default_factory=lambda: dict(PAPER_TERMS))
     constraints: str = "paper"
-    check_stability: bool = False
+    check_stability: bool = True
     #: the passive car: ratios are then integrated on the same nodes as the candidate (spectral.rms_ratio)
     reference: CarModel | None = None
     evaluations: int = 0
@@ -60,18 +60,20 @@ class Objective:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         return {name: X[:, j] for j, name in enumerate(self.names)}
 
-    def ratios(self, X: np.ndarray) -> dict[str, np.ndarray]:
+    def ratios(self, X: np.ndarray, polys=None) -> dict[str, np.ndarray]:
+        params = self.params(X)
         if self.reference is not None:
-            r = spectral.rms_ratio(self.car, self.reference, self.road, self.params(X), grid=self.grid)
+            r = spectral.rms_ratio(self.car, self.reference, self.road, params, grid=self.grid, polys=polys)
             return {t: r[t] for t, _, _ in self._terms}
-        r = spectral.rms(self.car, self.road, self.params(X), grid=self.grid)
+        r = spectral.rms(self.car, self.road, params, grid=self.grid)
         return {t: r[t] / p for t, _, p in self._terms}
 
     def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         self.evaluations += X.shape[0]
+        polys = spectral.strut_polys(self.car, self.params(X))  # shared by the RMS and the stability check
         with np.errstate(all="ignore"):
-            ratios = self.ratios(X)
+            ratios = self.ratios(X, polys)
             obj = np.zeros(X.shape[0])
             viol = np.zeros(X.shape[0])
             for t, w, _ in self._terms:
@@ -80,7 +82,7 @@ class Objective:
                     viol += np.maximum(0.0, ratios[t] - 1.0 - FEAS_TOL)
         bad = ~np.isfinite(obj) | ~np.isfinite(viol)
         if self.check_stability:
-            bad |= ~spectral.is_stable(self.car, self.params(X))
+            bad |= ~spectral.is_stable(self.car, polys=polys)
         obj[bad] = WORST_OBJECTIVE
         viol[bad] = WORST_VIOLATION
         return obj, viol

@@ -328,6 +328,7 @@ def rms_ratio(
     grid=None,
     method: str = "auto",
     refine: bool = True,
+    polys=None,
 ) -> dict[str, np.ndarray]:
     """RMS of ``car`` divided by the RMS of ``reference`` (e.g. passive), each (B,).
 
@@ -335,18 +336,18 @@ def rms_ratio(
     the quadrature error of the smooth vehicle modes cancels in the ratio: to ~1e-5 where separate
     evaluations agree only to ~5e-4. This is what an objective of RMS ratios (Eq. 13) should call.
     """
-    var, ref = _variance_pair(car, reference, road, params, grid, method, refine)
+    var, ref = _variance_pair(car, reference, road, params, grid, method, refine, polys)
     with np.errstate(divide="ignore", invalid="ignore"):
         return {name: np.sqrt(np.maximum(var[name], 0.0) / ref[name]) for name in METRICS}
 
 
-def _variance_pair(car, reference, road, params, grid, method, refine):
+def _variance_pair(car, reference, road, params, grid, method, refine, polys=None):
     """Variances (B,) per metric of ``car`` and, if given, of ``reference`` on the same nodes."""
     f, w = grid if grid is not None else default_grid(road)
     if method == "auto":
         method = "fast" if car.symmetric else "general"
     rmethod = "fast" if reference is None or reference.symmetric else "general"
-    polys = strut_polys(car, params)
+    polys = polys if polys is not None else strut_polys(car, params)
     W, WE = w[:, None], _grid_filon(f, road.delay)[:, None]
     var = {n: v[:, 0] for n, v in _variances(car, road, params, f, W, WE, method, polys).items()}
     bsz = len(var["body_acc"])
@@ -652,27 +653,26 @@ def _variances(car: CarModel, road, params, f, W, WE, method: str, polys) -> dic
     return {name: out[name] for name in METRICS}
 
 
-def is_stable(car: CarModel, params=None) -> np.ndarray:
-    """(B,) bool: every strut admittance has its poles in the closed left half-plane and the
-    vehicle is then passive (a positive-real strut on a passive vehicle is stable).
+def is_stable(car: CarModel, params=None, polys=None) -> np.ndarray:
+    """(B,) bool: every strut admittance has its poles and zeros in the closed left half-plane.
 
-    Checked on the strut admittance denominators (poles of Y); roots with real part > 1e-9 |root| are
-    unstable. Used by the optimiser to give unstable candidates a worst objective.
+    A strut of passive elements (all values >= 0, which the netlists enforce) is positive-real, and a
+    positive-real strut on the passive vehicle cannot destabilise it; this check makes that explicit
+    (roots with real part > 1e-9 max(|root|, 1) fail). Vectorised: batched companion matrices.
     """
+    polys = polys if polys is not None else strut_polys(car, params)
     ok = None
+    seen: set[int] = set()
     for c in CORNERS:
-        num, den = car.struts[c].polys(params if c in car.tuned else None)
-        good = np.array([_lhp(den[i]) and _lhp(num[i]) for i in range(den.shape[0])])
+        num, den = polys[c]
+        if id(num) in seen:
+            continue
+        seen.add(id(num))
+        good = np.ones(max(num.shape[0], den.shape[0]), dtype=bool)
+        for poly in (num, den):
+            r = _padded_roots(poly)
+            with np.errstate(invalid="ignore"):
+                bad = r.real > 1e-9 * np.maximum(np.abs(r), 1.0)
+            good &= ~np.any(bad, axis=1)
         ok = good if ok is None else ok & good
     return ok
-
-
-def _lhp(c: np.ndarray) -> bool:
-    c = np.trim_zeros(np.asarray(c, dtype=float), "f")
-    if c.size <= 1:
-        return True
-    c = np.trim_zeros(c, "b")
-    if c.size <= 1:
-        return True
-    r = np.roots(c)
-    return bool(np.all(r.real <= 1e-9 * np.maximum(np.abs(r), 1.0)))
