@@ -172,3 +172,23 @@ def test_optimise_cli_json(tmp_path):
     assert set(out["metrics"]) == {"passive", "candidate", "change_pct"}
     assert len(out["metrics"]["candidate"]["rms"]) == 11 and len(out["metrics"]["candidate"]["p2p"]) == 11
     assert (tmp_path / "out" / "metrics.parquet").is_file()
+
+
+def test_real_jobs_identical_with_one_and_two_workers(tmp_path):
+    """The real job function through the runner: 1 worker (in-process) and 2 (spawned processes)."""
+    import pandas as pd
+
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand_jobs
+    from suspbench.runner.run import run_jobs
+
+    cfg = tmp_path / "two.yaml"
+    cfg.write_text(SMALL.replace("SEED", "1") + "sweep: {suspension.network: [bridge_a, sp_d]}\n")
+    jobs = expand_jobs(load_config(cfg))
+    for n in (1, 2):
+        s = run_jobs(jobs, tmp_path / f"w{n}", workers=n, quiet=True, progress=False)
+        assert s.ok
+    for table in ("metrics", "parameters", "history"):
+        a = pd.read_parquet(tmp_path / "w1" / f"{table}.parquet")
+        b = pd.read_parquet(tmp_path / "w2" / f"{table}.parquet")
+        pd.testing.assert_frame_equal(a, b)
