@@ -13,27 +13,7 @@ from suspbench.optimise.space import AtBound, SearchSpace
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 
-def sphere(X):
-    return np.sum(X**2, axis=1)
-
-
-def disc_constrained(X):
-    f = (X[:, 0] - 2.0) ** 2 + (X[:, 1] - 2.0) ** 2
-    return f, np.maximum(X[:, 0] + X[:, 1] - 2.0, 0.0)
-
-
-def box(d, lo=-5.0, hi=5.0):
-    return SearchSpace([lo] * d, [hi] * d, "linear")
-
-
-class Recorder:
-    def __init__(self, fun):
-        self.fun = fun
-        self.calls: list[np.ndarray] = []
-
-    def __call__(self, X):
-        self.calls.append(np.array(X, copy=True))
-        return self.fun(X)
+from optim_problems import Recorder, box, disc_constrained, sphere  # noqa: E402
 
 
 def test_de_sphere():

@@ -16,37 +16,7 @@ from suspbench.optimise.space import AtBound, SearchSpace
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 
-# ---------------------------------------------------------------------------------------------------------
-# test problems
-# ---------------------------------------------------------------------------------------------------------
-def sphere(X):
-    return np.sum(X**2, axis=1)
-
-
-def rosenbrock(X):
-    return np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1.0 - X[:, :-1]) ** 2, axis=1)
-
-
-def disc_constrained(X):
-    """min (x-2)^2 + (y-2)^2  s.t.  x + y <= 2  ->  (1, 1), f = 2 (on the constraint boundary)."""
-    f = (X[:, 0] - 2.0) ** 2 + (X[:, 1] - 2.0) ** 2
-    return f, np.maximum(X[:, 0] + X[:, 1] - 2.0, 0.0)
-
-
-def box(d, lo=-5.0, hi=5.0):
-    return SearchSpace([lo] * d, [hi] * d, "linear")
-
-
-class Recorder:
-    """Wraps a batched function and keeps every batch it was called with."""
-
-    def __init__(self, fun):
-        self.fun = fun
-        self.calls: list[np.ndarray] = []
-
-    def __call__(self, X):
-        self.calls.append(np.array(X, copy=True))
-        return self.fun(X)
+from optim_problems import Recorder, box, disc_constrained, rosenbrock, sphere  # noqa: E402
 
 
 # ---------------------------------------------------------------------------------------------------------
