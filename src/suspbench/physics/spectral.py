@@ -496,8 +496,6 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
         if id(num) in seen:
             continue
         seen.add(id(num))
-        if not _any_sharp(num, den, fmin, fmax):
-            continue
         rn, rd = _padded_roots(num), _padded_roots(den)
         # a numerator root that sits on a denominator root is a common factor, not a feature
         with np.errstate(invalid="ignore"):
@@ -551,25 +549,6 @@ def sharp_windows(car: CarModel, params, f: np.ndarray, polys=None) -> dict[int,
             (int(a), int(b), pts[group == g]) for g, (a, b) in enumerate(zip(lo, hi, strict=True)) if b > a
         ]
     return out
-
-
-def _any_sharp(num: np.ndarray, den: np.ndarray, fmin: float, fmax: float) -> bool:
-    """Cheap screen before the per-root work: does any row have a lightly damped root in band?"""
-    for poly in (num, den):
-        for roots in _root_groups(poly):
-            w0 = np.abs(roots)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                zeta = -roots.real / w0
-            f0 = w0 / (2 * np.pi)
-            if np.any((roots.imag != 0) & (zeta < SHARP_ZETA) & (f0 >= fmin) & (f0 <= fmax)):
-                return True
-    return False
-
-
-def _root_groups(poly: np.ndarray):
-    """Yield (rows, roots) blocks: the roots of rows with the same effective degree, vectorised."""
-    for _rows, vals in _companion_blocks(np.atleast_2d(np.asarray(poly, dtype=float))):
-        yield vals
 
 
 def _companion_blocks(poly: np.ndarray):

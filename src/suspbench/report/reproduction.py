@@ -18,6 +18,7 @@ Improvement claims are reproduced when ours has the paper's sign and lies within
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import json
 import math
@@ -697,16 +698,12 @@ def claims(ev: Evidence) -> list[Claim]:
         ("bridge_b", "bridge_c"),
     )
     out.append(
-        Claim(
-            c.cid,
-            c.where,
-            c.text,
-            c.verdict,
-            c.evidence
+        dataclasses.replace(
+            c,
+            evidence=c.evidence
             + "; the paper's own Table 3 gives Eq. 13 = "
             + ", ".join(f"{n} {v:.4f}" for n, v in pa.items())
             + " (but (b) and (c) have the lower roll RMS, 0.1037 vs 0.1044)",
-            c.command,
         )
     )
     c = _ranking_claim(
@@ -718,15 +715,11 @@ def claims(ev: Evidence) -> list[Claim]:
         ("sp_e", "sp_f"),
     )
     out.append(
-        Claim(
-            c.cid,
-            c.where,
-            c.text,
-            c.verdict,
-            c.evidence
+        dataclasses.replace(
+            c,
+            evidence=c.evidence
             + "; the paper's own Table 4 gives "
             + ", ".join(f"{n} {v:.4f}" for n, v in ps.items()),
-            c.command,
         )
     )
     out.append(
