@@ -218,3 +218,68 @@ def test_missing_value_is_reported_by_name():
     net = parse_netlist("R1 a b\nC1 a b 1m")
     with pytest.raises(NetlistError, match="R1"):
         impedance(net, None, S)
+
+
+def _general_tree_sum(net, vals, extra=None):
+    """The general path of admittance_polys (term-by-term products over spanning trees)."""
+    from suspbench.physics import netlist as nl
+
+    extra = extra or {}
+    sizes = [np.size(v) for v in vals.values()] + [
+        np.atleast_2d(p).shape[0] for q in extra.values() for p in q
+    ]
+    bsz = max(sizes)
+    polys = [
+        (np.atleast_2d(extra[e.name][0]), np.atleast_2d(extra[e.name][1]))
+        if e.name in extra
+        else nl.element_polys(e.kind, vals[e.name])
+        for e in net.elements
+    ]
+    polys = [(np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys]
+    num, den = nl._tree_sum(net.topology.trees, polys), nl._tree_sum(net.topology.forests, polys)
+    bad = nl._is_zero(num) & nl._is_zero(den)
+    if bad.any():
+        num, den = nl._repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
+    return num, den
+
+
+def _rel(a, b):
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b).max(axis=1, keepdims=True), 1e-300)))
+
+
+def test_precomputed_monomial_sums_equal_the_tree_sum_on_every_small_network():
+    """The fast path (precomputed monomial sums) against the general spanning-tree products, on all 141
+    networks of <= 5 elements (<= 2 reactive) and on the layouts with the motor's polynomial admittance,
+    with elements at 0 (shorts, opens and the degenerate repair)."""
+    from suspbench.physics import netlist as nl
+    from suspbench.physics import structures
+    from suspbench.physics.library import LAYOUT_PORT, LAYOUTS
+
+    rng = np.random.default_rng(1)
+    nets = [
+        nl.parse_netlist(s.netlist)
+        for s in structures.enumerate_structures("L=0..2,C=0..2,R=0..3", max_elements=5)
+    ]
+    assert len(nets) > 100
+    for net in nets:
+        vals = {e.name: rng.uniform(0.1, 10, 5) for e in net.elements}
+        first, last = net.elements[0].name, net.elements[-1].name
+        vals[first][[0, 2]] = 0.0
+        vals[last][[1, 2]] = 0.0
+        fast, slow = nl.admittance_polys(net, vals), _general_tree_sum(net, vals)
+        assert "_monomial_sums" in net.__dict__  # the fast path was taken
+        assert fast[0].shape == slow[0].shape and fast[1].shape == slow[1].shape, net.text
+        assert _rel(fast[0], slow[0]) < 1e-14 and _rel(fast[1], slow[1]) < 1e-14, net.text
+    for text in LAYOUTS.values():
+        net = nl.parse_netlist(text, port=LAYOUT_PORT, domain="mechanical")
+        vals = {e.name: rng.uniform(0.1, 10, 4) for e in net.elements if e.kind != "m"}
+        vals[next(iter(vals))][0] = 0.0
+        extra = {
+            e.name: (rng.uniform(1, 2, (4, 3)), rng.uniform(1, 2, (4, 4)))
+            for e in net.elements
+            if e.kind == "m"
+        }
+        fast, slow = nl.admittance_polys(net, vals, extra), _general_tree_sum(net, vals, extra)
+        assert "_monomial_sums" in net.__dict__
+        assert fast[0].shape == slow[0].shape and fast[1].shape == slow[1].shape, text
+        assert _rel(fast[0], slow[0]) < 1e-14 and _rel(fast[1], slow[1]) < 1e-14, text

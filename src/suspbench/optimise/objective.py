@@ -20,8 +20,10 @@ the swarm is led back to the PR set; above any Eq. 15 violation of a PR candidat
 
 Stability: every element value is >= 0 (the bounds are checked), so each strut is a passive network
 and its admittance is positive-real; a positive-real strut on the passive vehicle cannot put a pole
-in the right half-plane. The objective still checks every candidate (``spectral.is_stable``, batched
-companion matrices, cheap) and gives any right-half-plane root the worst values.
+in the right half-plane. The objective still checks every candidate and gives any right-half-plane
+root the worst values: the exact evaluator finds the car's modes itself (an unstable or marginal set
+has a non-finite RMS, :mod:`suspbench.physics.exact`); on the grid, ``spectral.is_stable`` (batched
+companion matrices) does.
 """
 
 from __future__ import annotations
@@ -60,6 +62,9 @@ class Objective:
     #: auto (exact on a rational road) | exact | grid
     evaluator: str = "auto"
     evaluations: int = 0
+    #: per-term margins 1 + FEAS_TOL - ratio_i (n, terms) of the last call under ``constraints: paper``
+    #: (>= 0: that Eq. 15 term holds; a smooth constraint for the local polish), else None
+    last_margins: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         unknown = [t for t in self.terms if t not in METRICS]
@@ -97,10 +102,14 @@ class Objective:
                 if self.constraints == "paper":
                     viol += np.maximum(0.0, ratios[t] - 1.0 - FEAS_TOL)
         bad = ~np.isfinite(obj) | ~np.isfinite(viol)
-        if self.check_stability:
+        if self.check_stability and not self.exact:  # the exact evaluator flags unstable sets itself
             bad |= ~spectral.is_stable(self.car, polys=polys)
         obj[bad] = WORST_OBJECTIVE
         viol[bad] = WORST_VIOLATION
+        margins = None
+        if self.constraints == "paper":
+            margins = np.stack([1.0 + FEAS_TOL - ratios[t] for t, _, _ in self._terms], axis=1)
+            margins[bad] = -WORST_VIOLATION
         family = self.car.struts[self.car.tuned[0]].family
         if family is not None:
             params = self.params(X)
@@ -108,6 +117,9 @@ class Objective:
             nonpr = deficit > 0
             obj[nonpr] = WORST_OBJECTIVE
             viol[nonpr] = PR_VIOLATION + np.minimum(deficit[nonpr], 1e3)
+            if margins is not None:
+                margins[nonpr] = -viol[nonpr, None]
+        self.last_margins = margins
         return obj, viol
 
 

@@ -21,11 +21,15 @@ a boundary optimum); then a final discrete round. Every evaluated point enters a
 (:mod:`suspbench.optimise.result`); the result is the archive's best, so the polish can never make
 the point worse, and a constrained problem (Eq. 15) returns a feasible point whenever one was seen.
 
-The continuous search is SLSQP by default (``method``): bounds, the aggregated violation as one
-inequality constraint (only when the swarm ever met a positive violation: with ``constraints: none``
-there is none to pass), and second-order finite-difference gradients (central; three-point one-sided
-next to a bound) computed in **one batched call** of ``2d + 1`` points (the evaluator's cost per call
-is dominated by its overhead, so a gradient costs little more than one point). ``"trust-constr"``
+The continuous search is SLSQP by default (``method``): bounds, the constraints (only when the swarm
+ever met a positive violation: with ``constraints: none`` there is none to pass) as one smooth
+inequality per term when the objective exposes its per-term margins (``fun.last_margins``, (n, c),
+>= 0 satisfied: Eq. 15's 1 - ratio_i) and otherwise the aggregated violation as one inequality (a
+hinge with no gradient inside the feasible set: SLSQP zigzags along a boundary optimum, 100 iterations
+and ~1,000 evaluations where the per-term form takes ~10), and second-order finite-difference
+gradients (central; three-point one-sided next to a bound) computed in **one batched call** of
+``2d + 1`` points (the evaluator's cost per call is dominated by its overhead, so a gradient costs
+little more than one point). ``"trust-constr"``
 (same gradients, BFGS Hessian) and ``"nelder-mead"`` (bounded, derivative-free; a constraint is added
 as an exact penalty) are options; see the README ("Optimiser") for the measurements behind the
 default.
@@ -95,12 +99,16 @@ class _Archive:
         self.viol: list[NDArray] = []
         self.invalid: list[NDArray] = []
         self.calls = 0
+        #: per-term constraint margins (>= 0: satisfied) of each evaluated point, when ``fun`` exposes them
+        #: (``fun.last_margins``, as :class:`suspbench.optimise.objective.Objective` does); None otherwise
+        self.margin_memo: dict[bytes, NDArray] | None = {} if constraint_fn is None else None
         self.best_u: NDArray[np.float64] | None = None
         self.best = (np.inf, np.inf)
 
     def offer(self, u: NDArray[np.float64], obj: float, viol: float) -> None:
         """Enter an already evaluated point (the start) without spending an evaluation."""
-        self.memo[np.ascontiguousarray(u).tobytes()] = (obj, viol)
+        if self.margin_memo is None:  # (with margins, the start is evaluated again for its margins)
+            self.memo[np.ascontiguousarray(u).tobytes()] = (obj, viol)
         if self.best_u is None or deb_better(obj, viol, *self.best):
             self.best_u, self.best = u.copy(), (float(obj), float(viol))
 
@@ -113,6 +121,13 @@ class _Archive:
             X = self.space.to_physical(U[idx])
             extra = self.constraint_fn(X) if self.constraint_fn is not None else None
             obj, viol, invalid = sanitise(self.fun(X), len(idx), extra)
+            margins = getattr(self.fun, "last_margins", None)
+            if self.margin_memo is not None:
+                if margins is None or np.shape(margins)[0] != len(idx):
+                    self.margin_memo = None  # not available: the local method falls back to the violation
+                else:
+                    for j, i in enumerate(idx):
+                        self.margin_memo[keys[i]] = np.asarray(margins[j], dtype=float)
             self.calls += 1
             self.points.append(U[idx])
             self.obj.append(obj)
@@ -126,6 +141,16 @@ class _Archive:
         o = np.array([self.memo[k][0] for k in keys])
         v = np.array([self.memo[k][1] for k in keys])
         return o, v
+
+    def margins(self, U: NDArray[np.float64]) -> NDArray[np.float64] | None:
+        """Per-term constraint margins (n, c) of already evaluated points, or None if ``fun`` gives none."""
+        if self.margin_memo is None:
+            return None
+        U = np.clip(np.atleast_2d(np.asarray(U, dtype=float)), 0.0, 1.0)
+        rows = [self.margin_memo.get(np.ascontiguousarray(row).tobytes()) for row in U]
+        if any(r is None for r in rows):
+            return None
+        return np.array(rows)
 
     def log(self) -> tuple[NDArray, NDArray, NDArray]:
         if not self.obj:
@@ -203,29 +228,35 @@ def _continuous(
         out[free] = lo + np.clip(y, 0.0, 1.0) * (1.0 - lo)
         return out
 
-    def grad_batch(y: NDArray) -> tuple[float, float, NDArray, NDArray]:
+    def grad_batch(y: NDArray) -> tuple:
         """Objective, violation and their gradients at y: second-order finite differences (central, or
-        one-sided three-point next to a bound), all 2k + 1 points in one batched call."""
+        one-sided three-point next to a bound), all 2k + 1 points in one batched call. With per-term
+        margins (``_Archive.margins``) also their values and Jacobian (c, k), else None, None."""
         k = y.size
         h = fd_step
         lo_side, hi_side = y - h < 0.0, y + h > 1.0
         a = np.where(lo_side, h, np.where(hi_side, -h, h))  # first offset
         b = np.where(lo_side, 2 * h, np.where(hi_side, -2 * h, -h))  # second offset
         E = np.eye(k)
-        Y = np.vstack([y, y + E * a, y + E * b])
-        o, v = ev(np.array([to_u(row) for row in Y]))
+        U = np.array([to_u(row) for row in np.vstack([y, y + E * a, y + E * b])])
+        o, v = ev(U)
+        m = ev.margins(U)
 
-        def grad(f: NDArray) -> NDArray:
+        def grad(f: NDArray) -> NDArray:  # f (2k + 1,) or (2k + 1, c) -> (k,) or (k, c)
             f0, fa, fb = f[0], f[1 : k + 1], f[k + 1 :]
+            side = (lo_side | hi_side).reshape((k,) + (1,) * (f.ndim - 1))
+            step = a.reshape(side.shape)
             central = (fa - fb) / (2 * h)
-            one_sided = (4 * fa - fb - 3 * f0) / (2 * a)  # exact for quadratics, either side
-            return np.where(lo_side | hi_side, one_sided, central)
+            one_sided = (4 * fa - fb - 3 * f0) / (2 * step)  # exact for quadratics, either side
+            return np.where(side, one_sided, central)
 
-        return o[0], v[0], grad(o), grad(v)
+        if m is None:
+            return o[0], v[0], grad(o), grad(v), None, None
+        return o[0], v[0], grad(o), grad(v), m[0], grad(m).T
 
-    cache: dict[bytes, tuple[float, float, NDArray, NDArray]] = {}
+    cache: dict[bytes, tuple] = {}
 
-    def at(y: NDArray) -> tuple[float, float, NDArray, NDArray]:
+    def at(y: NDArray) -> tuple:
         key = np.ascontiguousarray(y).tobytes()
         if key not in cache:
             cache.clear()
@@ -239,16 +270,26 @@ def _continuous(
         o, v = ev(to_u(np.asarray(y, dtype=float))[None, :])
         return float(o[0]), float(v[0])
 
+    def margins(y: NDArray) -> NDArray:
+        key = np.ascontiguousarray(y).tobytes()
+        if key in cache:
+            return cache[key][4]
+        U = to_u(np.asarray(y, dtype=float))[None, :]
+        ev(U)
+        return ev.margins(U)[0]
+
     y0 = (u[free] - lo) / (1.0 - lo)
     bounds = [(0.0, 1.0)] * free.size
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # scipy's warnings about bounds/approximations; the archive decides
         if method == "slsqp":
-            cons = (
-                [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
-                if constrained
-                else []
-            )
+            cons = []
+            if constrained and at(y0)[4] is not None:
+                # one smooth inequality per constrained term (Eq. 15: 1 - ratio_i >= 0): SLSQP converges
+                # in a few steps to a boundary optimum, where the hinge sum below zigzags
+                cons = [{"type": "ineq", "fun": lambda y: margins(y), "jac": lambda y: at(y)[5]}]
+            elif constrained:
+                cons = [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
             res = minimize(
                 lambda y: value(y)[0],
                 y0,

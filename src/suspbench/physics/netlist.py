@@ -116,7 +116,7 @@ class Netlist:
     domain: str = "electrical"
     text: str = field(default="", compare=False)
 
-    @property
+    @cached_property
     def names(self) -> tuple[str, ...]:
         return tuple(e.name for e in self.elements)
 
@@ -360,11 +360,14 @@ def _values_for(net: Netlist, values: Mapping[str, object] | None, skip: set[str
         v = values.get(e.name, e.value)
         if v is None:
             raise NetlistError(e.name, None, f"a value for element {e.name} ({UNITS[e.kind]})")
-        arr = np.asarray(v, dtype=float).reshape(-1)
-        if np.any(~np.isfinite(arr)) or np.any(arr < 0):
-            bad = arr[~np.isfinite(arr) | (arr < 0)][0]
-            raise NetlistError(e.name, float(bad), "a finite value >= 0")
-        vals[e.name] = arr
+        vals[e.name] = np.asarray(v, dtype=float).reshape(-1)
+    if vals:
+        cat = np.concatenate(list(vals.values()))
+        if not (np.isfinite(cat) & (cat >= 0.0)).all():
+            for name, arr in vals.items():
+                wrong = ~np.isfinite(arr) | (arr < 0)
+                if wrong.any():
+                    raise NetlistError(name, float(arr[wrong][0]), "a finite value >= 0")
     return vals
 
 
@@ -381,6 +384,8 @@ def admittance_polys(
     """
     extra = dict(extra or {})
     vals = _values_for(net, values, skip=set(extra))
+    if len(extra) <= 1 and all(e.kind in _MONOMIAL or e.name in extra for e in net.elements):
+        return _monomial_polys(net, vals, extra)
     polys: list[PolyPair] = []
     for e in net.elements:
         if e.name in extra:
@@ -397,6 +402,112 @@ def admittance_polys(
     den = _tree_sum(topo.forests, polys)
     bad = _is_zero(num) & _is_zero(den)
     if np.any(bad):
+        num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
+    return num, den
+
+
+#: Element kinds whose admittance num and den are monomials: kind -> ((num has v, num degree),
+#: (den has v, den degree)), as in :func:`element_polys`.
+_MONOMIAL: dict[str, tuple[tuple[bool, int], tuple[bool, int]]] = {
+    "R": ((False, 0), (True, 0)),
+    "c": ((True, 0), (False, 0)),
+    "L": ((False, 0), (True, 1)),
+    "C": ((True, 1), (False, 0)),
+    "b": ((True, 1), (False, 0)),
+    "k": ((True, 0), (False, 1)),
+}
+
+
+@dataclass(frozen=True)
+class _MonomialSum:
+    """sum over masks of prod_e (num_e if inside else den_e) for monomial elements, precomputed.
+
+    Each term is a product of element values (``uses`` (T, E)) times s^power; ``scatter`` (T, W) adds
+    the terms into the coefficients (highest power first), W = max power + 1 as in :func:`_tree_sum`.
+    """
+
+    uses: np.ndarray
+    scatter: np.ndarray
+
+    @staticmethod
+    def build(masks: np.ndarray, kinds: tuple[str, ...]) -> _MonomialSum:
+        masks = np.asarray(masks, dtype=bool).reshape(len(masks), len(kinds))
+        has = np.array([[_MONOMIAL[k][i][0] for k in kinds] for i in (0, 1)], dtype=bool)
+        deg = np.array([[_MONOMIAL[k][i][1] for k in kinds] for i in (0, 1)], dtype=int)
+        uses = np.where(masks, has[0], has[1])
+        power = np.where(masks, deg[0], deg[1]).sum(axis=1)
+        width = int(power.max()) + 1 if len(masks) else 1
+        scatter = np.zeros((len(masks), width))
+        scatter[np.arange(len(masks)), width - 1 - power] = 1.0
+        return _MonomialSum(uses, scatter)
+
+    def __call__(self, v: np.ndarray) -> np.ndarray:
+        """Coefficients (B, W) for element values ``v`` (B, E)."""
+        if not len(self.uses):
+            return np.zeros((v.shape[0], 1))
+        terms = np.prod(np.where(self.uses[None], v[:, None, :], 1.0), axis=2)
+        return terms @ self.scatter
+
+
+def _monomial_polys(
+    net: Netlist, vals: Mapping[str, np.ndarray], extra: Mapping[str, PolyPair] | None = None
+) -> PolyPair:
+    """:func:`admittance_polys` of a netlist of R, L, C, c, b, k elements and at most one element with a
+    polynomial admittance (``extra``, e.g. the mechatronic 'm'): the common cases, precomputed.
+
+    With a polynomial element P = n_P/d_P, the tree sum splits into the trees that hold it and those
+    that don't: num = A(s) n_P(s) + B(s) d_P(s), A and B monomial sums over the other elements.
+    """
+    extra = dict(extra or {})
+    names = [e.name for e in net.elements]
+    poly_at = [j for j, n in enumerate(names) if n in extra]
+    cache = net.__dict__.get("_monomial_sums")
+    if cache is None or cache[0] != tuple(poly_at):
+        topo = net.topology
+        kinds = tuple(e.kind for j, e in enumerate(net.elements) if j not in poly_at)
+        sums = []
+        for masks in (topo.trees, topo.forests):
+            masks = np.asarray(masks, dtype=bool).reshape(len(masks), len(names))
+            if not poly_at:
+                sums.append((_MonomialSum.build(masks, kinds),))
+                continue
+            j = poly_at[0]
+            rest = np.delete(masks, j, axis=1)
+            inside = masks[:, j]
+            sums.append((_MonomialSum.build(rest[inside], kinds), _MonomialSum.build(rest[~inside], kinds)))
+        cache = (tuple(poly_at), sums)
+        object.__setattr__(net, "_monomial_sums", cache)  # frozen dataclass: a private memo
+    arrs = [vals[n] for j, n in enumerate(names) if j not in poly_at]
+    pn = pd = None
+    if poly_at:
+        pn, pd = (np.atleast_2d(np.asarray(x, dtype=float)) for x in extra[names[poly_at[0]]])
+    bsz = max([a.shape[0] for a in arrs] + ([pn.shape[0], pd.shape[0]] if poly_at else []))
+    v = np.empty((bsz, len(arrs)))
+    for j, a in enumerate(arrs):
+        v[:, j] = a
+    out = []
+    for parts in cache[1]:
+        if not poly_at:
+            out.append(parts[0](v))
+            continue
+        terms = [polymul(f(v), p) for f, p in zip(parts, (pn, pd), strict=True) if len(f.uses)]
+        width = max(t.shape[1] for t in terms) if terms else 1
+        total = np.zeros((bsz, width))
+        for t in terms:
+            total[:, width - t.shape[1] :] += t
+        out.append(total)
+    num, den = out
+    bad = _is_zero(num) & _is_zero(den)
+    if np.any(bad):
+        polys = [
+            (np.atleast_2d(extra[e.name][0]), np.atleast_2d(extra[e.name][1]))
+            if e.name in extra
+            else element_polys(e.kind, vals[e.name])
+            for e in net.elements
+        ]
+        polys = [
+            (np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys
+        ]
         num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
     return num, den
 

@@ -132,10 +132,12 @@ class StrutModel:
         merged: dict[str, object] = dict(self.values)
         if params:
             merged.update(params)
-        mech = {k: v for k, v in merged.items() if k in self.layout.names}
+        layout_names = set(self.layout.names)
+        mech = {k: v for k, v in merged.items() if k in layout_names}
         elec = {}
         if self.network is not None:
-            elec = {k: v for k, v in merged.items() if k in self.network.names}
+            network_names = set(self.network.names)
+            elec = {k: v for k, v in merged.items() if k in network_names}
         return mech, elec
 
     def polys(self, params: Mapping[str, object] | None = None):
