@@ -8,7 +8,8 @@ part          keys
 ============  =========================================================================================
 spectral      ``spectral_evals_per_s``: stationary RMS evaluations per second by the default (exact)
               evaluator, bridge (a) series, batches of 40; ``grid_evals_per_s`` the same by the
-              frequency grid, ``spectral_over_grid`` their ratio
+              frequency grid, ``spectral_over_grid`` their ratio, ``eig_bound_evals_per_s`` the rate of
+              ``numpy.linalg.eig`` alone on the same part matrices (the modal method's ceiling)
 time          ``time_evals_per_s``: 10 s time-domain random-road simulations per second
 solve_ivp     ``solve_ivp_evals_per_s`` (and the ratios ``time_over_solve_ivp``, ``spectral_over_time``)
 pso           ``pso_40x100_s``: wall time of a 40-particle, 100-iteration PSO on bridge (a)
@@ -222,13 +223,35 @@ BENCHMARKS: dict[str, Callable[[], dict[str, float]]] = {
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
 
 
+def bench_eig_bound(batch: int = 40) -> float:
+    """Parameter sets per second of ``numpy.linalg.eig`` alone on the exact evaluator's two part
+    matrices (symmetric and antisymmetric state matrices of bridge_a, series, batches of 40): the
+    ceiling of the modal method on this machine's LAPACK, whatever else is made faster."""
+    from suspbench.physics import exact
+    from suspbench.physics.library import PAPER_VALUES
+
+    car, _ = _paper_setup()
+    rng = np.random.default_rng(0)
+    params = {k: v * rng.uniform(0.5, 1.5, batch) for k, v in PAPER_VALUES["bridge_a"].items()}
+    sym, anti = exact.symmetric_parts(car, params)
+
+    def run() -> int:
+        np.linalg.eig(sym.A)
+        np.linalg.eig(anti.A)
+        return batch
+
+    return _rate(run, min_time=1.0)
+
+
 def _spectral_and_grid() -> dict[str, float]:
-    """The default (exact) evaluator, the old grid evaluator on the same batches, and their ratio."""
+    """The default (exact) evaluator, the old grid evaluator on the same batches, their ratio, and the
+    LAPACK eigen-decomposition ceiling of the exact evaluator (``eig_bound_evals_per_s``)."""
     exact_rate, grid_rate = bench_spectral(), bench_spectral(evaluator="grid")
     return {
         "spectral_evals_per_s": exact_rate,
         "grid_evals_per_s": grid_rate,
         "spectral_over_grid": exact_rate / grid_rate,
+        "eig_bound_evals_per_s": bench_eig_bound(),
     }
 
 
