@@ -38,7 +38,8 @@ reproduce: $(STAMP)
 
 search: $(STAMP)
 	$(BIN)/suspbench optimise configs/search.yaml --workers 2 --quiet
-	$(BIN)/suspbench report search results/search --out SEARCH.md
+	$(BIN)/suspbench optimise configs/search_de.yaml --workers 2 --quiet
+	$(BIN)/suspbench report search results/search --crosscheck results/search_de --out SEARCH.md
 
 roadtest-evidence: $(STAMP)   # src/suspbench/data/roadtest_evidence.csv (3 x 400 virtual road tests)
 	$(BIN)/python -c "from suspbench.report.roadtest import write_evidence; print(write_evidence())"

@@ -239,8 +239,12 @@ def search_cmd(
     figure: Annotated[
         bool, typer.Option(help="Also write <results_dir>/ranking.png and link it (needs the plot extra).")
     ] = True,
+    crosscheck: Annotated[
+        Path | None,
+        typer.Option(help="Results of the second route on the same networks (configs/search_de.yaml)."),
+    ] = None,
 ) -> None:
     """Write SEARCH.md: the structure search's counts, top rows per cell and the paper's networks' ranks."""
     from suspbench.report import search
 
-    typer.echo(str(search.write_search_report(results_dir, out, top, figure)))
+    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck)))

@@ -176,15 +176,36 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
     ]
 
 
-def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | None = None) -> str:
+def build_search_report(
+    results_dir: str | Path, top: int = TOP, figure: str | None = None, crosscheck: str | Path | None = None
+) -> str:
     """The text of SEARCH.md for the results of ``configs/search.yaml`` (or any structure search).
 
-    ``figure``: the path of the ranking figure (:func:`plot_ranking`) as SEARCH.md should link it.
+    ``figure``: the path of the ranking figure (:func:`plot_ranking`) as SEARCH.md should link it;
+    ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``).
     """
     label = str(results_dir)
     res = results.load_results(results_dir)
     frame = ranking.ranking_frame(res)
     counts = counts_table(frame)
+    second: list[str] = []
+    if crosscheck is not None:
+        from suspbench.report.search_crosscheck import crosscheck_table
+
+        table = crosscheck_table(frame, ranking.ranking_frame(results.load_results(crosscheck)))
+        second = [
+            "## Second route: the same networks by differential evolution",
+            "",
+            "A count or a ranking above is published only where a second optimiser agrees. "
+            "`configs/search_de.yaml` re-optimises the cells where networks beat the best passive strut "
+            "(series layout, c_r tuned with the network, both inertances, with and without Eq. 15) by "
+            "scipy's differential evolution and scipy's polish, on the same objective and evaluator.",
+            "",
+            _md(table) if table is not None else "No network of these results is in the second route's.\n",
+            f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label} "
+            f"--crosscheck {crosscheck} --out SEARCH.md`.",
+            "",
+        ]
     out = [
         "# Structure search",
         "",
@@ -231,6 +252,7 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
             for c in (c for c in cells if c.layout == layout and c.b == b):
                 t = ranking.ranking_table(_cell(frame, c), c.title, top=top, short=True)
                 out += [f"#### {c.title}", "", _md(t)]
+    out += second
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
         out += ["## Where the paper's six networks rank", "", _md(paper_t)]
@@ -327,7 +349,11 @@ def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
 
 
 def write_search_report(
-    results_dir: str | Path, out: str | Path, top: int = TOP, figure: bool = True
+    results_dir: str | Path,
+    out: str | Path,
+    top: int = TOP,
+    figure: bool = True,
+    crosscheck: str | Path | None = None,
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
     results_dir, out = Path(results_dir), Path(out)
@@ -337,7 +363,7 @@ def write_search_report(
     if figure:
         png = plot_ranking(ranking.ranking_frame(results.load_results(results_dir)), results_dir / FIGURE)
         link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    text = build_search_report(results_dir, top, link)
+    text = build_search_report(results_dir, top, link, crosscheck)
     try:
         out.write_text(text, encoding="utf-8")
     except OSError as err:

@@ -1,0 +1,118 @@
+"""The structure search's second route: the same networks re-optimised by another optimiser.
+
+``configs/search.yaml`` ranks every network by PSO (with its own local polish); ``configs/search_de.yaml``
+re-optimises the cells where networks beat the best passive strut by scipy's differential evolution
+(with scipy's polish). :func:`crosscheck_frame` lines the two up network by network, cell by cell, and
+:func:`crosscheck_table` says per cell how many networks beat passive and the best passive strut by each
+route and by both, and how far the two objectives lie apart. A published count ("n networks beat the
+best damper") is the count both routes agree on.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from suspbench.report import ranking
+from suspbench.report.tables import Column, Table
+
+__all__ = ["AGREE_TOL", "crosscheck_frame", "crosscheck_table"]
+
+#: Two routes agree on a network when their objectives differ by at most this (the size of the
+#: differences the ranking discusses, :data:`suspbench.report.ranking.BEAT_TOL`).
+AGREE_TOL = ranking.BEAT_TOL
+
+_KEYS = [*ranking.CELL_KEYS, "network"]
+
+
+def crosscheck_frame(frame: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
+    """Network and damper rows present in both ranking frames, with both objectives and verdicts.
+
+    Columns: the cell keys, ``network``, ``kind``, ``objective``/``objective_2``, ``feasible``/
+    ``feasible_2``, ``beats_damper``/``beats_damper_2`` (for network rows), ``delta`` (second minus first).
+    """
+    cols = [*_KEYS, "kind", "objective", "feasible", "beats_passive", "beats_damper"]
+    a = frame[frame["kind"].isin(["network", "damper"])][cols]
+    b = other[other["kind"].isin(["network", "damper"])][cols]
+    both = a.merge(b.drop(columns="kind"), on=_KEYS, suffixes=("", "_2"))
+    both["delta"] = both["objective_2"] - both["objective"]
+    return both
+
+
+def _cell_rows(both: pd.DataFrame, cell: ranking.Cell) -> pd.DataFrame:
+    sel = both
+    for k in ranking.CELL_KEYS:
+        sel = sel[sel[k] == getattr(cell, k)]
+    return sel
+
+
+def _best(nets: pd.DataFrame, suffix: str) -> tuple[str, float]:
+    feas = nets[nets["feasible" + suffix].astype(bool)]
+    if feas.empty:
+        return "none feasible", math.nan
+    row = feas.sort_values(["objective" + suffix, "network"]).iloc[0]
+    return str(row["network"]), float(row["objective" + suffix])
+
+
+def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE") -> Table | None:
+    """Per cell of ``other``: the counts by each route and by both, the best networks and the spread."""
+    both = crosscheck_frame(frame, other)
+    if both.empty:
+        return None
+    cols = [
+        Column("cell", "text"),
+        Column("networks", "int"),
+        Column("beat damper PSO", "int"),
+        Column(f"beat damper {label}", "int"),
+        Column("beat damper both", "int"),
+        Column("best network PSO", "text"),
+        Column("f PSO"),
+        Column(f"best network {label}", "text"),
+        Column(f"f {label}"),
+        Column(f"damper f PSO / {label}", "text"),
+        Column(f"median |f {label} - f PSO|"),
+        Column(f"max |f {label} - f PSO|"),
+        Column(f"disagree > {AGREE_TOL:g}", "int"),
+    ]
+    rows = []
+    for cell in ranking.cells(both.assign(kind="network")):
+        sel = _cell_rows(both, cell)
+        nets = sel[sel["kind"] == "network"]
+        if nets.empty:
+            continue
+        damper = sel[sel["kind"] == "damper"]
+        feas = nets["feasible"].astype(bool) & nets["feasible_2"].astype(bool)
+        dev = nets["delta"][feas].abs()
+        name1, f1 = _best(nets, "")
+        name2, f2 = _best(nets, "_2")
+        rows.append(
+            [
+                cell.title,
+                len(nets),
+                int(nets["beats_damper"].sum()),
+                int(nets["beats_damper_2"].sum()),
+                int((nets["beats_damper"] & nets["beats_damper_2"]).sum()),
+                name1,
+                f1,
+                name2,
+                f2,
+                (
+                    f"{float(damper['objective'].iloc[0]):.6g} / {float(damper['objective_2'].iloc[0]):.6g}"
+                    if len(damper)
+                    else "-"
+                ),
+                float(np.median(dev)) if len(dev) else math.nan,
+                float(dev.max()) if len(dev) else math.nan,
+                int((dev > AGREE_TOL).sum() + (nets["feasible"] != nets["feasible_2"]).sum()),
+            ]
+        )
+    notes = [
+        f"PSO = configs/search.yaml (PSO + its polish); {label} = the second route on the same networks "
+        "(scipy differential evolution + scipy's polish), same objective and evaluator",
+        "beat damper = feasible and below the best passive strut of its own route by more than "
+        f"{ranking.BEAT_TOL:g}; 'both' counts networks that beat it by both routes",
+        f"disagree = both feasible with |f {label} - f PSO| > {AGREE_TOL:g}, or feasible by one route only",
+    ]
+    return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)

@@ -1,0 +1,109 @@
+"""The committed structure search (results/search, results/search_de, SEARCH.md) and its published claims.
+
+Each claim SEARCH.md states is checked here by a route other than the one that produced it:
+- the winning network of the series / Eq. 15 / c_r-tuned cell, at its committed optimum, is re-evaluated
+  by both evaluators (exact and the frequency grid): feasible under Eq. 15 and below the best passive strut;
+- the second optimiser (DE, results/search_de) agrees that networks beat the best passive strut there;
+- SEARCH.md is what the report generator makes of the committed results (apart from provenance).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from suspbench.physics import exact, spectral
+from suspbench.physics.netlist import parse_netlist
+from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
+from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
+from suspbench.report import ranking, results
+from suspbench.report.search_crosscheck import crosscheck_frame
+
+ROOT = Path(__file__).resolve().parents[1]
+SEARCH, SEARCH_DE = ROOT / "results" / "search", ROOT / "results" / "search_de"
+TERMS = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+
+pytestmark = pytest.mark.skipif(not (SEARCH / "jobs.parquet").exists(), reason="results/search not committed")
+
+
+@pytest.fixture(scope="module")
+def frame():
+    return ranking.ranking_frame(results.load_results(SEARCH))
+
+
+def _cell(frame, layout, b, constraints, cr):
+    sel = frame[
+        (frame["layout"] == layout)
+        & (frame["b"] == b)
+        & (frame["constraints"] == constraints)
+        & (frame["cr"] == cr)
+    ]
+    return sel[sel["kind"] == "network"].sort_values("rank"), sel[sel["kind"] == "damper"]
+
+
+def _road():
+    v = PAPER_VEHICLE
+    u = 20 / 3.6
+    return RoadSpec("filtered", ISO_CLASSES["C"], u, delay=resolve_delay("wheelbase", v.l1, v.l2, v.track, u))
+
+
+@pytest.mark.parametrize("b", [308.0, 30.0])
+def test_eq15_winner_beats_the_best_damper_by_both_evaluators(frame, b):
+    nets, damper = _cell(frame, "series", b, "paper", "tuned")
+    best, f_damper = nets.iloc[0], float(damper["objective"].iloc[0])
+    res = results.load_results(SEARCH)
+    job = res.jobs[res.jobs["job_id"] == best["job_id"]].iloc[0]
+    p = res.parameters[res.parameters["job_id"] == best["job_id"]]
+    values = {str(r.element): float(r.value) for r in p.itertuples()}
+    assert "c" in values  # c_r was tuned with the network
+    vehicle = replace(PAPER_VEHICLE, b=b)
+    car = build_car(vehicle, "series", parse_netlist(job["network_netlist"]), values)
+    passive = passive_car(vehicle)
+    road = _road()
+    ex, ref = exact.rms(car, road), exact.rms(passive, road)
+    ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
+    grid = spectral.rms_ratio(car, passive, road)
+    ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
+    assert abs(ratios.sum() - float(best["objective"])) < 1e-9  # the committed objective, re-evaluated
+    assert np.all(ratios <= 1 + 2e-9), ratios - 1  # Eq. 15 holds term by term (FEAS_TOL = 1e-9, + rounding)
+    assert ratios.sum() < f_damper - ranking.BEAT_TOL  # better than the best passive strut
+    assert np.max(np.abs(ratios_grid - ratios)) < 1e-4  # an independent evaluator agrees
+    assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL
+
+
+@pytest.mark.skipif(not (SEARCH_DE / "jobs.parquet").exists(), reason="results/search_de not committed")
+def test_de_agrees_that_networks_beat_the_best_damper(frame):
+    other = ranking.ranking_frame(results.load_results(SEARCH_DE))
+    both = crosscheck_frame(frame, other)
+    for constraints in ("paper", "none"):
+        for b in (308.0, 30.0):
+            sel = both[(both["b"] == b) & (both["constraints"] == constraints) & (both["kind"] == "network")]
+            assert len(sel) == 65
+            assert (sel["beats_damper"] & sel["beats_damper_2"]).sum() >= 1, (constraints, b)
+
+
+def _strip(text: str) -> str:
+    text = re.sub(
+        r"^- (suspbench|physics version|git commit|last job finished|results): .*$", "", text, flags=re.M
+    )
+    return text
+
+
+def test_search_md_is_generated_from_the_committed_results(tmp_path):
+    import os
+
+    from suspbench.report.search import build_search_report
+
+    committed = (ROOT / "SEARCH.md").read_text(encoding="utf-8")
+    cross = "results/search_de" if (SEARCH_DE / "jobs.parquet").exists() else None
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        text = build_search_report("results/search", figure="results/search/ranking.png", crosscheck=cross)
+    finally:
+        os.chdir(cwd)
+    assert _strip(text) == _strip(committed)
