@@ -1,4 +1,4 @@
-"""Fake job functions for the runner tests (importable by worker processes as ``runner_fake_jobs:...``).
+"""Fake job functions for the runner tests (importable by worker processes as ``tests.runner_fake_jobs:...``).
 
 Every result is a deterministic function of the job's config (and its seed), follows the job result
 contract of docs/DESIGN.md, and emits its rows in a scrambled order so that the tables' sorting is tested.

@@ -67,14 +67,16 @@ def test_plot_and_report_into_unwritable_place(readonly):
 def test_rerun_keeps_the_record_of_the_real_run(tmp_path):
     import json
 
-    import runner_fake_jobs as fake
     from suspbench.runner import run_jobs
+    from tests import runner_fake_jobs as fake
 
     jobs = [fake.make_job(i) for i in range(3)]
-    run_jobs(jobs, tmp_path, fn="runner_fake_jobs:deterministic_job", workers=2, quiet=True)
+    run_jobs(jobs, tmp_path, fn="tests.runner_fake_jobs:deterministic_job", workers=2, quiet=True)
     first = json.loads((tmp_path / "run.json").read_text())
     assert (first["done"], first["skipped"]) == (3, 0)
-    run_jobs(jobs, tmp_path, fn="runner_fake_jobs:deterministic_job", workers=1, quiet=True)  # all skipped
+    run_jobs(
+        jobs, tmp_path, fn="tests.runner_fake_jobs:deterministic_job", workers=1, quiet=True
+    )  # all skipped
     assert json.loads((tmp_path / "run.json").read_text()) == first
     history = [json.loads(line) for line in (tmp_path / "runs.jsonl").read_text().splitlines()]
     assert [(h["done"], h["skipped"], h["workers"]) for h in history] == [(3, 0, 2), (0, 3, 1)]

@@ -12,7 +12,12 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
-from report_fixtures import (
+from suspbench.cli import app, common
+from suspbench.errors import UserError
+from suspbench.physics.metrics import PAPER_METRICS, change_pct
+from suspbench.report import compare, results
+from suspbench.report.tables import render
+from tests.report_fixtures import (
     PULSE_ROLL,
     _job,
     element_values,
@@ -23,11 +28,6 @@ from report_fixtures import (
     synthetic_results,
     write_results,
 )
-from suspbench.cli import app, common
-from suspbench.errors import UserError
-from suspbench.physics.metrics import PAPER_METRICS, change_pct
-from suspbench.report import compare, results
-from suspbench.report.tables import render
 
 runner = CliRunner()
 

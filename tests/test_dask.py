@@ -5,13 +5,13 @@ from __future__ import annotations
 import pyarrow.parquet as pq
 import pytest
 
-import runner_fake_jobs as fake
+from tests import runner_fake_jobs as fake
 
 pytest.importorskip("dask.distributed")
 
 from suspbench.runner import DaskExecutor, run_jobs  # noqa: E402
 
-DET = "runner_fake_jobs:deterministic_job"
+DET = "tests.runner_fake_jobs:deterministic_job"
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +48,7 @@ def test_dask_failing_job_and_resume_via_scheduler_address(tmp_path, cluster):
     s = run_jobs(
         jobs,
         tmp_path,
-        fn="runner_fake_jobs:failing_job",
+        fn="tests.runner_fake_jobs:failing_job",
         executor="dask",
         scheduler=cluster.address,
         quiet=True,
@@ -62,6 +62,6 @@ def test_dask_failing_job_and_resume_via_scheduler_address(tmp_path, cluster):
 
 
 def test_dask_workers_pin_threads(cluster):
-    with_env = list(cluster.map_unordered("runner_fake_jobs:env_job", jobs_(2)))
+    with_env = list(cluster.map_unordered("tests.runner_fake_jobs:env_job", jobs_(2)))
     assert len(with_env) == 2
     assert all(r["job"]["method"].split(";")[0] == "1,1,1" for _, r in with_env)

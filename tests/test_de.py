@@ -14,7 +14,7 @@ from suspbench.optimise.space import AtBound, SearchSpace
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
 
-from optim_problems import Recorder, box, disc_constrained, sphere  # noqa: E402
+from tests.optim_problems import Recorder, box, disc_constrained, sphere  # noqa: E402
 
 
 def test_de_sphere():

@@ -2,7 +2,7 @@
 
 * a Schur / Bartels-Stewart Lyapunov solve (scipy) of the augmented system assembled independently
   from ``timedomain.state_space`` (its own strut split and realisation) plus the road filter;
-* a very fine pointwise quadrature of the output PSD (``spectral.output_psd``) on smooth cases;
+* a very fine pointwise quadrature of the output PSD (``tests.psd_oracle.output_psd``) on smooth cases;
 * a long time-domain run (statistical tolerance);
 * the sharp cases that fooled the grid; the exact limits R = 0, L = 0, C = 0; the fallback.
 """
@@ -23,6 +23,7 @@ from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import parse_netlist
 from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
+from tests import psd_oracle
 
 V = PAPER_VEHICLE
 TABLE2_A = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}
@@ -165,7 +166,7 @@ def fine_quadrature(car, r, params=None, n=400_000):
     """Pointwise PSD (|H|^2 with the delay inside) on a dense log grid, trapezoid rule, plus the
     closed-form K_t^2 G tail of the tyre loads above the grid."""
     f = np.geomspace(1e-5, 1e5, n)
-    psd = spectral.output_psd(car, r, f, params)
+    psd = psd_oracle.output_psd(car, r, f, params)
     var = np.einsum("bfk,f->bk", psd, spectral.trapezoid_weights(f))
     for j, m in enumerate(METRICS):
         if m.startswith("dtl"):

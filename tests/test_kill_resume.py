@@ -14,16 +14,14 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-import runner_fake_jobs as fake
 from suspbench.runner import run_jobs, store
+from tests import runner_fake_jobs as fake
 
-TESTS = Path(__file__).resolve().parent
-SLEEPY = "runner_fake_jobs:sleepy_job"
+SLEEPY = "tests.runner_fake_jobs:sleepy_job"
 
 SCRIPT = """
 import sys
-sys.path.insert(0, {tests!r})
-from runner_fake_jobs import make_job
+from tests.runner_fake_jobs import make_job
 from suspbench.runner import run_jobs
 
 def main():
@@ -43,8 +41,8 @@ def sleepy_jobs(sleeps):
 
 def start_run(tmp_path, out, sleeps):
     script = tmp_path / "run_script.py"
-    script.write_text(SCRIPT.format(tests=str(TESTS), fn=SLEEPY))
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(TESTS), os.environ.get("PYTHONPATH", "")])}
+    script.write_text(SCRIPT.format(fn=SLEEPY))
+    env = dict(os.environ)  # PYTHONPATH holds the repository root (tests/conftest.py)
     return subprocess.Popen(
         [sys.executable, str(script), str(out), ",".join(map(str, sleeps))],
         stdout=subprocess.PIPE,

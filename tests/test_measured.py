@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from report_fixtures import factor, passive_value, synthetic_results
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.report import measured
+from tests.report_fixtures import factor, passive_value, synthetic_results
 
 runner = CliRunner()
 FS = 200.0  # the paper's 0.005 s

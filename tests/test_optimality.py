@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from report_fixtures import objective, synthetic_results
 from suspbench.report.optimality import agreement_long, optimiser_agreement
+from tests.report_fixtures import objective, synthetic_results
 
 
 def test_agreement_rows_from_two_folders(tmp_path):

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 from typer.testing import CliRunner
 
-from report_fixtures import _job, job_result, small_real_run, synthetic_results, write_results
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.report import plots
+from tests.report_fixtures import _job, job_result, small_real_run, synthetic_results, write_results
 
 pytest.importorskip("matplotlib")
 runner = CliRunner()

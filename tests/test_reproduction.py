@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from report_fixtures import synthetic_results
 from suspbench import paper
 from suspbench.cli import app
 from suspbench.report import reproduction
+from tests.report_fixtures import synthetic_results
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]

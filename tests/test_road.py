@@ -16,7 +16,6 @@ from suspbench.physics.road import (
     ISO_CLASSES,
     PulseSpec,
     RoadSpec,
-    iso_class_bounds,
     resolve_delay,
 )
 
@@ -35,11 +34,7 @@ def test_iso_classes_are_geometric_means():
     assert list(ISO_CLASSES) == list("ABCDEFGH")
     for k, v in expected.items():
         assert ISO_CLASSES[k] == pytest.approx(v * 1e-6, rel=1e-15)
-        lo, hi = iso_class_bounds(k)
-        assert math.sqrt(lo * hi) == pytest.approx(ISO_CLASSES[k])
-        assert hi / lo == pytest.approx(4.0)
-    assert ISO_CLASSES["C"] != 512e-6  # the upper bound, a common mistake
-    assert iso_class_bounds("C") == pytest.approx((128e-6, 512e-6))
+    assert ISO_CLASSES["C"] != 512e-6  # the class's upper bound (geometric mean x 2), a common mistake
 
 
 # ------------------------------------------------------------------------------------- closed forms

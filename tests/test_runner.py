@@ -9,11 +9,11 @@ import time
 import pyarrow.parquet as pq
 import pytest
 
-import runner_fake_jobs as fake
 from suspbench.runner import ProcessExecutor, SerialExecutor, run_jobs, store
 from suspbench.runner.executors import THREAD_VARS, execute, load_function, make_executor
+from tests import runner_fake_jobs as fake
 
-DET = "runner_fake_jobs:deterministic_job"
+DET = "tests.runner_fake_jobs:deterministic_job"
 
 
 def jobs_(n, **cfg):
@@ -24,7 +24,7 @@ def jobs_(n, **cfg):
 def test_failing_job_is_recorded_and_others_finish(tmp_path, workers):
     jobs = jobs_(5)
     jobs[2] = fake.make_job(2, fail=True)
-    s = run_jobs(jobs, tmp_path, fn="runner_fake_jobs:failing_job", workers=workers, quiet=True)
+    s = run_jobs(jobs, tmp_path, fn="tests.runner_fake_jobs:failing_job", workers=workers, quiet=True)
     msg = "ValueError: boom in job002 second line"
     assert s.failed == [("job002", msg)]
     assert (s.done, s.skipped, s.interrupted, s.ok) == (4, 0, False, False)
@@ -41,14 +41,14 @@ def test_failing_job_is_recorded_and_others_finish(tmp_path, workers):
 def test_failed_jobs_run_again_on_rerun(tmp_path):
     jobs = jobs_(3)
     jobs[1] = fake.make_job(1, fail=True)
-    run_jobs(jobs, tmp_path, fn="runner_fake_jobs:failing_job", workers=1, quiet=True)
+    run_jobs(jobs, tmp_path, fn="tests.runner_fake_jobs:failing_job", workers=1, quiet=True)
     s = run_jobs(jobs, tmp_path, fn=DET, workers=1, quiet=True)  # "fixed" job function
     assert (s.done, s.skipped, s.failed) == (1, 2, [])
     assert set(pq.read_table(tmp_path / "jobs.parquet").column("status").to_pylist()) == {"done"}
 
 
 def test_bad_result_becomes_failure(tmp_path):
-    s = run_jobs(jobs_(2), tmp_path, fn="runner_fake_jobs:bad_result_job", workers=1, quiet=True)
+    s = run_jobs(jobs_(2), tmp_path, fn="tests.runner_fake_jobs:bad_result_job", workers=1, quiet=True)
     assert [jid for jid, _ in s.failed] == ["job000", "job001"]
     assert all("result.metrics[0].value" in err and "expected float64" in err for _, err in s.failed)
 
@@ -98,7 +98,7 @@ def test_process_workers_pin_threads_and_env_is_restored(tmp_path, monkeypatch):
     jobs = jobs_(4)
     with ProcessExecutor(2) as ex:
         assert os.environ["OMP_NUM_THREADS"] == "1"
-        results = list(ex.map_unordered("runner_fake_jobs:env_job", jobs))
+        results = list(ex.map_unordered("tests.runner_fake_jobs:env_job", jobs))
     assert sorted(j["job_id"] for j, _ in results) == [j["job_id"] for j in jobs]
     pids = set()
     for _, r in results:
@@ -113,7 +113,7 @@ def test_process_workers_pin_threads_and_env_is_restored(tmp_path, monkeypatch):
 def test_closing_early_cancels_and_does_not_wait(tmp_path):
     jobs = [fake.make_job(0, sleep_s=0.0)] + [fake.make_job(i, sleep_s=30) for i in range(1, 6)]
     with ProcessExecutor(2) as ex:
-        gen = ex.map_unordered("runner_fake_jobs:sleepy_job", jobs)
+        gen = ex.map_unordered("tests.runner_fake_jobs:sleepy_job", jobs)
         job, result = next(gen)
         assert job["job_id"] == "job000" and result["job"]["status"] == "done"
         t0 = time.monotonic()
@@ -123,7 +123,7 @@ def test_closing_early_cancels_and_does_not_wait(tmp_path):
 
 def test_crashed_worker_fails_its_jobs_and_pool_recovers(tmp_path):
     jobs = [fake.make_job(0, crash=True)] + [fake.make_job(i, sleep_s=0.3) for i in range(1, 8)]
-    s = run_jobs(jobs, tmp_path, fn="runner_fake_jobs:crash_job", workers=2, quiet=True)
+    s = run_jobs(jobs, tmp_path, fn="tests.runner_fake_jobs:crash_job", workers=2, quiet=True)
     failed = dict(s.failed)
     assert "worker process died" in failed["job000"]
     assert all("worker process died" in e for e in failed.values())
@@ -136,10 +136,10 @@ def test_crashed_worker_fails_its_jobs_and_pool_recovers(tmp_path):
 def test_serial_executor_catches_errors_like_the_pool():
     job = fake.make_job(0, fail=True)
     with SerialExecutor() as ex:
-        ((j, r),) = list(ex.map_unordered("runner_fake_jobs:failing_job", [job]))
+        ((j, r),) = list(ex.map_unordered("tests.runner_fake_jobs:failing_job", [job]))
     assert r["job"]["status"] == "failed" and r["job"]["error"].startswith("ValueError: boom")
     assert r == {**r, **{"metrics": [], "parameters": [], "history": []}}
-    assert execute("runner_fake_jobs:failing_job", job)["job"]["error"] == r["job"]["error"]
+    assert execute("tests.runner_fake_jobs:failing_job", job)["job"]["error"] == r["job"]["error"]
 
 
 def test_make_executor_and_validation(tmp_path):
@@ -228,7 +228,7 @@ def _cli(*args):
 
 
 def test_cli_optimise_runs_and_lists_failures(tmp_path, fake_config, monkeypatch):
-    fn = ["--job-fn", "runner_fake_jobs:failing_job", "--workers", "1"]
+    fn = ["--job-fn", "tests.runner_fake_jobs:failing_job", "--workers", "1"]
     ok = _cli("cfg.yaml", "--out", str(tmp_path / "a"), "--quiet", *fn)
     assert ok.exit_code == 0, ok.output
     assert pq.read_table(tmp_path / "a" / "jobs.parquet").num_rows == 3

@@ -16,7 +16,7 @@ from suspbench.optimise.space import SearchSpace
 
 pytestmark = pytest.mark.filterwarnings("error::RuntimeWarning")
 
-from optim_problems import (  # noqa: E402
+from tests.optim_problems import (  # noqa: E402
     Recorder,
     box,
     disc_constrained,

@@ -10,6 +10,7 @@ from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import parse_netlist
 from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
+from tests import psd_oracle
 
 TABLE2_A = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}
 V = PAPER_VEHICLE
@@ -48,7 +49,7 @@ def test_track_frf_matches_general_per_track():
     car = cars()["series_a"]
     f = np.geomspace(0.05, 80, 40)
     hs, ha = spectral.track_frf(car, f, None, 0.1355)
-    hl, hr = spectral.track_frf_general(car, f, None, 0.1355)
+    hl, hr = psd_oracle.track_frf_general(car, f, None, 0.1355)
     for j, m in enumerate(METRICS):
         scale = np.max(np.abs(hl[..., j])) + 1e-300
         np.testing.assert_allclose((hs[m] + ha[m]) / 2, hl[..., j], atol=1e-10 * scale, err_msg=m)
@@ -172,7 +173,7 @@ def dense_reference(car, r, params=None, n=200_000):
     band = r.band_hz()
     if band is not None:
         f = np.unique(np.concatenate([f, band]))
-    psd = spectral.output_psd(car, r, f, params)
+    psd = psd_oracle.output_psd(car, r, f, params)
     var = np.einsum("bfk,f->bk", psd, spectral.trapezoid_weights(f))
     return {m: np.sqrt(var[:, j]) for j, m in enumerate(METRICS)}
 

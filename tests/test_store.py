@@ -10,11 +10,11 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
-import runner_fake_jobs as fake
 from suspbench.runner import store
 from suspbench.runner.executors import execute
+from tests import runner_fake_jobs as fake
 
-FN = "runner_fake_jobs:deterministic_job"
+FN = "tests.runner_fake_jobs:deterministic_job"
 
 
 def _write_jobs(out, jobs, fn=FN):
@@ -109,7 +109,7 @@ def test_invalid_parts_are_ignored_with_warning(tmp_path, mutate, reason):
 
 def test_failed_parts_are_not_done(tmp_path):
     jobs = [fake.make_job(0), fake.make_job(1, fail=True)]
-    _write_jobs(tmp_path, jobs, fn="runner_fake_jobs:failing_job")
+    _write_jobs(tmp_path, jobs, fn="tests.runner_fake_jobs:failing_job")
     assert store.done_ids(tmp_path) == {"job000"}
     assert {p.stem for p in store.iter_part_paths(tmp_path)} == {"job000", "job001"}
 

@@ -17,7 +17,6 @@ _EXPORTS = {
     "expand_jobs": "sweep",
     "job_id": "sweep",
     "build_experiment": "build",
-    "build_model": "build",
     "parse_quantity": "quantities",
     "parse_spice_value": "quantities",
 }

@@ -33,7 +33,6 @@ __all__ = [
     "Condition",
     "Experiment",
     "build_experiment",
-    "build_model",
     "conditions",
     "pulse_dt",
     "pulse_for",
@@ -245,6 +244,3 @@ def build_experiment(cfg: Config) -> Experiment:
         conditions=conditions(cfg, vehicle),
     )
 
-
-#: The name DESIGN.md uses.
-build_model = build_experiment

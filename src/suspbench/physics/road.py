@@ -69,12 +69,6 @@ _EQ17_A = 0.111
 _EQ17_B = 40.0
 
 
-def iso_class_bounds(name: str) -> tuple[float, float]:
-    """Lower and upper Gd(n0) bounds of an ISO 8608 class (geometric mean ÷ 2 and × 2), m^3."""
-    g = ISO_CLASSES[name]
-    return g / 2.0, g * 2.0
-
-
 def _lorentz_band(c: float, a: float, f_lo: np.ndarray, f_hi: np.ndarray) -> np.ndarray:
     """Integral of c / (f^2 + a^2) over [f_lo, f_hi] (a >= 0; for a == 0 the bounds must be > 0)."""
     f_lo = np.asarray(f_lo, dtype=float)

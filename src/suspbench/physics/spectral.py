@@ -272,38 +272,6 @@ def wheel_frf(car: CarModel, f: np.ndarray, params: Mapping[str, object] | None 
     return out
 
 
-def track_frf_general(car: CarModel, f, params=None, delay: float = 0.0):
-    """(H_L, H_R): (B, F, 11) responses to the left and right tracks from the general solve."""
-    h = wheel_frf(car, f, params)
-    s = 2j * np.pi * np.asarray(f, dtype=float)
-    e = np.exp(-s * delay)[None, :, None]
-    hl = h[..., 0] + h[..., 2] * e
-    hr = h[..., 1] + h[..., 3] * e
-    return hl, hr
-
-
-def output_psd(car: CarModel, road, f: np.ndarray, params=None, method: str = "auto") -> np.ndarray:
-    """One-sided PSD of the 11 outputs, shape (B, F, 11), in METRICS order."""
-    g = np.asarray(road.psd(f), dtype=float)
-    rho = float(road.coherence)
-    if method == "auto":
-        method = "fast" if car.symmetric else "general"
-    if method == "fast":
-        hs, ha = track_frf(car, f, params, road.delay)
-        bsz = max(np.shape(x)[0] for x in hs.values())
-        out = np.empty((bsz, len(f), len(METRICS)))
-        for j, name in enumerate(METRICS):
-            a = np.abs(hs[name]) ** 2
-            b = np.abs(ha[name]) ** 2
-            out[:, :, j] = (0.5 * (1 + rho)) * a + (0.5 * (1 - rho)) * b
-    elif method == "general":
-        hl, hr = track_frf_general(car, f, params, road.delay)
-        out = np.abs(hl) ** 2 + np.abs(hr) ** 2 + 2 * rho * np.real(hl * np.conj(hr))
-    else:
-        raise ValueError(f"method {method!r}: expected auto, fast or general")
-    return out * g[None, :, None]
-
-
 def rms(
     car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True
 ) -> dict[str, np.ndarray]:
