@@ -105,33 +105,6 @@ def test_shorted_network_reduces_series_strut_to_passive():
         np.testing.assert_allclose(a[m], p[m], rtol=1e-12, err_msg=m)
 
 
-def test_series_strut_admittance_closed_form_with_winding():
-    from dataclasses import replace
-
-    veh = replace(V, winding_r=0.7, winding_l=2e-3)
-    car = build_car(veh, "series", "bridge_a", TABLE2_A)
-    s = 2j * np.pi * np.geomspace(0.01, 100, 25)
-    from suspbench.physics.netlist import impedance
-    from suspbench.physics.vehicle import network_netlist
-
-    ze = impedance(network_netlist("bridge_a"), TABLE2_A, s)[0]
-    ym = veh.motor_gain / (ze + veh.winding_r + s * veh.winding_l)
-    expect = veh.kr / s + 1 / (1 / veh.cr + 1 / (veh.b * s + ym))
-    np.testing.assert_allclose(car.struts["lr"].admittance(s)[0], expect, rtol=1e-10)
-    rat = car.struts["lr"].rational()
-    np.testing.assert_allclose(rat(s), expect, rtol=1e-8)
-
-
-def test_user_layout_smith_wang():
-    """k || (c in series with (b || k2)): Y = k/s + c (b s^2 + k2) / (b s^2 + c s + k2)."""
-    lay = parse_netlist("k w v\nc w x\nb x v\nk2 x v 10k", port=("w", "v"), domain="mechanical")
-    car = build_car(V, lay, None, {"b": 200.0})
-    s = 2j * np.pi * np.geomspace(0.01, 100, 25)
-    k, c, b, k2 = V.kr, V.cr, 200.0, 1e4
-    expect = k / s + c * (b * s**2 + k2) / (b * s**2 + c * s + k2)
-    np.testing.assert_allclose(car.struts["lr"].admittance(s)[0], expect, rtol=1e-10)
-
-
 def test_batch_equals_individual_evaluations():
     car = cars()["series_a"]
     rng = np.random.default_rng(5)

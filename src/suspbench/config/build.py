@@ -243,4 +243,3 @@ def build_experiment(cfg: Config) -> Experiment:
         pulse_dt=cfg.pulse.dt,
         conditions=conditions(cfg, vehicle),
     )
-
