@@ -9,7 +9,9 @@ from typer.testing import CliRunner
 
 from suspbench import paper
 from suspbench.cli import app
+from suspbench.report import claims as C
 from suspbench.report import reproduction
+from suspbench.report.tables import render_markdown
 from tests.report_fixtures import synthetic_results
 
 runner = CliRunner()
@@ -30,31 +32,23 @@ def claim(cl, cid):
     return next(c for c in cl if c.cid == cid)
 
 
-def test_report_sections_and_determinism(two_networks):
+def test_report_is_deterministic_and_renders_the_claim_data(two_networks):
+    """The report shows the evaluated claims, the verdict counts and one section per interpretation of
+    ``data/interpretations.md``, in the template's order; the only time is the one from the results."""
+    from importlib import resources
+
     a = reproduction.build_report(two_networks)
-    b = reproduction.build_report(two_networks)
-    assert a == b
-    for heading in (
-        "# Reproduction report",
-        "## Verdict",
-        "## Claims",
-        "## Interpretations",
-        "## Tables: paper vs ours",
-    ):
-        assert heading in a
-    for topic in (
-        "Units of Table 2",
-        "Road model and calibration",
-        "Rear-wheel delay",
-        "Left/right coherence",
-        "Optimisation and evaluation speeds",
-        "Pulse shape",
-        "Networks (b)-(f)",
-    ):
-        assert f"### {topic}" in a
-    for t in ("Table 2:", "Table 3 and Table 4:", "Table 6:", "Table 7:"):
-        assert f"### {t}" in a
-    # the only time is the one from the results
+    assert a == reproduction.build_report(two_networks)
+    ev = reproduction.Evidence(reproduction.results.load_results(two_networks), str(two_networks))
+    cl = reproduction.claims(ev)
+    assert render_markdown(reproduction.claims_table(cl)).split("\n", 2)[2] in a
+    for v in reproduction.VERDICTS:
+        assert f"| {v} | {sum(c.verdict == v for c in cl)} |" in a
+    template = resources.files("suspbench").joinpath("data/interpretations.md").read_text(encoding="utf-8")
+    headings = [line[4:] for line in template.splitlines() if line.startswith("### ")]
+    assert [t for t, _, _ in reproduction.interpretations(ev)] == headings and len(headings) >= 7
+    positions = [a.index(f"\n### {t}\n") for t in headings]
+    assert positions == sorted(positions)
     assert "2024-01-01T00:01:02+00:00" in a
 
 
@@ -68,15 +62,29 @@ def test_verdicts_from_physics_and_paper_data(two_networks):
     assert claim(cl, "S2.2").verdict == reproduction.NOT_REPRODUCED
     assert claim(cl, "S2.5").verdict == reproduction.NOT_REPRODUCED
     assert claim(cl, "S2.4").verdict == reproduction.REPRODUCED
-    # road-test claims are not testable here, and say so with the paper's own arithmetic
+    # road-test claims are not testable here, and give the paper's own arithmetic: Table 6's printed
+    # sws_lr 21.1 % is 21.4 % from its printed values (14.5 -> 11.4 mm), sws_lf 2.5 % is 2.8 %
     a2 = claim(cl, "A2")
-    assert a2.verdict == reproduction.NOT_TESTABLE and "21.4 %" in a2.evidence
+    assert a2.verdict == reproduction.NOT_TESTABLE
+    chk = paper.improvement_check(6).set_index("metric")
+    assert sorted(chk.index[~chk["naive_ok"]]) == ["sws_lf", "sws_lr"]
+    assert chk.loc["sws_lr", "naive_pct"] == pytest.approx((14.5 - 11.4) / 14.5 * 100, rel=1e-12)
+    for m in ("sws_lf", "sws_lr"):
+        r = chk.loc[m]
+        assert (
+            f"{m} printed {r.printed_pct:.1f} % vs {r.naive_pct:.1f} % from the printed values" in a2.evidence
+        )
     # TODO hooks: networks this directory does not hold
     assert claim(cl, "S4.1").verdict == reproduction.PENDING
     assert claim(cl, "S4.1").evidence.startswith(reproduction.NO_EVIDENCE)
-    # synthetic: bridge_a improves sws_lr by 4.1 % at 20 m/s, far from the paper's 25.8 %
+    # synthetic: bridge_a improves sws_lr by 4.1 % at 20 m/s, far from the paper's 25.8 % (Table 3: the
+    # printed passive and bridge (a) values)
     s44 = claim(cl, "S4.4")
-    assert s44.verdict == reproduction.NOT_REPRODUCED and "25.8 %" in s44.evidence
+    published = C.paper_improvement(3, "bridge_a", "sws_lr")
+    assert published == pytest.approx(25.83, abs=0.005)
+    ours = ev.improvement("bridge_a", "sws_lr", "rms", "random", 20.0)
+    assert ours == pytest.approx(4.1, abs=0.05)
+    assert s44.verdict == reproduction.NOT_REPRODUCED and not reproduction.improvement_ok(ours, published)
     assert "--paper" in s44.command and "compare r " in s44.command
     assert claim(cl, "S4.3").verdict == reproduction.REPRODUCED  # synthetic bridge_a objective < sp_d
 
@@ -177,5 +185,9 @@ def test_interpretations_are_filled_from_the_resolved_config(two_networks):
     assert topics["Rear-wheel delay"][0] == f"road.rear_delay = {road['rear_delay']}"
     v = ev.config["vehicle"]
     assert f"(l1 + l2)/u = {v['l1'] + v['l2']:.3g} m / u" in topics["Rear-wheel delay"][1]
-    assert "C1 = 8 mF is an inerter of" in topics["Units of Table 2"][1]  # Table 2 as printed
+    # Table 2 as printed, through the ball screw: C1 = 8 mF is an inerter of K C1 = 1.5166e6 * 8e-3 kg
+    mech = reproduction._mechanical_equivalents()
+    assert mech["inerter_kg"] == pytest.approx(mech["K"] * 8e-3, rel=1e-12)
+    assert mech["inerter_kg"] == pytest.approx(12132.8, rel=1e-5)
+    assert f"C1 = 8 mF is an inerter of {mech['inerter_kg']:.4g} kg" in topics["Units of Table 2"][1]
     assert "(not recorded)" not in "".join(o + w for o, w in topics.values())
