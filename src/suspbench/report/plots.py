@@ -194,6 +194,40 @@ def _random_road(exp, condition: str | None):
     raise ResultsError("--condition", condition, f"a random-road condition of the jobs: {', '.join(names)}")
 
 
+def _output_axes(plt, outputs: dict[str, str]):
+    """One panel per output, stacked, sharing the x axis."""
+    fig, axes = plt.subplots(
+        len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
+    )
+    return fig, axes[:, 0]
+
+
+def _draw_cases(axes, outputs: dict[str, str], x, curves, passive, draw: str, same: list[str], n: int) -> int:
+    """Draw each (label, {metric: y}) of ``curves`` on the output panels with the next line style; note
+    the labels whose curves coincide with ``passive``. Returns the number of curves drawn so far."""
+    for label, ys in curves:
+        if _coincide([ys[m] for m in outputs], [passive[m] for m in outputs]):
+            same.append(label)
+        for ax, metric in zip(axes, outputs, strict=True):
+            getattr(ax, draw)(x, ys[metric], label=label, linestyle=STYLES[n % len(STYLES)])
+        n += 1
+    return n
+
+
+def _finish_outputs(
+    fig, axes, outputs: dict[str, str], ylabel, xlabel: str, title: str, same, out, dpi, **grid
+):
+    """Passive-coincidence note, axis labels, grid, title and the legend below; save."""
+    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
+        ax.set_ylabel(ylabel(metric, label), fontsize=9)
+        ax.grid(True, alpha=0.3, **grid)
+    _note_coinciding(axes[0], same)
+    axes[-1].set_xlabel(xlabel)
+    axes[0].set_title(title, fontsize=10)
+    _legend_below(fig, axes)
+    return _save(fig, out, dpi)
+
+
 def plot_frequency(
     res: results.Results,
     networks: list[str] | None,
@@ -210,11 +244,13 @@ def plot_frequency(
     outputs = _metrics(metrics)
     best = _best_jobs(res, networks)
     f = np.geomspace(*FREQ_RANGE_HZ, 800)
-    fig, axes = plt.subplots(
-        len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
-    )
-    axes = axes[:, 0]
-    passive: dict[float, tuple] = {}
+    fig, axes = _output_axes(plt, outputs)
+
+    def magnitudes(car, delay):
+        hs = spectral.track_frf(car, f, delay=delay)[0]
+        return {m: np.abs(np.asarray(hs[m])[0]) for m in outputs}
+
+    passive: dict[float, dict] = {}
     same: list[str] = []
     speeds: set[float] = set()
     name = "optimisation"
@@ -224,33 +260,26 @@ def plot_frequency(
         name, road = _random_road(exp, condition)
         speeds.add(round(road.speed, 9))
         if road.delay not in passive:
-            passive[road.delay] = spectral.track_frf(exp.passive, f, delay=road.delay)[0]
-        for label, car in _cars(res, row, exp, case):
-            hs, _ = spectral.track_frf(car, f, delay=road.delay)
-            if _coincide([hs[m] for m in outputs], [passive[road.delay][m] for m in outputs]):
-                same.append(label)
-            for ax, metric in zip(axes, outputs, strict=True):
-                ax.loglog(
-                    f, np.abs(np.asarray(hs[metric])[0]), label=label, linestyle=STYLES[n % len(STYLES)]
-                )
-            n += 1
+            passive[road.delay] = magnitudes(exp.passive, road.delay)
+        curves = [(label, magnitudes(car, road.delay)) for label, car in _cars(res, row, exp, case)]
+        n = _draw_cases(axes, outputs, f, curves, passive[road.delay], "loglog", same, n)
     for i, hs in enumerate(passive.values()):
         for ax, metric in zip(axes, outputs, strict=True):
-            ax.loglog(
-                f, np.abs(np.asarray(hs[metric])[0]), label="passive" if i == 0 else None, **PASSIVE_STYLE
-            )
-    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
-        ax.set_ylabel(f"|H| {label}\n[{_unit_per_m(metric)}]", fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-    _note_coinciding(axes[0], same)
-    axes[-1].set_xlabel("frequency [Hz]")
+            ax.loglog(f, hs[metric], label="passive" if i == 0 else None, **PASSIVE_STYLE)
     sp = ", ".join(f"{s:.4g}" for s in sorted(speeds))
     at = f"each job's speed ({sp} m/s)" if len(speeds) > 1 else f"{sp} m/s ({float(sp) * 3.6:.3g} km/h)"
-    axes[0].set_title(
-        f"In-phase road input per metre at {at}, rear wheels delayed (road '{name}')", fontsize=10
+    return _finish_outputs(
+        fig,
+        axes,
+        outputs,
+        lambda metric, label: f"|H| {label}\n[{_unit_per_m(metric)}]",
+        "frequency [Hz]",
+        f"In-phase road input per metre at {at}, rear wheels delayed (road '{name}')",
+        same,
+        out,
+        dpi,
+        which="both",
     )
-    _legend_below(fig, axes)
-    return _save(fig, out, dpi)
 
 
 def _pulse_condition(exp, condition: str | None = None):
@@ -280,10 +309,7 @@ def plot_pulse(
     plt = _pyplot()
     outputs = _metrics(metrics)
     best = _best_jobs(res, networks)
-    fig, axes = plt.subplots(
-        len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
-    )
-    axes = axes[:, 0]
+    fig, axes = _output_axes(plt, outputs)
     title = "Pulse response"
     passive = None
     same: list[str] = []
@@ -299,23 +325,22 @@ def plot_pulse(
             )
         for label, car in _cars(res, row, exp, case):
             t, ys = timedomain.pulse_response(car, pulse, dt)
-            if _coincide([ys[m] for m in outputs], [passive[1][m] for m in outputs]):
-                same.append(label)
-            for ax, metric in zip(axes, outputs, strict=True):
-                ax.plot(t, ys[metric], label=label, linestyle=STYLES[n % len(STYLES)])
-            n += 1
+            n = _draw_cases(axes, outputs, t, [(label, ys)], passive[1], "plot", same, n)
     if passive is not None:
         t, ys = passive
         for ax, metric in zip(axes, outputs, strict=True):
             ax.plot(t, ys[metric], label="passive", **PASSIVE_STYLE)
-    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
-        ax.set_ylabel(f"{label}\n[{pretty_unit(UNITS[metric])}]", fontsize=9)
-        ax.grid(True, alpha=0.3)
-    _note_coinciding(axes[0], same)
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(title, fontsize=10)
-    _legend_below(fig, axes)
-    return _save(fig, out, dpi)
+    return _finish_outputs(
+        fig,
+        axes,
+        outputs,
+        lambda metric, label: f"{label}\n[{pretty_unit(UNITS[metric])}]",
+        "time [s]",
+        title,
+        same,
+        out,
+        dpi,
+    )
 
 
 def plot_convergence(

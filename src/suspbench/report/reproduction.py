@@ -333,23 +333,7 @@ def _calibration(fit: tuple[Any, float] | str) -> str:
 
 # ---------------------------------------------------------------------------------------------- report
 def _provenance(ev: Evidence) -> list[str]:
-    j = ev.res.jobs
-    lines = [
-        f"- results: `{ev.label}`: {len(j)} job(s), {int((j['status'] == 'done').sum())} done, "
-        f"{int((j['status'] != 'done').sum())} failed; networks: {', '.join(ev.networks) or 'none'}"
-    ]
-    for col, label in (
-        ("suspbench_version", "suspbench"),
-        ("physics_version", "physics version"),
-        ("git_commit", "git commit"),
-    ):
-        if col in j.columns:
-            vals = sorted({str(v) for v in j[col].dropna()})
-            if vals:
-                lines.append(f"- {label}: {', '.join(vals)}")
-    if "finished" in j.columns and j["finished"].notna().any():
-        lines.append(f"- last job finished: {pd.to_datetime(j['finished']).max().isoformat()}")
-    return lines
+    return results.provenance_lines(ev.res, ev.label, f"; networks: {', '.join(ev.networks) or 'none'}")
 
 
 def _not_the_paper(ev: Evidence, cl: list[Claim]) -> list[str]:

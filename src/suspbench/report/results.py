@@ -115,6 +115,28 @@ def latest_results(root: str | Path = "results") -> Path:
 
 
 # ----------------------------------------------------------------------------------------------- grouping
+def provenance_lines(res: Results, label: str, detail: str = "") -> list[str]:
+    """Markdown bullets for a report's header: the jobs (``detail`` appended to the first line), the
+    versions and commit the jobs ran with, and when the last one finished."""
+    j = res.jobs
+    lines = [
+        f"- results: `{label}`: {len(j)} job(s), {int((j['status'] == 'done').sum())} done, "
+        f"{int((j['status'] != 'done').sum())} failed{detail}"
+    ]
+    for col, name in (
+        ("suspbench_version", "suspbench"),
+        ("physics_version", "physics version"),
+        ("git_commit", "git commit"),
+    ):
+        if col in j.columns:
+            vals = sorted({str(v) for v in j[col].dropna()})
+            if vals:
+                lines.append(f"- {name}: {', '.join(vals)}")
+    if "finished" in j.columns and j["finished"].notna().any():
+        lines.append(f"- last job finished: {pd.to_datetime(j['finished']).max().isoformat()}")
+    return lines
+
+
 def swept_path(column: str) -> str | None:
     """The config path of a swept column of jobs.parquet (``sweep.<dotted.path>``), else None."""
     return column[len("sweep.") :] if column.startswith("sweep.") else None

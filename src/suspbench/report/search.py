@@ -140,26 +140,6 @@ def paper_networks_table(frame: pd.DataFrame) -> Table | None:
     return Table("Where the paper's networks rank", cols, rows, notes)
 
 
-def _provenance(res: results.Results, label: str) -> list[str]:
-    j = res.jobs
-    lines = [
-        f"- results: `{label}`: {len(j)} job(s), {int((j['status'] == 'done').sum())} done, "
-        f"{int((j['status'] != 'done').sum())} failed"
-    ]
-    for col, name in (
-        ("suspbench_version", "suspbench"),
-        ("physics_version", "physics version"),
-        ("git_commit", "git commit"),
-    ):
-        if col in j.columns:
-            vals = sorted({str(v) for v in j[col].dropna()})
-            if vals:
-                lines.append(f"- {name}: {', '.join(vals)}")
-    if "finished" in j.columns and j["finished"].notna().any():
-        lines.append(f"- last job finished: {pd.to_datetime(j['finished']).max().isoformat()}")
-    return lines
-
-
 def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
     nets = frame[frame["kind"] == "network"].drop_duplicates("network")
     by_class = nets.groupby(nets["class"].fillna("unidentified")).size()
@@ -200,7 +180,7 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
         "baseline of Smith & Wang and the inerter literature since).",
         "",
         *_what(frame, res),
-        *_provenance(res, label),
+        *results.provenance_lines(res, label),
         "",
         "## How many networks beat passive",
         "",
