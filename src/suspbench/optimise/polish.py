@@ -243,40 +243,25 @@ def _continuous(
     bounds = [(0.0, 1.0)] * free.size
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # scipy's warnings about bounds/approximations; the archive decides
-        if method == "slsqp":
-            cons = (
-                [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
-                if constrained
-                else []
-            )
+        if method in ("slsqp", "trust-constr"):  # gradient-based: one batched call per gradient
+            if method == "slsqp":
+                cons = [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
+                extra = {"method": "SLSQP", "options": {"maxiter": maxiter, "ftol": ftol}}
+            else:
+                jac_v = lambda y: at(y)[3][None, :]  # noqa: E731
+                cons = [NonlinearConstraint(lambda y: value(y)[1], -np.inf, 0.0, jac=jac_v, hess=BFGS())]
+                extra = {
+                    "method": "trust-constr",
+                    "hess": BFGS(),
+                    "options": {"maxiter": maxiter, "gtol": ftol, "xtol": ftol},
+                }
             res = minimize(
                 lambda y: value(y)[0],
                 y0,
                 jac=lambda y: at(y)[2],
-                method="SLSQP",
                 bounds=bounds,
-                constraints=cons,
-                options={"maxiter": maxiter, "ftol": ftol},
-            )
-        elif method == "trust-constr":
-            cons = (
-                [
-                    NonlinearConstraint(
-                        lambda y: value(y)[1], -np.inf, 0.0, jac=lambda y: at(y)[3][None, :], hess=BFGS()
-                    )
-                ]  # fmt: skip
-                if constrained
-                else []
-            )
-            res = minimize(
-                lambda y: value(y)[0],
-                y0,
-                jac=lambda y: at(y)[2],
-                hess=BFGS(),
-                method="trust-constr",
-                bounds=bounds,
-                constraints=cons,
-                options={"maxiter": maxiter, "gtol": ftol, "xtol": ftol},
+                constraints=cons if constrained else [],
+                **extra,
             )
         else:  # nelder-mead: derivative-free; a constraint enters as an exact penalty
 
