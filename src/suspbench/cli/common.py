@@ -76,6 +76,17 @@ SetOption = Annotated[
     ),
 ]
 ConfigArg = Annotated[str, typer.Argument(help="YAML config file, e.g. configs/paper.yaml.")]
+#: ``--json`` of the inspection commands (network show, structures list).
+JsonOption = Annotated[bool, typer.Option("--json", help="machine-readable output")]
+
+
+def command_group(name: str, help: str) -> typer.Typer:
+    """A ``suspbench NAME ...`` group of subcommands, registered on the app."""
+    group = typer.Typer(help=help, no_args_is_help=True)
+    app.add_typer(group, name=name)
+    return group
+
+
 FORMAT_HELP = "table | markdown | csv | latex | json"
 
 

@@ -4,11 +4,10 @@ from __future__ import annotations
 
 import typer
 
-from suspbench.cli.common import app, print_json, user_errors
+from suspbench.cli.common import JsonOption, command_group, print_json, user_errors
 from suspbench.errors import UsageError
 
-network_app = typer.Typer(help="Inspect electrical networks (netlists).", no_args_is_help=True)
-app.add_typer(network_app, name="network")
+network_app = command_group("network", "Inspect electrical networks (netlists).")
 
 
 @network_app.command("show")
@@ -20,7 +19,7 @@ def show(
     set_: list[str] = typer.Option([], "--set", "-s", help="element value, NAME=VALUE (R1=2.9k, C1='8 mF')"),
     port: str = typer.Option("a,b", "--port", help="port nodes of a netlist file, comma separated"),
     freq: list[float] = typer.Option([], "--freq", help="frequency in Hz at which to print Z (repeatable)"),
-    as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
+    as_json: JsonOption = False,
 ) -> None:
     """Print a netlist, Z(s) unreduced and reduced with its degree, and its mechanical equivalents."""
     from suspbench.physics.vehicle import PAPER_VEHICLE

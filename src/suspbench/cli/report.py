@@ -13,6 +13,7 @@ from suspbench.cli.common import (
     app,
     check_format,
     check_output_file,
+    command_group,
     parse_list,
     parse_metrics,
     parse_speed,
@@ -20,8 +21,7 @@ from suspbench.cli.common import (
     user_errors,
 )
 
-report_app = typer.Typer(help="Generated reports.", no_args_is_help=True)
-app.add_typer(report_app, name="report")
+report_app = command_group("report", "Generated reports.")
 
 
 @app.command("metrics")

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import typer
 
-from suspbench.cli.common import app, print_json, user_errors
+from suspbench.cli.common import JsonOption, command_group, print_json, user_errors
 from suspbench.errors import UsageError
 from suspbench.physics.structures import BudgetError, enumerate_structures, parse_budget
 
-structures_app = typer.Typer(help="Enumerate network structures of an element budget.", no_args_is_help=True)
-app.add_typer(structures_app, name="structures")
+structures_app = command_group("structures", "Enumerate network structures of an element budget.")
 
 
 @structures_app.command("list")
@@ -22,7 +21,7 @@ def list_(
     ),
     max_elements: str = typer.Option(None, "--max-elements", help="largest total number of elements"),
     max_reactive: str = typer.Option(None, "--max-reactive", help="largest number of L + C"),
-    as_json: bool = typer.Option(False, "--json", help="machine-readable output"),
+    as_json: JsonOption = False,
 ) -> None:
     """List every proper, not trivially reducible R/L/C network of the budget, once up to equivalence.
 

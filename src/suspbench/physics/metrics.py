@@ -32,6 +32,16 @@ UNITS: dict[str, str] = {
     **{f"dtl_{c}": "N" for c in CORNERS},
 }
 
+_SIDES = {"lf": "front-left", "rf": "front-right", "lr": "rear-left", "rr": "rear-right"}
+#: Short labels for plots and tables.
+LABELS: dict[str, str] = {
+    "body_acc": "body acceleration",
+    "roll_acc": "roll acceleration",
+    "pitch_acc": "pitch acceleration",
+    **{f"sws_{c}": f"{_SIDES[c]} working space" for c in CORNERS},
+    **{f"dtl_{c}": f"{_SIDES[c]} dynamic tyre load" for c in CORNERS},
+}
+
 DESCRIPTIONS: dict[str, str] = {
     "body_acc": "vertical acceleration of the body centre of mass",
     "roll_acc": "body roll angular acceleration",

@@ -265,6 +265,11 @@ def road_inputs(road: RoadSpec, fronts: Sequence[np.ndarray], rng: np.random.Gen
 
 
 # ------------------------------------------------------------------------------------------- the runs
+#: The named random streams of one run (:func:`run_streams`) and what a pair of tests returns.
+Streams = Mapping[str, np.random.Generator]
+Record = dict[str, np.ndarray]
+
+
 def _speed(nominal: float, jitter: float, rng: np.random.Generator) -> float:
     v = nominal + jitter * rng.standard_normal()
     if not v > 0:
@@ -284,12 +289,7 @@ def _noisy(y: np.ndarray, protocol: Protocol, rng: np.random.Generator) -> np.nd
     return y
 
 
-def random_pair(
-    cars: Sequence[PreparedCar],
-    road: RoadSpec,
-    protocol: Protocol,
-    streams: Mapping[str, np.random.Generator],
-) -> dict[str, np.ndarray]:
+def random_pair(cars: Sequence[PreparedCar], road: RoadSpec, protocol: Protocol, streams: Streams) -> Record:
     """One random-road test of each car (passive first, then the candidate): RMS of the logged record.
 
     Returns ``{"rms": (n_cars, 11), "speed": (n_cars,) m/s, "offset": (n_cars,) m}``.
@@ -313,12 +313,7 @@ def random_pair(
     return {"rms": out, "speed": speeds, "offset": offsets}
 
 
-def pulse_pair(
-    cars: Sequence[PreparedCar],
-    pulse: PulseSpec,
-    protocol: Protocol,
-    streams: Mapping[str, np.random.Generator],
-) -> dict[str, np.ndarray]:
+def pulse_pair(cars: Sequence[PreparedCar], pulse: PulseSpec, protocol: Protocol, streams: Streams) -> Record:
     """One pulse test of each car at its jittered speed: peak-to-peak of the logged record.
 
     The bump's rear delay is the pulse's axle gap (``pulse.delay * pulse.speed``) at each car's speed.

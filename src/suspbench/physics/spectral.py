@@ -458,12 +458,7 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
     """
     extra: dict[int, list[np.ndarray]] = {}
     polys = polys if polys is not None else strut_polys(car, params)
-    seen: set[int] = set()
-    for c in CORNERS:
-        num, den = polys[c]
-        if id(num) in seen:
-            continue
-        seen.add(id(num))
+    for num, den in _distinct(polys):
         rn, rd = _padded_roots(num), _padded_roots(den)
         # a numerator root that sits on a denominator root is a common factor, not a feature
         with np.errstate(invalid="ignore"):
@@ -487,6 +482,16 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
         for r, p in zip(rows, pts, strict=True):
             extra.setdefault(int(r), []).append(p[(p > fmin) & (p < fmax)])
     return {i: np.concatenate(v) for i, v in extra.items()}
+
+
+def _distinct(polys: dict[str, tuple[np.ndarray, np.ndarray]]):
+    """The (num, den) of each distinct strut, in corner order (mirror struts share their arrays)."""
+    seen: set[int] = set()
+    for c in CORNERS:
+        num, den = polys[c]
+        if id(num) not in seen:
+            seen.add(id(num))
+            yield num, den
 
 
 def _padded_roots(poly: np.ndarray) -> np.ndarray:
@@ -609,12 +614,7 @@ def is_stable(car: CarModel, params=None, polys=None) -> np.ndarray:
     """
     polys = polys if polys is not None else strut_polys(car, params)
     ok = None
-    seen: set[int] = set()
-    for c in CORNERS:
-        num, den = polys[c]
-        if id(num) in seen:
-            continue
-        seen.add(id(num))
+    for num, den in _distinct(polys):
         good = np.ones(max(num.shape[0], den.shape[0]), dtype=bool)
         for poly in (num, den):
             r = _padded_roots(poly)

@@ -27,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.errors import ResultsError
-from suspbench.physics.metrics import UNITS
+from suspbench.physics.metrics import LABELS, UNITS
 from suspbench.report import results
 
 KINDS: tuple[str, ...] = ("frequency", "pulse", "convergence", "impedance")
@@ -37,22 +37,7 @@ EXTENSIONS: tuple[str, ...] = (".png", ".pdf", ".svg")
 #: Which network values to draw: the optimised ones, the config's own (e.g. the paper's Table 2), or both.
 CASES: tuple[str, ...] = ("optimised", "configured", "both")
 #: Outputs shown by default by the frequency and pulse plots (any metric may be asked for), with labels.
-OUTPUTS: dict[str, str] = {
-    "body_acc": "body acceleration",
-    "sws_lr": "rear-left working space",
-    "dtl_lr": "rear-left dynamic tyre load",
-}
-LABELS: dict[str, str] = {
-    **OUTPUTS,
-    "roll_acc": "roll acceleration",
-    "pitch_acc": "pitch acceleration",
-    "sws_lf": "front-left working space",
-    "sws_rf": "front-right working space",
-    "sws_rr": "rear-right working space",
-    "dtl_lf": "front-left dynamic tyre load",
-    "dtl_rf": "front-right dynamic tyre load",
-    "dtl_rr": "rear-right dynamic tyre load",
-}
+OUTPUTS: dict[str, str] = {m: LABELS[m] for m in ("body_acc", "sws_lr", "dtl_lr")}
 FREQ_RANGE_HZ = (0.1, 50.0)
 IMPEDANCE_RANGE_HZ = (1e-3, 1e5)
 DPI = 150

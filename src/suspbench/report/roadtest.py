@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from suspbench.errors import ResultsError
-from suspbench.physics.metrics import METRICS, PAPER_METRICS, UNITS
+from suspbench.physics.metrics import LABELS, METRICS, PAPER_METRICS, UNITS
 
 KIND = "roadtest"
 JOB_FN = "suspbench.report.roadtest:run_job"
@@ -601,15 +601,6 @@ def summary_tables(s: Mapping[str, Any], metrics: Sequence[str] | None = None):
 
 # -------------------------------------------------------------------------------------------- plot
 PLOT_METRICS: tuple[str, ...] = ("body_acc", "roll_acc", "pitch_acc", "sws_lr", "dtl_lr")
-LABELS: dict[str, str] = {
-    "body_acc": "body acceleration",
-    "roll_acc": "roll acceleration",
-    "pitch_acc": "pitch acceleration",
-    "sws_lf": "front-left working space",
-    "sws_lr": "rear-left working space",
-    "dtl_lf": "front-left tyre load",
-    "dtl_lr": "rear-left tyre load",
-}
 
 
 def plot_roadtest(results_dir: str | Path, out: str | Path, metrics: Sequence[str] | None = None) -> Path:
