@@ -21,6 +21,7 @@ element values from ``parameters.parquet``.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +48,17 @@ SYMLOG_LINTHRESH = 1e-5
 PASSIVE_STYLE = {"color": "k", "linestyle": (0, (5, 3)), "linewidth": 1.6, "zorder": 10}
 #: Line styles cycled per curve (with the default colours), so that curves that coincide stay visible.
 STYLES = ("-", "--", "-.", ":", (0, (3, 1, 1, 1)), (0, (1, 1)))
+
+
+@dataclass(frozen=True)
+class PlotOptions:
+    """What :func:`plot` was asked for: ``metrics`` and ``condition`` (frequency, pulse), ``case`` (the
+    network values drawn) and the PNG ``dpi``."""
+
+    metrics: list[str] | None = None
+    condition: str | None = None
+    case: str = "optimised"
+    dpi: int = DPI
 
 
 def _pyplot():
@@ -179,12 +191,15 @@ def _random_road(exp, condition: str | None):
     raise ResultsError("--condition", condition, f"a random-road condition of the jobs: {', '.join(names)}")
 
 
-def _output_axes(plt, outputs: dict[str, str]):
-    """One panel per output, stacked, sharing the x axis."""
+def _output_axes(res: results.Results, networks: list[str] | None, opts: PlotOptions):
+    """The outputs to draw, the best job of each network, and one panel per output, stacked, sharing x."""
+    plt = _pyplot()
+    outputs = _metrics(opts.metrics)
+    best = _best_jobs(res, networks)
     fig, axes = plt.subplots(
         len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
     )
-    return fig, axes[:, 0]
+    return outputs, best, fig, axes[:, 0]
 
 
 def _draw_cases(axes, outputs: dict[str, str], x, curves, passive, draw: str, same: list[str], n: int) -> int:
@@ -213,23 +228,11 @@ def _finish_outputs(
     return _save(fig, out, dpi)
 
 
-def plot_frequency(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    metrics: list[str] | None = None,
-    condition: str | None = None,
-    case: str = "optimised",
-    dpi: int = DPI,
-) -> Path:
+def plot_frequency(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     from suspbench.physics import spectral
 
-    plt = _pyplot()
-    outputs = _metrics(metrics)
-    best = _best_jobs(res, networks)
+    outputs, best, fig, axes = _output_axes(res, networks, opts)
     f = np.geomspace(*FREQ_RANGE_HZ, 800)
-    fig, axes = _output_axes(plt, outputs)
 
     def magnitudes(car, delay):
         hs = spectral.track_frf(car, f, delay=delay)[0]
@@ -242,11 +245,11 @@ def plot_frequency(
     n = 0
     for row in best.itertuples():
         exp = experiment(res, row.job_id)
-        name, road = _random_road(exp, condition)
+        name, road = _random_road(exp, opts.condition)
         speeds.add(round(road.speed, 9))
         if road.delay not in passive:
             passive[road.delay] = magnitudes(exp.passive, road.delay)
-        curves = [(label, magnitudes(car, road.delay)) for label, car in _cars(res, row, exp, case)]
+        curves = [(label, magnitudes(car, road.delay)) for label, car in _cars(res, row, exp, opts.case)]
         n = _draw_cases(axes, outputs, f, curves, passive[road.delay], "loglog", same, n)
     for i, hs in enumerate(passive.values()):
         for ax, metric in zip(axes, outputs, strict=True):
@@ -262,7 +265,7 @@ def plot_frequency(
         f"In-phase road input per metre at {at}, rear wheels delayed (road '{name}')",
         same,
         out,
-        dpi,
+        opts.dpi,
         which="both",
     )
 
@@ -279,36 +282,24 @@ def _pulse_condition(exp, condition: str | None = None):
     return "pulse", exp.pulse, exp.pulse_dt
 
 
-def plot_pulse(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    metrics: list[str] | None = None,
-    condition: str | None = None,
-    case: str = "optimised",
-    dpi: int = DPI,
-) -> Path:
+def plot_pulse(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     from suspbench.physics import timedomain
 
-    plt = _pyplot()
-    outputs = _metrics(metrics)
-    best = _best_jobs(res, networks)
-    fig, axes = _output_axes(plt, outputs)
+    outputs, best, fig, axes = _output_axes(res, networks, opts)
     title = "Pulse response"
     passive = None
     same: list[str] = []
     n = 0
     for row in best.itertuples():
         exp = experiment(res, row.job_id)
-        name, pulse, dt = _pulse_condition(exp, condition)
+        name, pulse, dt = _pulse_condition(exp, opts.condition)
         if passive is None:
             passive = timedomain.pulse_response(exp.passive, pulse, dt)
             title = (
                 f"Pulse '{name}': {pulse.shape} bump {pulse.height * 1e3:.3g} mm x {pulse.length:.3g} m "
                 f"at {pulse.speed * 3.6:.3g} km/h ({pulse.speed:.4g} m/s)"
             )
-        for label, car in _cars(res, row, exp, case):
+        for label, car in _cars(res, row, exp, opts.case):
             t, ys = timedomain.pulse_response(car, pulse, dt)
             n = _draw_cases(axes, outputs, t, [(label, ys)], passive[1], "plot", same, n)
     if passive is not None:
@@ -324,13 +315,11 @@ def plot_pulse(
         title,
         same,
         out,
-        dpi,
+        opts.dpi,
     )
 
 
-def plot_convergence(
-    res: results.Results, networks: list[str] | None, out: Path, *, dpi: int = DPI, **_: object
-) -> Path:
+def plot_convergence(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     plt = _pyplot()
     groups = results.job_groups(res, networks)
     h = res.history[res.history["job_id"].astype(str).isin(groups["job_id"])]
@@ -357,7 +346,7 @@ def plot_convergence(
     )
     ax.grid(True, which="both", alpha=0.3)
     _legend_below(fig, [ax])
-    return _save(fig, out, dpi)
+    return _save(fig, out, opts.dpi)
 
 
 def _passive_objective(res: results.Results) -> float:
@@ -370,15 +359,7 @@ def _passive_objective(res: results.Results) -> float:
         return 5.0
 
 
-def plot_impedance(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    case: str = "optimised",
-    dpi: int = DPI,
-    **_: object,
-) -> Path:
+def plot_impedance(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     from suspbench.physics import netlist
 
     plt = _pyplot()
@@ -392,7 +373,7 @@ def plot_impedance(
         net = exp.car.struts[exp.car.tuned[0]].network
         if net is None:
             continue
-        for label, car in _cars(res, row, exp, case):
+        for label, car in _cars(res, row, exp, opts.case):
             values = {k: v for k, v in car.struts[car.tuned[0]].values.items() if k in net.names}
             z = np.asarray(netlist.impedance(net, values, s)).reshape(-1)
             mag = np.abs(z)
@@ -445,13 +426,14 @@ def plot_impedance(
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.3)
+    which = "optimised and config values" if opts.case == "both" else f"{opts.case} values"
     ax_m.set_title(
-        f"Network impedance ({'optimised and config values' if case == 'both' else case + ' values'})",
+        f"Network impedance ({which})",
         fontsize=10,
     )
     if n:
         _legend_below(fig, [ax_m])
-    return _save(fig, out, dpi)
+    return _save(fig, out, opts.dpi)
 
 
 def plot(
@@ -497,4 +479,4 @@ def plot(
         "convergence": plot_convergence,
         "impedance": plot_impedance,
     }[kind]
-    return fn(res, networks, path, metrics=metrics, condition=condition, case=case, dpi=dpi)
+    return fn(res, networks, path, PlotOptions(metrics, condition, case, dpi))
