@@ -21,7 +21,7 @@ from suspbench.config.loader import loads_config, read_yaml, set_path, validate_
 from suspbench.config.schema import Config
 from suspbench.config.sweep import expand
 from suspbench.errors import UserError
-from test_fuzz_config import BASE, FUZZ, PATHS, values
+from tests.test_fuzz_config import BASE, FUZZ, PATHS, values
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 

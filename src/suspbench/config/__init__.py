@@ -7,8 +7,7 @@ Names are imported lazily, so ``import suspbench.config.quantities`` stays light
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from suspbench.lazy import lazy_getattr
 
 _EXPORTS = {
     "Config": "schema",
@@ -24,7 +23,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(f"suspbench.config.{_EXPORTS[name]}"), name)
-    raise AttributeError(f"module 'suspbench.config' has no attribute {name!r}")
+__getattr__ = lazy_getattr(__name__, _EXPORTS)

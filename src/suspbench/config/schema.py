@@ -46,6 +46,7 @@ from suspbench.errors import ConfigError, UserError
 from suspbench.physics import library
 from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import Netlist, parse_netlist
+from suspbench.physics.road import PulseSpec
 from suspbench.physics.vehicle import PAPER_VEHICLE, VEHICLE_FIELDS
 
 # --------------------------------------------------------------------------- error helpers
@@ -665,12 +666,12 @@ class PulseConfig(_Model):
     the rear wheels are delayed by ``road.rear_delay``).
     """
 
-    shape: PulseShape = "cosine"
-    height: Length = 0.05
-    length: Length = 5.0
-    speed: Speed = 20.0 / 3.6
-    settle: Time = 3.0
-    lead_in: Time = 0.5
+    shape: PulseShape = PulseSpec.shape  # the defaults are the physics' (physics/road.py)
+    height: Length = PulseSpec.height
+    length: Length = PulseSpec.length
+    speed: Speed = PulseSpec.speed
+    settle: Time = PulseSpec.settle
+    lead_in: Time = PulseSpec.lead_in
     dt: _quantity("time", positive=True, what="the simulation time step") = 1e-3
 
 

@@ -9,8 +9,7 @@ Public API (imported lazily, so that worker processes importing ``suspbench.runn
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from suspbench.lazy import lazy_getattr
 
 _EXPORTS = {
     "run_jobs": "run",
@@ -32,8 +31,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'suspbench.runner' has no attribute {name!r}")
-    return getattr(importlib.import_module(f"suspbench.runner.{module}"), name)
+__getattr__ = lazy_getattr(__name__, _EXPORTS)
