@@ -161,11 +161,40 @@ def minimise_de(
 ) -> OptimiseResult:
     """Minimise ``fun`` over ``space`` with scipy's differential evolution (see module docstring).
 
-    ``fun``, ``space``, ``constraint_fn``, ``callback`` and ``bound_tol`` mean the same as in
-    :func:`suspbench.optimise.pso.minimise`; the other keywords are passed to
-    ``scipy.optimize.differential_evolution`` (``polish``: scipy's polish, see the module docstring).
-    ``callback`` receives the generation's history record plus ``"x"`` and ``"violation"`` of the best
-    point; returning True stops the run.
+    The second, independent optimiser: the same problem interface and result type as
+    :func:`suspbench.optimise.pso.minimise`, so that an optimum can be confirmed by two methods.
+
+    Parameters
+    ----------
+    fun, space, constraint_fn, bound_tol
+        As in :func:`suspbench.optimise.pso.minimise` (batched ``fun(X) -> (objective, violation)``).
+    seed : int or SeedSequence
+        Seed of the generator passed to scipy; the same seed gives the same result.
+    maxiter, popsize, tol, atol, mutation, recombination, strategy, init
+        Passed to ``scipy.optimize.differential_evolution`` (``vectorized=True``: one call of ``fun`` per
+        generation).
+    polish : bool
+        scipy's own polish (L-BFGS-B, or trust-constr when a constraint ever bit); the project's polish
+        is :func:`suspbench.optimise.polish.polish`, run by :func:`suspbench.optimise.solve.solve`.
+    callback : callable, optional
+        Receives the generation's history record plus ``"x"`` and ``"violation"`` of the best point;
+        returning True stops the run.
+
+    Returns
+    -------
+    OptimiseResult
+        With ``method = "de"`` and scipy's stop message; the best point by Deb's rules over every
+        evaluated point (not only scipy's final population).
+
+    Examples
+    --------
+    The shifted sphere of :func:`suspbench.optimise.pso.minimise`: the same minimum.
+
+    >>> space = SearchSpace([-1.0, -1.0], [1.0, 1.0], "linear", names=("x", "y"))
+    >>> sphere = lambda X: ((X - [0.3, -0.2]) ** 2).sum(axis=1)
+    >>> res = minimise_de(sphere, space, seed=1, maxiter=60, popsize=10)
+    >>> res.method, res.x.round(6).tolist(), bool(res.fun < 1e-12)
+    ('de', [0.3, -0.2], True)
     """
     if not (isinstance(maxiter, int | np.integer) and maxiter >= 0):
         raise ConfigError("maxiter", maxiter, "an integer >= 0")

@@ -313,6 +313,25 @@ def polish(
     Returns
     -------
     PolishOutcome
+        The best point of everything evaluated (Deb's rules; never worse than ``unit_x``), its
+        objective and violation, the evaluations spent and the local method's messages.
+
+    Notes
+    -----
+    Rounds of discrete moves (switching a zero-floor element between absent and present, stepping
+    onto a bound) alternate with a continuous local search over the present coordinates, with
+    second-order finite-difference gradients taken in one batched call.
+
+    Examples
+    --------
+    From (0.45, 0) to the constrained optimum (0.5, 0) of a shifted sphere with x + y >= 0.5:
+
+    >>> space = SearchSpace([-1.0, -1.0], [1.0, 1.0], "linear")
+    >>> def fun(X):
+    ...     return ((X - [0.3, -0.2]) ** 2).sum(axis=1), np.maximum(0.0, 0.5 - X[:, 0] - X[:, 1])
+    >>> out = polish(fun, space, space.to_unit(np.array([0.45, 0.0])))
+    >>> space.to_physical(out.unit_x).round(6).tolist(), round(out.fun, 9), out.violation
+    ([0.5, 0.0], 0.08, 0.0)
     """
     if method not in POLISH_METHODS:
         raise ConfigError("optimise.polish_method", method, " | ".join(POLISH_METHODS))

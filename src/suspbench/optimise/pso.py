@@ -170,6 +170,44 @@ def minimise(
           collapsing onto the first feasible plateau (for the paper's problem: the shorted network,
           which is exactly passive and exactly feasible).
         * ``"deb"``: Deb's feasibility rules throughout.
+
+    Returns
+    -------
+    OptimiseResult
+        The best point found (Deb's rules over every evaluated point), its objective and violation,
+        evaluations, per-iteration history, the parameters at a bound and why the run stopped.
+
+    Raises
+    ------
+    ConfigError
+        A setting out of range (one line naming it).
+
+    Notes
+    -----
+    The paper's Eqs. 11-12: ``V <- lambda V + d1 r1 (P_best - X) + d2 r2 (G_best - X)``, ``X <- X + V``
+    in the unit cube of ``space`` (log scaling where the space says so). The swarm is evaluated as one
+    batch per iteration: ``fun`` sees ``(particles, d)`` arrays, so a vectorised model is called
+    ``iterations + 1`` times.
+
+    Examples
+    --------
+    A shifted sphere: the minimum (0.3, -0.2) is found, and the same seed gives the same result.
+
+    >>> space = SearchSpace([-1.0, -1.0], [1.0, 1.0], "linear", names=("x", "y"))
+    >>> sphere = lambda X: ((X - [0.3, -0.2]) ** 2).sum(axis=1)
+    >>> res = minimise(sphere, space, seed=1, particles=20, iterations=60)
+    >>> res.x.round(3).tolist(), bool(res.fun < 1e-6), res.feasible, res.evaluations
+    ([0.3, -0.2], True, True, 1220)
+    >>> bool(minimise(sphere, space, seed=1, particles=20, iterations=60).fun == res.fun)
+    True
+
+    With the constraint x + y >= 0.5 (violation ``max(0, 0.5 - x - y)``) the optimum is the projection
+    of (0.3, -0.2) on the line: (0.5, 0), objective 0.08.
+
+    >>> cons = lambda X: (sphere(X), np.maximum(0.0, 0.5 - X[:, 0] - X[:, 1]))
+    >>> res = minimise(cons, space, seed=1, particles=20, iterations=80)
+    >>> res.x.round(2).tolist(), round(res.fun, 3), res.violation
+    ([0.5, 0.0], 0.08, 0.0)
     """
     _check_settings(particles, iterations, inertia, d1, d2, velocity_clamp, boundary, init, stall_iterations)
     t0 = time.perf_counter()

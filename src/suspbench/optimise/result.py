@@ -102,6 +102,17 @@ def sanitise(
 def deb_better(obj_a: ArrayLike, viol_a: ArrayLike, obj_b: ArrayLike, viol_b: ArrayLike) -> NDArray[np.bool_]:
     """Elementwise: is ``a`` strictly better than ``b`` under Deb's feasibility rules?
 
+    Parameters
+    ----------
+    obj_a, viol_a, obj_b, viol_b : array_like
+        Objectives and violations (>= 0, 0 = feasible) of the two sides, broadcast together.
+
+    Returns
+    -------
+    ndarray of bool
+        A feasible point beats an infeasible one; of two feasible points the lower objective wins; of
+        two infeasible points the lower violation wins. Ties are not "better".
+
     Examples
     --------
     >>> deb_better([1.0, 9.0, 1.0], [0.0, 0.0, 0.2], [2.0, 1.0, 1.0], [0.0, 0.5, 0.1]).tolist()
@@ -234,6 +245,21 @@ class OptimiseResult:
     best_restart : index of the restart that gave ``x``.
     polish : what the polish of the winning restart did (``method``, ``evaluations``, ``improvement``,
         ``message``), or None if there was no polish.
+
+    Notes
+    -----
+    The restarts' agreement (:attr:`agreement`, :attr:`objective_spread`, :attr:`optimality`) is the
+    evidence that ``x`` is a global optimum and not one run's luck.
+
+    Examples
+    --------
+    >>> r = OptimiseResult(x=np.array([0.5, 0.0]), fun=0.08, violation=0.0, feasible=True, evaluations=1200,
+    ...                    iterations=60, history=[], restarts=3, restart_funs=[0.08, 0.08002, 0.09],
+    ...                    restart_violations=[0.0, 0.0, 0.0])
+    >>> r.objective, r.agreement, round(r.objective_spread, 6)
+    (0.08, 2, 0.01)
+    >>> r.optimality
+    'restarts disagree by 0.01 (2 of 3 within 1e-04 of the best): increase the budget'
     """
 
     x: NDArray[np.float64]

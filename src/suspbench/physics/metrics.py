@@ -93,8 +93,8 @@ def change_pct(candidate: np.ndarray | float, passive: np.ndarray | float) -> np
 
     Examples
     --------
-    >>> float(change_pct(0.9, 1.0))
-    -10.0
+    >>> float(change_pct(1.5, 2.0))
+    -25.0
     >>> bool(np.isnan(change_pct(5.3e-13, 8.2e-14)))
     True
     """

@@ -166,11 +166,40 @@ def parse_netlist(
 ) -> Netlist:
     """Parse SPICE-style element lines ``NAME NODE1 NODE2 [VALUE]``.
 
-    Electrical names start with R, L or C (case-insensitive); mechanical names with k, c, b or m.
-    Comments start with ``*`` or ``#`` (whole line) or ``;`` (rest of line). VALUE may hold spaces
-    ("8 mF") when ``value_parser`` understands units; the default parser takes SPICE suffixes.
-    Validation: unknown element letter, duplicate name, element shorted on itself, dangling node,
-    port node absent, port not connected.
+    Parameters
+    ----------
+    text : str
+        One element a line. Electrical names start with R, L or C (case-insensitive); mechanical names
+        with k, c, b or m. Comments start with ``*`` or ``#`` (whole line) or ``;`` (rest of line).
+    port : pair of str
+        The two terminal nodes (default ``("a", "b")``).
+    domain : {"electrical", "mechanical"}
+        Which element letters are allowed.
+    value_parser : callable, optional
+        ``value_parser(text, kind, path) -> float`` (SI). VALUE may hold spaces ("8 mF") when it
+        understands units; the default takes SPICE suffixes (``8m``, ``2.9k``, ``1meg``).
+
+    Returns
+    -------
+    Netlist
+        Elements in text order; a missing VALUE is ``None`` (to be given at evaluation).
+
+    Raises
+    ------
+    NetlistError
+        Unknown element letter, duplicate name, element shorted on itself, dangling node, port node
+        absent, port not connected, a value that is negative or not a number (one line: where, what,
+        what was expected).
+
+    Examples
+    --------
+    >>> net = parse_netlist("R1 a x 2.9k\\nC1 x b 8m  ; a series RC")
+    >>> net.names, net.nodes, net.element("C1").value
+    (('R1', 'C1'), ('a', 'b', 'x'), 0.008)
+    >>> parse_netlist("R1 a b\\nQ1 a b")
+    Traceback (most recent call last):
+    ...
+    suspbench.errors.NetlistError: line 2: got 'Q1', expected an element name starting with one of R, L, C
     """
     if domain not in ("electrical", "mechanical"):
         raise NetlistError("domain", domain, "'electrical' or 'mechanical'")
@@ -375,9 +404,27 @@ def admittance_polys(
 ) -> PolyPair:
     """Driving-point admittance Y(s) = num/den as batched polynomial coefficients (cleared form).
 
-    ``values`` maps element names to scalars or (B,) arrays (overriding values in the netlist);
-    ``extra`` gives (num, den) coefficient arrays for elements without intrinsic admittance ('m').
-    The result is the unreduced cleared form, exact for elements at 0.
+    Parameters
+    ----------
+    net : Netlist
+    values : mapping of str to float or array of shape (B,), optional
+        Element values in SI, overriding the netlist's own; a (B,) array gives a batch.
+    extra : mapping of str to (num, den), optional
+        Coefficient arrays (B, p) for elements without an intrinsic admittance (kind ``m``).
+
+    Returns
+    -------
+    num, den : ndarray of shape (B, p) and (B, q)
+        Coefficients, highest power first (``numpy.polyval`` order). The unreduced cleared form of the
+        matrix-tree formula (see the module docstring): exact for elements at 0 (shorts and opens).
+
+    Examples
+    --------
+    R || C: Y = 1/R + s C = (R C s + 1) / R.
+
+    >>> num, den = admittance_polys(parse_netlist("R1 a b\\nC1 a b"), {"R1": 2.0, "C1": 0.5})
+    >>> num.tolist(), den.tolist()
+    ([[1.0, 1.0]], [[2.0]])
     """
     extra = dict(extra or {})
     vals = _values_for(net, values, skip=set(extra))
@@ -497,7 +544,30 @@ def _repair_degenerate(
 
 
 def admittance(net: Netlist, values=None, s=None, extra=None) -> np.ndarray:
-    """Y(s) at complex points ``s`` (F,), shape (B, F). Infinite admittance (shorted port) gives inf."""
+    """Driving-point admittance Y(s) at complex points.
+
+    Parameters
+    ----------
+    net : Netlist
+    values : mapping of str to float or array of shape (B,), optional
+        Element values in SI (see :func:`admittance_polys`).
+    s : array_like of complex, shape (F,)
+        Laplace variable, e.g. ``2j * pi * f``.
+    extra : mapping, optional
+        As in :func:`admittance_polys`.
+
+    Returns
+    -------
+    ndarray of complex, shape (B, F)
+        Y in S (electrical) or N s/m (mechanical). A shorted port gives inf.
+
+    Examples
+    --------
+    A pure resistor: Y = 1/R at every frequency.
+
+    >>> admittance(parse_netlist("R1 a b 100"), None, [1j, 10j]).tolist()
+    [[(0.01+0j), (0.01+0j)]]
+    """
     num, den = admittance_polys(net, values, extra)
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -505,7 +575,28 @@ def admittance(net: Netlist, values=None, s=None, extra=None) -> np.ndarray:
 
 
 def impedance(net: Netlist, values=None, s=None, extra=None) -> np.ndarray:
-    """Z(s) = 1/Y(s) at complex points ``s`` (F,), shape (B, F)."""
+    """Driving-point impedance Z(s) = 1/Y(s) at complex points.
+
+    Parameters
+    ----------
+    net, values, s, extra
+        As in :func:`admittance`.
+
+    Returns
+    -------
+    ndarray of complex, shape (B, F)
+        Z in ohm (electrical). R = 0 or L = 0 shorts and C = 0 opens are exact: a shorted port gives 0.
+
+    Examples
+    --------
+    R || C at s = 0 is R, for a batch of two resistances; R1 = 0 shorts the port.
+
+    >>> rc = parse_netlist("R1 a b\\nC1 a b")
+    >>> impedance(rc, {"R1": [1.0, 2.0], "C1": 0.5}, [0.0]).real.tolist()
+    [[1.0], [2.0]]
+    >>> impedance(rc, {"R1": 0.0, "C1": 0.5}, [1j]).tolist()
+    [[0j]]
+    """
     num, den = admittance_polys(net, values, extra)
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -649,5 +740,28 @@ def rational_admittance(net: Netlist, values: Mapping[str, float] | None = None,
 
 
 def rational_impedance(net: Netlist, values: Mapping[str, float] | None = None, extra=None) -> Rational:
-    """Z(s) of one parameter set as an (unreduced) Rational; ``.reduced()`` cancels common factors."""
+    """Z(s) of one parameter set as a rational function.
+
+    Parameters
+    ----------
+    net : Netlist
+    values : mapping of str to float, optional
+        One value per element (SI), overriding the netlist's own.
+    extra : mapping, optional
+        As in :func:`admittance_polys`.
+
+    Returns
+    -------
+    Rational
+        The unreduced cleared form; ``.reduced()`` cancels common factors, ``.degree`` is the McMillan
+        degree of the reduced function.
+
+    Examples
+    --------
+    R || C: Z = R / (R C s + 1), degree 1, Z(0) = R.
+
+    >>> z = rational_impedance(parse_netlist("R1 a b\\nC1 a b"), {"R1": 2.0, "C1": 0.5})
+    >>> z.num.tolist(), z.den.tolist(), z.degree, complex(z(0.0))
+    ([2.0], [1.0, 1.0], 1, (2+0j))
+    """
     return rational_admittance(net, values, extra).inverse()

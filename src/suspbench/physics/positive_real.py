@@ -235,11 +235,34 @@ def hurwitz_margin(p) -> np.ndarray:
 
 
 def pr_deficit(num, den, tol: float = PR_TOL) -> np.ndarray:
-    """How far Y = num/den is from positive-real (B,): 0 iff PR (the exact test), else > 0.
+    """How far Y = num/den is from positive-real: 0 iff PR (the exact test), else > 0.
 
-    deficit = max(0, hurwitz_margin(num + lam den) + tol) (graded by the worst root's angle) +
-    max(0, -even_margin(num, den) - tol); with ``lam = |num| / |den|`` (any lam > 0 is exact; this one
-    balances the two). Open (num == 0) and short (den == 0) are PR; num == den == 0 has deficit 2.
+    Parameters
+    ----------
+    num, den : array_like, shape (B, p) and (B, q) or 1-D
+        Coefficients, highest power first.
+    tol : float
+        Relative tolerance (default :data:`PR_TOL`).
+
+    Returns
+    -------
+    ndarray of shape (B,)
+        ``max(0, hurwitz_margin(num + lam den) + tol)`` (graded by the worst root's angle) +
+        ``max(0, -even_margin(num, den) - tol)``, with ``lam = |num| / |den|`` (any lam > 0 is exact;
+        this one balances the two). The optimisers use it as a graded violation.
+
+    Notes
+    -----
+    Open (num == 0) and short (den == 0) are PR; num == den == 0 has deficit 2.
+
+    Examples
+    --------
+    (s + 1)/(s + 2) is PR, an open (Y = 0) too, and 0/0 is not a function:
+
+    >>> pr_deficit([[1.0, 1.0], [0.0, 0.0], [0.0, 0.0]], [[1.0, 2.0], [0.0, 1.0], [0.0, 0.0]]).tolist()
+    [0.0, 0.0, 2.0]
+    >>> bool(pr_deficit([1.0, -1.0], [1.0, 2.0])[0] > 0)  # a right-half-plane zero
+    True
     """
     num, den = _as2d(num), _as2d(den)
     bsz = max(num.shape[0], den.shape[0])
@@ -261,7 +284,37 @@ def pr_deficit(num, den, tol: float = PR_TOL) -> np.ndarray:
 
 
 def is_positive_real(num, den, tol: float = PR_TOL) -> np.ndarray:
-    """(B,) bool: Y = num/den is positive-real (exact test, see the module docstring)."""
+    """Whether Y = num/den is positive-real: the exact test of the module docstring.
+
+    Parameters
+    ----------
+    num, den : array_like, shape (B, p) and (B, q) or 1-D
+        Coefficients, highest power first.
+    tol : float
+        Relative tolerance on ``Re Y / |Y|`` (default :data:`PR_TOL`).
+
+    Returns
+    -------
+    ndarray of bool, shape (B,)
+        ``pr_deficit(num, den, tol) == 0``.
+
+    Notes
+    -----
+    Y is PR iff num + lam den is strictly Hurwitz (lam > 0) and ``Re[num(jw) den(-jw)] >= 0`` for every
+    w, decided exactly on the polynomial in w**2 (no frequency grid). Every passive R, L, C (spring,
+    damper, inerter) network has a PR admittance; every PR function is realisable by one.
+
+    Examples
+    --------
+    (s + 1)/(s + 2) is PR, (s - 1)/(s + 2) is not; a spring k/s and an inerter b s are, but a double
+    pole 1/s**2 is not.
+
+    >>> is_positive_real([[1.0, 1.0], [1.0, -1.0]], [[1.0, 2.0]]).tolist()
+    [True, False]
+    >>> num = [[0.0, 1.0], [1.0, 0.0], [0.0, 1.0]]  # 1, s, 1 (a batch: rows padded with leading zeros)
+    >>> is_positive_real(num, [[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]).tolist()  # s, 1, s**2
+    [True, True, False]
+    """
     return pr_deficit(num, den, tol) == 0.0
 
 

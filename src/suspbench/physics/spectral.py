@@ -275,14 +275,61 @@ def wheel_frf(car: CarModel, f: np.ndarray, params: Mapping[str, object] | None 
 def rms(
     car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True
 ) -> dict[str, np.ndarray]:
-    """Exact stationary RMS of the 11 outputs, each (B,). ``grid`` = (f, weights) or None (default).
+    """Stationary RMS of the 11 outputs on a random road, by quadrature of the output PSD.
 
-    ``refine`` (default): parameter sets whose struts have a lightly damped pole or zero (a sharp
-    resonance, e.g. a high-Q parallel L-C network) get a local correction: on each window around such a
-    root the integral is taken again on the grid's nodes plus 81 extra points, and the difference to
-    the grid's own integral over that window is added. Without this an optimiser finds and exploits
-    the quadrature error. For ratios to a reference car use :func:`rms_ratio`, which applies the same
-    corrections to the reference so that the grid's error still cancels.
+    The frequency-grid evaluator: any road model (the only one for ``iso8608``, whose band-limited PSD
+    is not rational), and the cross-check of :func:`suspbench.physics.exact.rms` on the others.
+
+    Parameters
+    ----------
+    car : CarModel
+    road : RoadSpec
+        One-sided PSD, speed, left/right coherence and the rear delay.
+    params : mapping of str to array of shape (B,), optional
+        Batched values of the tuned struts' elements (one swarm); None: the car's own values (B = 1).
+    grid : (f, weights), optional
+        Frequencies in Hz and trapezoid weights; default :func:`default_grid` (240 log-spaced points,
+        0.005 to 1000 Hz, Filon weights for the delay term, a closed-form tyre-load tail).
+    method : {"auto", "fast", "general"}
+        ``fast`` eliminates the wheels per corner (left/right-symmetric car); ``general`` solves the
+        full 7-DOF system per frequency; ``auto`` picks ``fast`` when the car is symmetric.
+    refine : bool
+        Parameter sets whose struts have a lightly damped pole or zero (a sharp resonance, e.g. a
+        high-Q parallel L-C network) get a local correction: on each window around such a root the
+        integral is taken again on the grid's nodes plus 81 extra points, and the difference to the
+        grid's own integral over that window is added. Without this an optimiser finds and exploits
+        the quadrature error.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (B,)
+        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N).
+
+    Notes
+    -----
+    The grid agrees with the exact evaluator to about 5e-4 relative. For ratios to a reference car
+    (Eq. 13) use :func:`rms_ratio`, which integrates both on the same nodes so that the grid's error
+    cancels (to ~1e-5).
+
+    Examples
+    --------
+    The passive car on an ISO class C road at 20 m/s: the grid agrees with the closed form to 0.05 %,
+    RMS is linear in the road's amplitude, and in-phase tracks (coherence 1) give no roll.
+
+    >>> from dataclasses import replace
+    >>> from suspbench.physics import exact
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> grid, closed = rms(car, road), exact.rms(car, road)
+    >>> round(float(grid["body_acc"][0]), 3), round(float(grid["sws_lr"][0]) * 1e3, 2)  # m/s², mm
+    (0.824, 11.86)
+    >>> bool(abs(grid["body_acc"][0] / closed["body_acc"][0] - 1) < 5e-4)
+    True
+    >>> float(rms(car, replace(road, scale=2.0))["dtl_lr"][0] / grid["dtl_lr"][0])
+    2.0
+    >>> float(rms(car, replace(road, coherence=1.0))["roll_acc"][0])
+    0.0
     """
     var, _ = _variance_pair(car, None, road, params, grid, method, refine)
     return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
