@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -148,6 +149,51 @@ def test_convergence_has_no_offset_axis(synthetic, tmp_path, figures):
     assert ax.yaxis.get_major_formatter().get_offset() == "" and ax.get_yscale() == "symlog"
     assert "f - 4.5" not in ax.get_ylabel() and "minus passive" in ax.get_ylabel()
     assert "passive (f = 5)" in legend_texts(fig)
+
+
+def test_best_so_far_is_a_running_minimum_and_plateau_round_off_is_zero():
+    """The first release recorded the Deb-best point: infeasible 4.9998, then the first feasible 5.0."""
+    got = plots.best_so_far(np.array([np.nan, 4.9998 + 2e-4, 4.9999, 5.0, 4.9]))
+    assert np.isnan(got[0]) and got[1:].tolist() == [5.0, 4.9999, 4.9999, 4.9]
+    d = plots.plateau_clipped(np.array([-8e-12, 3.8e-13, -4.9e-9, -5.1e-9, -2e-3]), 5.0)
+    assert d.tolist() == [0.0, 0.0, 0.0, -5.1e-9, -2e-3]  # 1e-9 of f = 5: 5e-9
+
+
+def _convergence_lines(fig):
+    ax = fig.axes[0]
+    return ax, [ln for ln in ax.get_lines() if not ln.get_label().startswith(("_", "passive"))]
+
+
+def test_convergence_of_plateau_optima_is_flat_with_round_limits(synthetic, tmp_path, figures):
+    """Optima 5 - 1e-12 ... 8e-12 (the paper's networks) are round-off, drawn as 0, not as progress."""
+    import shutil
+
+    import pandas as pd
+
+    d = tmp_path / "plateau"
+    shutil.copytree(synthetic, d)
+    h = pd.read_parquet(d / "history.parquet")
+    h["best_objective"] = 5.0 - 1e-12 * (1 + np.arange(len(h)) % 8)  # 5 - 1e-12 ... 8e-12, rising too
+    h.to_parquet(d / "history.parquet")
+    plots.plot(d, "convergence", out=tmp_path / "c.png")
+    fig, _ = figures.pop()
+    ax, lines = _convergence_lines(fig)
+    assert lines and all(np.all(np.asarray(ln.get_ydata()) == 0.0) for ln in lines)
+    assert ax.get_ylim() == (-1e-4, 1e-4)
+    assert "< 5e-09 shown as 0" in ax.get_ylabel()
+    assert any("passive plateau" in t.get_text() for t in ax.texts)
+
+
+def test_convergence_of_real_progress_never_rises_and_has_power_of_ten_limits(synthetic, tmp_path, figures):
+    plots.plot(synthetic, "convergence", out=tmp_path / "c.png")
+    fig, _ = figures.pop()
+    ax, lines = _convergence_lines(fig)
+    lowest = min(float(np.nanmin(ln.get_ydata())) for ln in lines)
+    assert lowest == pytest.approx(4.61 - 5.0)  # the synthetic best, bridge_a seed 1
+    for ln in lines:
+        y = np.asarray(ln.get_ydata(), dtype=float)
+        assert np.all(np.diff(y[np.isfinite(y)]) <= 0)
+    assert ax.get_ylim() == (-1.0, 1.0) and not ax.texts
 
 
 def test_metrics_condition_case_and_dpi(synthetic, tmp_path, figures):

@@ -5,7 +5,10 @@
   job's optimisation road; passive against each network at its optimised values (best seed), log axes.
 * ``pulse``: time histories of the same outputs over the job's pulse condition (the paper gives no pulse
   shape; ours is the config's).
-* ``convergence``: the PSO best objective per iteration, one line per job (``history.parquet``).
+* ``convergence``: the best feasible objective so far minus the passive one, per iteration, one line per
+  job (``history.parquet``), on a symlog axis with limits at powers of ten. Differences within
+  ``CONVERGENCE_CLIP_REL`` of the passive objective (round-off: the plateau optima 5 - 1e-12) are
+  drawn as 0, and the axis label says so; the curve is a running minimum, so it never rises.
 * ``impedance``: a Bode plot of the electrical network's Z(j 2 pi f) at the optimised values (a shorted
   optimum, Z = 0, is said in words: there is no curve to draw).
 
@@ -44,6 +47,9 @@ IMPEDANCE_RANGE_HZ = (1e-3, 1e5)
 DPI = 150
 #: The convergence plot's symlog axis is linear within this distance of the passive objective.
 SYMLOG_LINTHRESH = 1e-5
+#: A best objective within this fraction of the passive one is drawn as the passive plateau (0): the
+#: optima that "beat" passive by 1e-12 are round-off of the evaluator, not progress.
+CONVERGENCE_CLIP_REL = 1e-9
 #: The passive car: drawn last, on top, so that networks at the passive plateau cannot hide it.
 PASSIVE_STYLE = {"color": "k", "linestyle": (0, (5, 3)), "linewidth": 1.6, "zorder": 10}
 #: Line styles cycled per curve (with the default colours), so that curves that coincide stay visible.
@@ -319,6 +325,30 @@ def plot_pulse(res: results.Results, networks: list[str] | None, out: Path, opts
     )
 
 
+def best_so_far(best: np.ndarray) -> np.ndarray:
+    """The running minimum of a job's recorded best objectives (NaN until the first feasible point).
+
+    A best-so-far curve never rises: the history's ``best_objective`` is the best *feasible* objective
+    of the whole job so far (restarts and polishes continue one count), and the running minimum keeps
+    that true for any history (the first release recorded the Deb-best point, infeasible and lower
+    until the first feasible one, so its curve rose from 4.9998 to 5.0).
+    """
+    b = np.asarray(best, dtype=float)
+    return np.fmin.accumulate(b) if b.size else b
+
+
+def plateau_clipped(delta: np.ndarray, ref: float, rel: float | None = None) -> np.ndarray:
+    """``delta = f - f_ref`` with ``|delta| <= rel |f_ref|`` set to 0: round-off, not progress."""
+    rel = CONVERGENCE_CLIP_REL if rel is None else rel
+    d = np.asarray(delta, dtype=float)
+    return np.where(np.abs(d) <= rel * abs(ref), 0.0, d)
+
+
+def _round_limit(x: float) -> float:
+    """The next power of ten at or above ``x`` (> 0)."""
+    return float(10.0 ** np.ceil(np.log10(x)))
+
+
 def plot_convergence(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     plt = _pyplot()
     groups = results.job_groups(res, networks)
@@ -326,22 +356,47 @@ def plot_convergence(res: results.Results, networks: list[str] | None, out: Path
     if h.empty:
         raise ResultsError(str(res.path / "history.parquet"), "no rows", "optimiser iterations of done jobs")
     ref = _passive_objective(res)
+    clip = CONVERGENCE_CLIP_REL * abs(ref)
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    n = 0
+    n, lowest, highest = 0, 0.0, 0.0
     for row in groups.itertuples():
         hj = h[h["job_id"].astype(str) == row.job_id].sort_values("iteration")
         if hj.empty:
             continue
         seed = "" if pd.isna(row.seed) else f" seed {int(row.seed)}"
-        y = hj["best_objective"].astype(float) - ref
+        y = plateau_clipped(best_so_far(hj["best_objective"].to_numpy()) - ref, ref)
+        if np.isfinite(y).any():
+            lowest, highest = min(lowest, float(np.nanmin(y))), max(highest, float(np.nanmax(y)))
         ax.plot(hj["iteration"], y, label=f"{row.group}{seed}", linestyle=STYLES[n % len(STYLES)])
         n += 1
     ax.axhline(0.0, label=f"passive (f = {ref:g})", **{**PASSIVE_STYLE, "linewidth": 1.0})
-    ax.set_yscale("symlog", linthresh=SYMLOG_LINTHRESH)
-    ax.set_xlabel("iteration")
-    ax.set_ylabel(f"best objective so far minus passive, f - {ref:g} [-]")
+    span = max(-lowest, highest)
+    linthresh = SYMLOG_LINTHRESH
+    ax.set_yscale("symlog", linthresh=linthresh, linscale=1.0)
+    top = _round_limit(max(span, linthresh) * 1.5)
+    ax.set_ylim(
+        -top if lowest < 0 or span == 0 else -linthresh, top if highest > 0 or span == 0 else linthresh
+    )
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("iteration (restarts and polishes continue the count)")
+    ax.set_ylabel(
+        f"best objective so far minus passive, f - {ref:g} [-]\n(|f - {ref:g}| < {clip:.0e} shown as 0)",
+        fontsize=9,
+    )
+    if span == 0:
+        ax.text(
+            0.5,
+            0.62,
+            f"every job stays on the passive plateau: |f - {ref:g}| < {clip:.0e} throughout",
+            transform=ax.transAxes,
+            ha="center",
+            fontsize=9,
+            bbox={"facecolor": "white", "alpha": 0.9, "edgecolor": "0.7"},
+        )
     ax.set_title(
-        f"Convergence of Eq. 13 (lower = better; below 0 beats passive; linear within ±{SYMLOG_LINTHRESH:g})",
+        f"Convergence of Eq. 13 (lower = better; below 0 beats passive; linear within ±{linthresh:g})",
         fontsize=10,
     )
     ax.grid(True, which="both", alpha=0.3)
