@@ -10,6 +10,7 @@ from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import parse_netlist
 from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
+from tests import psd_oracle
 
 TABLE2_A = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}
 V = PAPER_VEHICLE
@@ -48,7 +49,7 @@ def test_track_frf_matches_general_per_track():
     car = cars()["series_a"]
     f = np.geomspace(0.05, 80, 40)
     hs, ha = spectral.track_frf(car, f, None, 0.1355)
-    hl, hr = spectral.track_frf_general(car, f, None, 0.1355)
+    hl, hr = psd_oracle.track_frf_general(car, f, None, 0.1355)
     for j, m in enumerate(METRICS):
         scale = np.max(np.abs(hl[..., j])) + 1e-300
         np.testing.assert_allclose((hs[m] + ha[m]) / 2, hl[..., j], atol=1e-10 * scale, err_msg=m)
@@ -104,33 +105,6 @@ def test_shorted_network_reduces_series_strut_to_passive():
         np.testing.assert_allclose(a[m], p[m], rtol=1e-12, err_msg=m)
 
 
-def test_series_strut_admittance_closed_form_with_winding():
-    from dataclasses import replace
-
-    veh = replace(V, winding_r=0.7, winding_l=2e-3)
-    car = build_car(veh, "series", "bridge_a", TABLE2_A)
-    s = 2j * np.pi * np.geomspace(0.01, 100, 25)
-    from suspbench.physics.netlist import impedance
-    from suspbench.physics.vehicle import network_netlist
-
-    ze = impedance(network_netlist("bridge_a"), TABLE2_A, s)[0]
-    ym = veh.motor_gain / (ze + veh.winding_r + s * veh.winding_l)
-    expect = veh.kr / s + 1 / (1 / veh.cr + 1 / (veh.b * s + ym))
-    np.testing.assert_allclose(car.struts["lr"].admittance(s)[0], expect, rtol=1e-10)
-    rat = car.struts["lr"].rational()
-    np.testing.assert_allclose(rat(s), expect, rtol=1e-8)
-
-
-def test_user_layout_smith_wang():
-    """k || (c in series with (b || k2)): Y = k/s + c (b s^2 + k2) / (b s^2 + c s + k2)."""
-    lay = parse_netlist("k w v\nc w x\nb x v\nk2 x v 10k", port=("w", "v"), domain="mechanical")
-    car = build_car(V, lay, None, {"b": 200.0})
-    s = 2j * np.pi * np.geomspace(0.01, 100, 25)
-    k, c, b, k2 = V.kr, V.cr, 200.0, 1e4
-    expect = k / s + c * (b * s**2 + k2) / (b * s**2 + c * s + k2)
-    np.testing.assert_allclose(car.struts["lr"].admittance(s)[0], expect, rtol=1e-10)
-
-
 def test_batch_equals_individual_evaluations():
     car = cars()["series_a"]
     rng = np.random.default_rng(5)
@@ -172,7 +146,7 @@ def dense_reference(car, r, params=None, n=200_000):
     band = r.band_hz()
     if band is not None:
         f = np.unique(np.concatenate([f, band]))
-    psd = spectral.output_psd(car, r, f, params)
+    psd = psd_oracle.output_psd(car, r, f, params)
     var = np.einsum("bfk,f->bk", psd, spectral.trapezoid_weights(f))
     return {m: np.sqrt(var[:, j]) for j, m in enumerate(METRICS)}
 

@@ -33,7 +33,6 @@ __all__ = [
     "Condition",
     "Experiment",
     "build_experiment",
-    "build_model",
     "conditions",
     "pulse_dt",
     "pulse_for",
@@ -244,7 +243,3 @@ def build_experiment(cfg: Config) -> Experiment:
         pulse_dt=cfg.pulse.dt,
         conditions=conditions(cfg, vehicle),
     )
-
-
-#: The name DESIGN.md uses.
-build_model = build_experiment

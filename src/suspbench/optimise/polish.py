@@ -282,42 +282,30 @@ def _continuous(
     bounds = [(0.0, 1.0)] * free.size
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # scipy's warnings about bounds/approximations; the archive decides
-        if method == "slsqp":
-            cons = []
-            if constrained and at(y0)[4] is not None:
-                # one smooth inequality per constrained term (Eq. 15: 1 - ratio_i >= 0): SLSQP converges
-                # in a few steps to a boundary optimum, where the hinge sum below zigzags
-                cons = [{"type": "ineq", "fun": lambda y: margins(y), "jac": lambda y: at(y)[5]}]
-            elif constrained:
-                cons = [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
+        if method in ("slsqp", "trust-constr"):  # gradient-based: one batched call per gradient
+            if method == "slsqp":
+                if constrained and at(y0)[4] is not None:
+                    # one smooth inequality per constrained term (Eq. 15: 1 - ratio_i >= 0): SLSQP
+                    # converges in a few steps to a boundary optimum, where the hinge sum zigzags
+                    cons = [{"type": "ineq", "fun": lambda y: margins(y), "jac": lambda y: at(y)[5]}]
+                else:
+                    cons = [{"type": "ineq", "fun": lambda y: -value(y)[1], "jac": lambda y: -at(y)[3]}]
+                extra = {"method": "SLSQP", "options": {"maxiter": maxiter, "ftol": ftol}}
+            else:
+                jac_v = lambda y: at(y)[3][None, :]  # noqa: E731
+                cons = [NonlinearConstraint(lambda y: value(y)[1], -np.inf, 0.0, jac=jac_v, hess=BFGS())]
+                extra = {
+                    "method": "trust-constr",
+                    "hess": BFGS(),
+                    "options": {"maxiter": maxiter, "gtol": ftol, "xtol": ftol},
+                }
             res = minimize(
                 lambda y: value(y)[0],
                 y0,
                 jac=lambda y: at(y)[2],
-                method="SLSQP",
                 bounds=bounds,
-                constraints=cons,
-                options={"maxiter": maxiter, "ftol": ftol},
-            )
-        elif method == "trust-constr":
-            cons = (
-                [
-                    NonlinearConstraint(
-                        lambda y: value(y)[1], -np.inf, 0.0, jac=lambda y: at(y)[3][None, :], hess=BFGS()
-                    )
-                ]  # fmt: skip
-                if constrained
-                else []
-            )
-            res = minimize(
-                lambda y: value(y)[0],
-                y0,
-                jac=lambda y: at(y)[2],
-                hess=BFGS(),
-                method="trust-constr",
-                bounds=bounds,
-                constraints=cons,
-                options={"maxiter": maxiter, "gtol": ftol, "xtol": ftol},
+                constraints=cons if constrained else [],
+                **extra,
             )
         else:  # nelder-mead: derivative-free; a constraint enters as an exact penalty
 
@@ -369,6 +357,25 @@ def polish(
     Returns
     -------
     PolishOutcome
+        The best point of everything evaluated (Deb's rules; never worse than ``unit_x``), its
+        objective and violation, the evaluations spent and the local method's messages.
+
+    Notes
+    -----
+    Rounds of discrete moves (switching a zero-floor element between absent and present, stepping
+    onto a bound) alternate with a continuous local search over the present coordinates, with
+    second-order finite-difference gradients taken in one batched call.
+
+    Examples
+    --------
+    From (0.45, 0) to the constrained optimum (0.5, 0) of a shifted sphere with x + y >= 0.5:
+
+    >>> space = SearchSpace([-1.0, -1.0], [1.0, 1.0], "linear")
+    >>> def fun(X):
+    ...     return ((X - [0.3, -0.2]) ** 2).sum(axis=1), np.maximum(0.0, 0.5 - X[:, 0] - X[:, 1])
+    >>> out = polish(fun, space, space.to_unit(np.array([0.45, 0.0])))
+    >>> space.to_physical(out.unit_x).round(6).tolist(), round(out.fun, 9), out.violation
+    ([0.5, 0.0], 0.08, 0.0)
     """
     if method not in POLISH_METHODS:
         raise ConfigError("optimise.polish_method", method, " | ".join(POLISH_METHODS))

@@ -272,49 +272,64 @@ def wheel_frf(car: CarModel, f: np.ndarray, params: Mapping[str, object] | None 
     return out
 
 
-def track_frf_general(car: CarModel, f, params=None, delay: float = 0.0):
-    """(H_L, H_R): (B, F, 11) responses to the left and right tracks from the general solve."""
-    h = wheel_frf(car, f, params)
-    s = 2j * np.pi * np.asarray(f, dtype=float)
-    e = np.exp(-s * delay)[None, :, None]
-    hl = h[..., 0] + h[..., 2] * e
-    hr = h[..., 1] + h[..., 3] * e
-    return hl, hr
-
-
-def output_psd(car: CarModel, road, f: np.ndarray, params=None, method: str = "auto") -> np.ndarray:
-    """One-sided PSD of the 11 outputs, shape (B, F, 11), in METRICS order."""
-    g = np.asarray(road.psd(f), dtype=float)
-    rho = float(road.coherence)
-    if method == "auto":
-        method = "fast" if car.symmetric else "general"
-    if method == "fast":
-        hs, ha = track_frf(car, f, params, road.delay)
-        bsz = max(np.shape(x)[0] for x in hs.values())
-        out = np.empty((bsz, len(f), len(METRICS)))
-        for j, name in enumerate(METRICS):
-            a = np.abs(hs[name]) ** 2
-            b = np.abs(ha[name]) ** 2
-            out[:, :, j] = (0.5 * (1 + rho)) * a + (0.5 * (1 - rho)) * b
-    elif method == "general":
-        hl, hr = track_frf_general(car, f, params, road.delay)
-        out = np.abs(hl) ** 2 + np.abs(hr) ** 2 + 2 * rho * np.real(hl * np.conj(hr))
-    else:
-        raise ValueError(f"method {method!r}: expected auto, fast or general")
-    return out * g[None, :, None]
-
-
 def rms(
     car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True
 ) -> dict[str, np.ndarray]:
-    """Exact stationary RMS of the 11 outputs, each (B,). ``grid`` = (f, weights) or None (default).
+    """Stationary RMS of the 11 outputs on a random road, by quadrature of the output PSD.
 
-    ``refine`` (default): parameter sets whose struts have a lightly damped pole or zero (a sharp
-    resonance, e.g. a high-Q parallel L-C network) get a local correction: on each window around such a
-    root the integral is taken again on the grid's nodes plus 81 extra points, and the difference to
-    the grid's own integral over that window is added. Without this an optimiser finds and exploits
-    the quadrature error. For ratios to a reference car use :func:`rms_ratio`, which applies the same
-    corrections to the reference so that the grid's error still cancels.
+    The frequency-grid evaluator: any road model (the only one for ``iso8608``, whose band-limited PSD
+    is not rational), and the cross-check of :func:`suspbench.physics.exact.rms` on the others.
+
+    Parameters
+    ----------
+    car : CarModel
+    road : RoadSpec
+        One-sided PSD, speed, left/right coherence and the rear delay.
+    params : mapping of str to array of shape (B,), optional
+        Batched values of the tuned struts' elements (one swarm); None: the car's own values (B = 1).
+    grid : (f, weights), optional
+        Frequencies in Hz and trapezoid weights; default :func:`default_grid` (240 log-spaced points,
+        0.005 to 1000 Hz, Filon weights for the delay term, a closed-form tyre-load tail).
+    method : {"auto", "fast", "general"}
+        ``fast`` eliminates the wheels per corner (left/right-symmetric car); ``general`` solves the
+        full 7-DOF system per frequency; ``auto`` picks ``fast`` when the car is symmetric.
+    refine : bool
+        Parameter sets whose struts have a lightly damped pole or zero (a sharp resonance, e.g. a
+        high-Q parallel L-C network) get a local correction: on each window around such a root the
+        integral is taken again on the grid's nodes plus 81 extra points, and the difference to the
+        grid's own integral over that window is added. Without this an optimiser finds and exploits
+        the quadrature error.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (B,)
+        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N).
+
+    Notes
+    -----
+    The grid agrees with the exact evaluator to about 5e-4 relative. For ratios to a reference car
+    (Eq. 13) use :func:`rms_ratio`, which integrates both on the same nodes so that the grid's error
+    cancels (to ~1e-5).
+
+    Examples
+    --------
+    The passive car on an ISO class C road at 20 m/s: the grid agrees with the closed form to 0.05 %,
+    RMS is linear in the road's amplitude, and in-phase tracks (coherence 1) give no roll.
+
+    >>> from dataclasses import replace
+    >>> from suspbench.physics import exact
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> grid, closed = rms(car, road), exact.rms(car, road)
+    >>> round(float(grid["body_acc"][0]), 3), round(float(grid["sws_lr"][0]) * 1e3, 2)  # m/s², mm
+    (0.824, 11.86)
+    >>> bool(abs(grid["body_acc"][0] / closed["body_acc"][0] - 1) < 5e-4)
+    True
+    >>> float(rms(car, replace(road, scale=2.0))["dtl_lr"][0] / grid["dtl_lr"][0])
+    2.0
+    >>> float(rms(car, replace(road, coherence=1.0))["roll_acc"][0])
+    0.0
     """
     var, _ = _variance_pair(car, None, road, params, grid, method, refine)
     return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
@@ -490,12 +505,7 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
     """
     extra: dict[int, list[np.ndarray]] = {}
     polys = polys if polys is not None else strut_polys(car, params)
-    seen: set[int] = set()
-    for c in CORNERS:
-        num, den = polys[c]
-        if id(num) in seen:
-            continue
-        seen.add(id(num))
+    for num, den in _distinct(polys):
         rn, rd = _padded_roots(num), _padded_roots(den)
         # a numerator root that sits on a denominator root is a common factor, not a feature
         with np.errstate(invalid="ignore"):
@@ -519,6 +529,16 @@ def sharp_frequencies(car: CarModel, params, fmin: float, fmax: float, polys=Non
         for r, p in zip(rows, pts, strict=True):
             extra.setdefault(int(r), []).append(p[(p > fmin) & (p < fmax)])
     return {i: np.concatenate(v) for i, v in extra.items()}
+
+
+def _distinct(polys: dict[str, tuple[np.ndarray, np.ndarray]]):
+    """The (num, den) of each distinct strut, in corner order (mirror struts share their arrays)."""
+    seen: set[int] = set()
+    for c in CORNERS:
+        num, den = polys[c]
+        if id(num) not in seen:
+            seen.add(id(num))
+            yield num, den
 
 
 def _padded_roots(poly: np.ndarray) -> np.ndarray:
@@ -641,12 +661,7 @@ def is_stable(car: CarModel, params=None, polys=None) -> np.ndarray:
     """
     polys = polys if polys is not None else strut_polys(car, params)
     ok = None
-    seen: set[int] = set()
-    for c in CORNERS:
-        num, den = polys[c]
-        if id(num) in seen:
-            continue
-        seen.add(id(num))
+    for num, den in _distinct(polys):
         good = np.ones(max(num.shape[0], den.shape[0]), dtype=bool)
         for poly in (num, den):
             r = _padded_roots(poly)

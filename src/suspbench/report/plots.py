@@ -5,7 +5,10 @@
   job's optimisation road; passive against each network at its optimised values (best seed), log axes.
 * ``pulse``: time histories of the same outputs over the job's pulse condition (the paper gives no pulse
   shape; ours is the config's).
-* ``convergence``: the PSO best objective per iteration, one line per job (``history.parquet``).
+* ``convergence``: the best feasible objective so far minus the passive one, per iteration, one line per
+  job (``history.parquet``), on a symlog axis with limits at powers of ten. Differences within
+  ``CONVERGENCE_CLIP_REL`` of the passive objective (round-off: the plateau optima 5 - 1e-12) are
+  drawn as 0, and the axis label says so; the curve is a running minimum, so it never rises.
 * ``impedance``: a Bode plot of the electrical network's Z(j 2 pi f) at the optimised values (a shorted
   optimum, Z = 0, is said in words: there is no curve to draw).
 
@@ -21,13 +24,14 @@ element values from ``parameters.parquet``.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from suspbench.errors import ResultsError
-from suspbench.physics.metrics import UNITS
+from suspbench.physics.metrics import LABELS, UNITS
 from suspbench.report import results
 
 KINDS: tuple[str, ...] = ("frequency", "pulse", "convergence", "impedance")
@@ -37,31 +41,30 @@ EXTENSIONS: tuple[str, ...] = (".png", ".pdf", ".svg")
 #: Which network values to draw: the optimised ones, the config's own (e.g. the paper's Table 2), or both.
 CASES: tuple[str, ...] = ("optimised", "configured", "both")
 #: Outputs shown by default by the frequency and pulse plots (any metric may be asked for), with labels.
-OUTPUTS: dict[str, str] = {
-    "body_acc": "body acceleration",
-    "sws_lr": "rear-left working space",
-    "dtl_lr": "rear-left dynamic tyre load",
-}
-LABELS: dict[str, str] = {
-    **OUTPUTS,
-    "roll_acc": "roll acceleration",
-    "pitch_acc": "pitch acceleration",
-    "sws_lf": "front-left working space",
-    "sws_rf": "front-right working space",
-    "sws_rr": "rear-right working space",
-    "dtl_lf": "front-left dynamic tyre load",
-    "dtl_rf": "front-right dynamic tyre load",
-    "dtl_rr": "rear-right dynamic tyre load",
-}
+OUTPUTS: dict[str, str] = {m: LABELS[m] for m in ("body_acc", "sws_lr", "dtl_lr")}
 FREQ_RANGE_HZ = (0.1, 50.0)
 IMPEDANCE_RANGE_HZ = (1e-3, 1e5)
 DPI = 150
 #: The convergence plot's symlog axis is linear within this distance of the passive objective.
 SYMLOG_LINTHRESH = 1e-5
+#: A best objective within this fraction of the passive one is drawn as the passive plateau (0): the
+#: optima that "beat" passive by 1e-12 are round-off of the evaluator, not progress.
+CONVERGENCE_CLIP_REL = 1e-9
 #: The passive car: drawn last, on top, so that networks at the passive plateau cannot hide it.
 PASSIVE_STYLE = {"color": "k", "linestyle": (0, (5, 3)), "linewidth": 1.6, "zorder": 10}
 #: Line styles cycled per curve (with the default colours), so that curves that coincide stay visible.
 STYLES = ("-", "--", "-.", ":", (0, (3, 1, 1, 1)), (0, (1, 1)))
+
+
+@dataclass(frozen=True)
+class PlotOptions:
+    """What :func:`plot` was asked for: ``metrics`` and ``condition`` (frequency, pulse), ``case`` (the
+    network values drawn) and the PNG ``dpi``."""
+
+    metrics: list[str] | None = None
+    condition: str | None = None
+    case: str = "optimised"
+    dpi: int = DPI
 
 
 def _pyplot():
@@ -194,63 +197,83 @@ def _random_road(exp, condition: str | None):
     raise ResultsError("--condition", condition, f"a random-road condition of the jobs: {', '.join(names)}")
 
 
-def plot_frequency(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    metrics: list[str] | None = None,
-    condition: str | None = None,
-    case: str = "optimised",
-    dpi: int = DPI,
-) -> Path:
-    from suspbench.physics import spectral
-
+def _output_axes(res: results.Results, networks: list[str] | None, opts: PlotOptions):
+    """The outputs to draw, the best job of each network, and one panel per output, stacked, sharing x."""
     plt = _pyplot()
-    outputs = _metrics(metrics)
+    outputs = _metrics(opts.metrics)
     best = _best_jobs(res, networks)
-    f = np.geomspace(*FREQ_RANGE_HZ, 800)
     fig, axes = plt.subplots(
         len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
     )
-    axes = axes[:, 0]
-    passive: dict[float, tuple] = {}
+    return outputs, best, fig, axes[:, 0]
+
+
+def _draw_cases(axes, outputs: dict[str, str], x, curves, passive, draw: str, same: list[str], n: int) -> int:
+    """Draw each (label, {metric: y}) of ``curves`` on the output panels with the next line style; note
+    the labels whose curves coincide with ``passive``. Returns the number of curves drawn so far."""
+    for label, ys in curves:
+        if _coincide([ys[m] for m in outputs], [passive[m] for m in outputs]):
+            same.append(label)
+        for ax, metric in zip(axes, outputs, strict=True):
+            getattr(ax, draw)(x, ys[metric], label=label, linestyle=STYLES[n % len(STYLES)])
+        n += 1
+    return n
+
+
+def _finish_outputs(
+    fig, axes, outputs: dict[str, str], ylabel, xlabel: str, title: str, same, out, dpi, **grid
+):
+    """Passive-coincidence note, axis labels, grid, title and the legend below; save."""
+    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
+        ax.set_ylabel(ylabel(metric, label), fontsize=9)
+        ax.grid(True, alpha=0.3, **grid)
+    _note_coinciding(axes[0], same)
+    axes[-1].set_xlabel(xlabel)
+    axes[0].set_title(title, fontsize=10)
+    _legend_below(fig, axes)
+    return _save(fig, out, dpi)
+
+
+def plot_frequency(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
+    from suspbench.physics import spectral
+
+    outputs, best, fig, axes = _output_axes(res, networks, opts)
+    f = np.geomspace(*FREQ_RANGE_HZ, 800)
+
+    def magnitudes(car, delay):
+        hs = spectral.track_frf(car, f, delay=delay)[0]
+        return {m: np.abs(np.asarray(hs[m])[0]) for m in outputs}
+
+    passive: dict[float, dict] = {}
     same: list[str] = []
     speeds: set[float] = set()
     name = "optimisation"
     n = 0
     for row in best.itertuples():
         exp = experiment(res, row.job_id)
-        name, road = _random_road(exp, condition)
+        name, road = _random_road(exp, opts.condition)
         speeds.add(round(road.speed, 9))
         if road.delay not in passive:
-            passive[road.delay] = spectral.track_frf(exp.passive, f, delay=road.delay)[0]
-        for label, car in _cars(res, row, exp, case):
-            hs, _ = spectral.track_frf(car, f, delay=road.delay)
-            if _coincide([hs[m] for m in outputs], [passive[road.delay][m] for m in outputs]):
-                same.append(label)
-            for ax, metric in zip(axes, outputs, strict=True):
-                ax.loglog(
-                    f, np.abs(np.asarray(hs[metric])[0]), label=label, linestyle=STYLES[n % len(STYLES)]
-                )
-            n += 1
+            passive[road.delay] = magnitudes(exp.passive, road.delay)
+        curves = [(label, magnitudes(car, road.delay)) for label, car in _cars(res, row, exp, opts.case)]
+        n = _draw_cases(axes, outputs, f, curves, passive[road.delay], "loglog", same, n)
     for i, hs in enumerate(passive.values()):
         for ax, metric in zip(axes, outputs, strict=True):
-            ax.loglog(
-                f, np.abs(np.asarray(hs[metric])[0]), label="passive" if i == 0 else None, **PASSIVE_STYLE
-            )
-    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
-        ax.set_ylabel(f"|H| {label}\n[{_unit_per_m(metric)}]", fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-    _note_coinciding(axes[0], same)
-    axes[-1].set_xlabel("frequency [Hz]")
+            ax.loglog(f, hs[metric], label="passive" if i == 0 else None, **PASSIVE_STYLE)
     sp = ", ".join(f"{s:.4g}" for s in sorted(speeds))
     at = f"each job's speed ({sp} m/s)" if len(speeds) > 1 else f"{sp} m/s ({float(sp) * 3.6:.3g} km/h)"
-    axes[0].set_title(
-        f"In-phase road input per metre at {at}, rear wheels delayed (road '{name}')", fontsize=10
+    return _finish_outputs(
+        fig,
+        axes,
+        outputs,
+        lambda metric, label: f"|H| {label}\n[{_unit_per_m(metric)}]",
+        "frequency [Hz]",
+        f"In-phase road input per metre at {at}, rear wheels delayed (road '{name}')",
+        same,
+        out,
+        opts.dpi,
+        which="both",
     )
-    _legend_below(fig, axes)
-    return _save(fig, out, dpi)
 
 
 def _pulse_condition(exp, condition: str | None = None):
@@ -265,89 +288,120 @@ def _pulse_condition(exp, condition: str | None = None):
     return "pulse", exp.pulse, exp.pulse_dt
 
 
-def plot_pulse(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    metrics: list[str] | None = None,
-    condition: str | None = None,
-    case: str = "optimised",
-    dpi: int = DPI,
-) -> Path:
+def plot_pulse(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     from suspbench.physics import timedomain
 
-    plt = _pyplot()
-    outputs = _metrics(metrics)
-    best = _best_jobs(res, networks)
-    fig, axes = plt.subplots(
-        len(outputs), 1, figsize=(7, 2.4 * len(outputs) + 0.6), sharex=True, squeeze=False
-    )
-    axes = axes[:, 0]
+    outputs, best, fig, axes = _output_axes(res, networks, opts)
     title = "Pulse response"
     passive = None
     same: list[str] = []
     n = 0
     for row in best.itertuples():
         exp = experiment(res, row.job_id)
-        name, pulse, dt = _pulse_condition(exp, condition)
+        name, pulse, dt = _pulse_condition(exp, opts.condition)
         if passive is None:
             passive = timedomain.pulse_response(exp.passive, pulse, dt)
             title = (
                 f"Pulse '{name}': {pulse.shape} bump {pulse.height * 1e3:.3g} mm x {pulse.length:.3g} m "
                 f"at {pulse.speed * 3.6:.3g} km/h ({pulse.speed:.4g} m/s)"
             )
-        for label, car in _cars(res, row, exp, case):
+        for label, car in _cars(res, row, exp, opts.case):
             t, ys = timedomain.pulse_response(car, pulse, dt)
-            if _coincide([ys[m] for m in outputs], [passive[1][m] for m in outputs]):
-                same.append(label)
-            for ax, metric in zip(axes, outputs, strict=True):
-                ax.plot(t, ys[metric], label=label, linestyle=STYLES[n % len(STYLES)])
-            n += 1
+            n = _draw_cases(axes, outputs, t, [(label, ys)], passive[1], "plot", same, n)
     if passive is not None:
         t, ys = passive
         for ax, metric in zip(axes, outputs, strict=True):
             ax.plot(t, ys[metric], label="passive", **PASSIVE_STYLE)
-    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
-        ax.set_ylabel(f"{label}\n[{pretty_unit(UNITS[metric])}]", fontsize=9)
-        ax.grid(True, alpha=0.3)
-    _note_coinciding(axes[0], same)
-    axes[-1].set_xlabel("time [s]")
-    axes[0].set_title(title, fontsize=10)
-    _legend_below(fig, axes)
-    return _save(fig, out, dpi)
+    return _finish_outputs(
+        fig,
+        axes,
+        outputs,
+        lambda metric, label: f"{label}\n[{pretty_unit(UNITS[metric])}]",
+        "time [s]",
+        title,
+        same,
+        out,
+        opts.dpi,
+    )
 
 
-def plot_convergence(
-    res: results.Results, networks: list[str] | None, out: Path, *, dpi: int = DPI, **_: object
-) -> Path:
+def best_so_far(best: np.ndarray) -> np.ndarray:
+    """The running minimum of a job's recorded best objectives (NaN until the first feasible point).
+
+    A best-so-far curve never rises: the history's ``best_objective`` is the best *feasible* objective
+    of the whole job so far (restarts and polishes continue one count), and the running minimum keeps
+    that true for any history (the first release recorded the Deb-best point, infeasible and lower
+    until the first feasible one, so its curve rose from 4.9998 to 5.0).
+    """
+    b = np.asarray(best, dtype=float)
+    return np.fmin.accumulate(b) if b.size else b
+
+
+def plateau_clipped(delta: np.ndarray, ref: float, rel: float | None = None) -> np.ndarray:
+    """``delta = f - f_ref`` with ``|delta| <= rel |f_ref|`` set to 0: round-off, not progress."""
+    rel = CONVERGENCE_CLIP_REL if rel is None else rel
+    d = np.asarray(delta, dtype=float)
+    return np.where(np.abs(d) <= rel * abs(ref), 0.0, d)
+
+
+def _round_limit(x: float) -> float:
+    """The next power of ten at or above ``x`` (> 0)."""
+    return float(10.0 ** np.ceil(np.log10(x)))
+
+
+def plot_convergence(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     plt = _pyplot()
     groups = results.job_groups(res, networks)
     h = res.history[res.history["job_id"].astype(str).isin(groups["job_id"])]
     if h.empty:
         raise ResultsError(str(res.path / "history.parquet"), "no rows", "optimiser iterations of done jobs")
     ref = _passive_objective(res)
+    clip = CONVERGENCE_CLIP_REL * abs(ref)
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    n = 0
+    n, lowest, highest = 0, 0.0, 0.0
     for row in groups.itertuples():
         hj = h[h["job_id"].astype(str) == row.job_id].sort_values("iteration")
         if hj.empty:
             continue
         seed = "" if pd.isna(row.seed) else f" seed {int(row.seed)}"
-        y = hj["best_objective"].astype(float) - ref
+        y = plateau_clipped(best_so_far(hj["best_objective"].to_numpy()) - ref, ref)
+        if np.isfinite(y).any():
+            lowest, highest = min(lowest, float(np.nanmin(y))), max(highest, float(np.nanmax(y)))
         ax.plot(hj["iteration"], y, label=f"{row.group}{seed}", linestyle=STYLES[n % len(STYLES)])
         n += 1
     ax.axhline(0.0, label=f"passive (f = {ref:g})", **{**PASSIVE_STYLE, "linewidth": 1.0})
-    ax.set_yscale("symlog", linthresh=SYMLOG_LINTHRESH)
-    ax.set_xlabel("iteration")
-    ax.set_ylabel(f"best objective so far minus passive, f - {ref:g} [-]")
+    span = max(-lowest, highest)
+    linthresh = SYMLOG_LINTHRESH
+    ax.set_yscale("symlog", linthresh=linthresh, linscale=1.0)
+    top = _round_limit(max(span, linthresh) * 1.5)
+    ax.set_ylim(
+        -top if lowest < 0 or span == 0 else -linthresh, top if highest > 0 or span == 0 else linthresh
+    )
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    ax.set_xlabel("iteration (restarts and polishes continue the count)")
+    ax.set_ylabel(
+        f"best objective so far minus passive, f - {ref:g} [-]\n(|f - {ref:g}| < {clip:.0e} shown as 0)",
+        fontsize=9,
+    )
+    if span == 0:
+        ax.text(
+            0.5,
+            0.62,
+            f"every job stays on the passive plateau: |f - {ref:g}| < {clip:.0e} throughout",
+            transform=ax.transAxes,
+            ha="center",
+            fontsize=9,
+            bbox={"facecolor": "white", "alpha": 0.9, "edgecolor": "0.7"},
+        )
     ax.set_title(
-        f"Convergence of Eq. 13 (lower = better; below 0 beats passive; linear within ±{SYMLOG_LINTHRESH:g})",
+        f"Convergence of Eq. 13 (lower = better; below 0 beats passive; linear within ±{linthresh:g})",
         fontsize=10,
     )
     ax.grid(True, which="both", alpha=0.3)
     _legend_below(fig, [ax])
-    return _save(fig, out, dpi)
+    return _save(fig, out, opts.dpi)
 
 
 def _passive_objective(res: results.Results) -> float:
@@ -360,15 +414,7 @@ def _passive_objective(res: results.Results) -> float:
         return 5.0
 
 
-def plot_impedance(
-    res: results.Results,
-    networks: list[str] | None,
-    out: Path,
-    *,
-    case: str = "optimised",
-    dpi: int = DPI,
-    **_: object,
-) -> Path:
+def plot_impedance(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
     from suspbench.physics import netlist
 
     plt = _pyplot()
@@ -382,7 +428,7 @@ def plot_impedance(
         net = exp.car.struts[exp.car.tuned[0]].network
         if net is None:
             continue
-        for label, car in _cars(res, row, exp, case):
+        for label, car in _cars(res, row, exp, opts.case):
             values = {k: v for k, v in car.struts[car.tuned[0]].values.items() if k in net.names}
             z = np.asarray(netlist.impedance(net, values, s)).reshape(-1)
             mag = np.abs(z)
@@ -435,13 +481,14 @@ def plot_impedance(
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.3)
+    which = "optimised and config values" if opts.case == "both" else f"{opts.case} values"
     ax_m.set_title(
-        f"Network impedance ({'optimised and config values' if case == 'both' else case + ' values'})",
+        f"Network impedance ({which})",
         fontsize=10,
     )
     if n:
         _legend_below(fig, [ax_m])
-    return _save(fig, out, dpi)
+    return _save(fig, out, opts.dpi)
 
 
 def plot(
@@ -487,4 +534,4 @@ def plot(
         "convergence": plot_convergence,
         "impedance": plot_impedance,
     }[kind]
-    return fn(res, networks, path, metrics=metrics, condition=condition, case=case, dpi=dpi)
+    return fn(res, networks, path, PlotOptions(metrics, condition, case, dpi))
