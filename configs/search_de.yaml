@@ -1,7 +1,7 @@
 # The structure search's second route (issue 13): the cells where networks beat the best passive strut,
-# re-optimised by a different optimiser (scipy's differential evolution + scipy's polish, not the PSO
-# and its own polish). Every network with one L, one C and at most three R, series layout, both
-# inertances, with and without Eq. 15, with c_r tuned together with the network; plus the baseline.
+# re-optimised by a different optimiser (scipy's differential evolution, not the PSO and its polish).
+# Every network with one L, one C and at most three R, series layout, both inertances, with and without
+# Eq. 15, with c_r tuned together with the network; plus the baseline.
 #
 #   make search                                        # runs configs/search.yaml, this, and SEARCH.md
 #   suspbench optimise configs/search_de.yaml          # results/search_de/
@@ -13,7 +13,9 @@
 # PSO, by a margin of 0.26 or more in the objective); the c_r = Table 1 cells are left out (under Eq. 15
 # their answer, "none beats passive", has the positive-real bound as its second route, configs/pr_bound.yaml;
 # without Eq. 15 every network loses to the tuned damper by 7.8 %). DE budget: popsize 10 per
-# dimension, 60 generations, tol 0, then scipy's polish: ~4,000 evaluations per job.
+# dimension, 100 generations, tol 0, ~6,000 evaluations per job, and no polish: scipy's polish of a
+# constrained problem is trust-constr on single points (up to 40 s a job here), and the comparison is
+# at 1e-3, well above what 100 generations leave.
 name: search_de
 
 vehicle: paper
@@ -32,9 +34,9 @@ road:                      # the paper's optimisation road (Section 3)
 optimise:
   method: de
   seed: 0
-  de: {popsize: 10, maxiter: 60, tol: 0}
+  de: {popsize: 10, maxiter: 100, tol: 0}
   restarts: 1
-  polish: true
+  polish: false
   objective:
     terms: {body_acc: 1, sws_lr: 1, dtl_lr: 1, sws_rr: 1, dtl_rr: 1}   # Eq. 13
   constraints: paper       # swept below

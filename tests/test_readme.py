@@ -58,8 +58,11 @@ def scratch(tmp_path_factory):
             shutil.copytree(ROOT / sub, d / sub)
     (d / "src").mkdir()
     (d / "src" / "suspbench").symlink_to(ROOT / "src" / "suspbench")
-    for name in ("paper", "paper_de"):
-        shutil.copytree(ROOT / "results" / name, d / "results" / name)
+    for name in ("paper", "paper_de", "search", "search_de", "pr_bound"):
+        if (ROOT / "results" / name).is_dir():
+            shutil.copytree(
+                ROOT / "results" / name, d / "results" / name, ignore=shutil.ignore_patterns("parts")
+            )
     # the README's measured.csv stands for the user's file: a 10 s, 200 Hz signal with a column acc_z
     t = np.arange(0, 10, 0.005)
     rows = "\n".join(f"{x:.3f},{np.sin(2 * np.pi * 1.3 * x):.6f}" for x in t)

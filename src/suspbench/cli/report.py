@@ -218,12 +218,21 @@ def reproduction_cmd(
             help="Results of an independent optimisation of the same experiment (configs/paper_de.yaml)."
         ),
     ] = None,
+    search: Annotated[
+        Path | None,
+        typer.Option(
+            help="Results of the structure search (configs/search.yaml): the ranking over the class."
+        ),
+    ] = None,
+    search_crosscheck: Annotated[
+        Path | None, typer.Option(help="The search's second route (configs/search_de.yaml).")
+    ] = None,
 ) -> None:
     """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""
     from suspbench.report import reproduction
 
     check_output_file(out)
-    text = reproduction.build_report(results_dir, crosscheck)
+    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck)
     out.write_text(text, encoding="utf-8")
     typer.echo(str(out))
 
@@ -243,8 +252,12 @@ def search_cmd(
         Path | None,
         typer.Option(help="Results of the second route on the same networks (configs/search_de.yaml)."),
     ] = None,
+    bound: Annotated[
+        Path | None,
+        typer.Option(help="Results of the positive-real bound (configs/pr_bound.yaml): reference rows."),
+    ] = None,
 ) -> None:
     """Write SEARCH.md: the structure search's counts, top rows per cell and the paper's networks' ranks."""
     from suspbench.report import search
 
-    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck)))
+    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck, bound)))

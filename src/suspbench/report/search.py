@@ -156,16 +156,49 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
     ]
 
 
+def with_bound(res: results.Results, bound_dir: str | Path) -> results.Results:
+    """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
+    that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
+
+    Only the bound's network-level jobs are taken; sweep columns the search does not have are dropped
+    (the bound's degree is read from its config).
+    """
+    other = results.load_results(bound_dir)
+    jobs = other.done
+    jobs = jobs[jobs["family"] == "positive_real"] if "family" in jobs else jobs.iloc[0:0]
+    jobs = jobs[[c for c in jobs.columns if c in res.jobs.columns]]
+    ids = set(jobs["job_id"])
+
+    def add(a: pd.DataFrame, b: pd.DataFrame) -> pd.DataFrame:
+        b = b[b["job_id"].isin(ids)] if "job_id" in b else b.iloc[0:0]
+        return pd.concat([a, b], ignore_index=True) if len(b) else a
+
+    return results.Results(
+        res.path,
+        add(res.jobs, jobs),
+        add(res.metrics, other.metrics),
+        add(res.parameters, other.parameters),
+        res.history,
+    )
+
+
 def build_search_report(
-    results_dir: str | Path, top: int = TOP, figure: str | None = None, crosscheck: str | Path | None = None
+    results_dir: str | Path,
+    top: int = TOP,
+    figure: str | None = None,
+    crosscheck: str | Path | None = None,
+    bound: str | Path | None = None,
 ) -> str:
     """The text of SEARCH.md for the results of ``configs/search.yaml`` (or any structure search).
 
     ``figure``: the path of the ranking figure (:func:`plot_ranking`) as SEARCH.md should link it;
-    ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``).
+    ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``);
+    ``bound``: results of the positive-real bound (``configs/pr_bound.yaml``), shown as reference rows.
     """
     label = str(results_dir)
     res = results.load_results(results_dir)
+    if bound is not None:
+        res = with_bound(res, bound)
     frame = ranking.ranking_frame(res)
     counts = counts_table(frame)
     second: list[str] = []
@@ -179,7 +212,7 @@ def build_search_report(
             "A count or a ranking above is published only where a second optimiser agrees. "
             "`configs/search_de.yaml` re-optimises the cells where networks beat the best passive strut "
             "(series layout, c_r tuned with the network, both inertances, with and without Eq. 15) by "
-            "scipy's differential evolution and scipy's polish, on the same objective and evaluator.",
+            "scipy's differential evolution (no local polish), on the same objective and evaluator.",
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label} "
@@ -296,14 +329,15 @@ def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
             f = nets["objective"].astype(float).to_numpy()
             rank = nets["rank"].astype(int).to_numpy()
             top = hi - 0.02 * (hi - lo)
-            ax.plot(rank, np.minimum(f, top), "-", color=color, lw=1.2, label=lab)
+            ls = "-" if c.constraints == "none" else "-."  # Eq. 15 curves dash-dotted: visible on f = 5
+            ax.plot(rank, np.minimum(f, top), ls, color=color, lw=1.6, label=lab, zorder=3)
             ax.plot(rank[~feas & (f <= top)], f[~feas & (f <= top)], "x", color=color, ms=4)
             if (f > top).any():
                 ax.plot(rank[f > top], np.full(int((f > top).sum()), top), "^", color=color, ms=4)
             damper = sel[sel["kind"] == "damper"]
             if len(damper):
                 ax.axhline(float(damper["objective"].iloc[0]), color=color, ls=":", lw=1.0)
-        ax.axhline(5.0, color="k", ls="--", lw=0.8, label="passive (Table 1)")
+        ax.axhline(5.0, color="0.45", ls="--", lw=0.8, label="passive (Table 1)", zorder=1)
         ax.set_ylim(lo, hi)
         ax.set_title(f"{layout} layout, b = {b:g} kg", fontsize=10)
         ax.set_xlabel("rank of the network in its cell")
@@ -334,6 +368,7 @@ def write_search_report(
     top: int = TOP,
     figure: bool = True,
     crosscheck: str | Path | None = None,
+    bound: str | Path | None = None,
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
     results_dir, out = Path(results_dir), Path(out)
@@ -343,7 +378,7 @@ def write_search_report(
     if figure:
         png = plot_ranking(ranking.ranking_frame(results.load_results(results_dir)), results_dir / FIGURE)
         link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    text = build_search_report(results_dir, top, link, crosscheck)
+    text = build_search_report(results_dir, top, link, crosscheck, bound)
     try:
         out.write_text(text, encoding="utf-8")
     except OSError as err:

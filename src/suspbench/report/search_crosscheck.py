@@ -110,7 +110,7 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         )
     notes = [
         f"PSO = configs/search.yaml (PSO + its polish); {label} = the second route on the same networks "
-        "(scipy differential evolution + scipy's polish), same objective and evaluator",
+        "(scipy differential evolution, no polish), same objective and evaluator",
         "beat damper = feasible and below the best passive strut of its own route by more than "
         f"{ranking.BEAT_TOL:g}; 'both' counts networks that beat it by both routes",
         f"disagree = both feasible with |f {label} - f PSO| > {AGREE_TOL:g}, or feasible by one route only",
