@@ -258,6 +258,9 @@ BAD = [
     ("suspension: {network: {netlist: 'L1 a b 5meg'}}", "suspension.network.netlist, line 1 (L1)", "'5m'"),
     ("vehicle: {winding_l: 5 MH}", "vehicle.winding_l", "did you mean '5 mH'?"),
     ("vehicle: {b: 308 Mg}", "vehicle.b", "at most 100000 kg"),
+    ("vehicle: {lead: 5 Mm}", "vehicle.lead", "did you mean '5 mm'?"),
+    ("vehicle: {ms: 1659 Mg}", "vehicle.ms", "at most 100000 kg"),
+    ("pulse: {dt: 1 Ms}", "pulse.dt", "did you mean '1 ms'?"),
     ("suspension: {values: {R1: 2 Gohm}}", "suspension.values.R1", "at most 1e+09 ohm"),
     # coherence outside [0, 1]
     ("road: {coherence: 1.5}", "road.coherence", "[0, 1]"),

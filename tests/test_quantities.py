@@ -243,13 +243,44 @@ def test_plausibility_ceiling_is_inclusive(dimension):
 
 
 def test_plausibility_covers_every_element_kind_and_admits_the_papers_values():
-    assert set(PLAUSIBLE_MAX) == set(KIND_DIMENSIONS.values())
-    assert MILLI_TRAPS <= set(PLAUSIBLE_MAX)
+    assert set(KIND_DIMENSIONS.values()) | {"mass", "length", "time"} == set(PLAUSIBLE_MAX)
+    assert MILLI_TRAPS == {"capacitance", "inductance", "length", "time"} and MILLI_TRAPS <= set(
+        PLAUSIBLE_MAX
+    )
     for kind, dimension in KIND_DIMENSIONS.items():
         example = EXAMPLES[dimension]
         assert (
             parse_spice_value(example, kind, "x") <= PLAUSIBLE_MAX[dimension] / 100
         )  # ceilings are generous
+
+
+@pytest.mark.parametrize(
+    ("text", "dimension", "fragment"),
+    [
+        ("5 Mm", "length", "at most 1000 m (5e+06 m is implausible: did you mean '5 mm'?)"),  # the lead P
+        ("50 Mm", "length", "at most 1000 m (5e+07 m is implausible: did you mean '50 mm'?)"),  # a bump
+        ("1 Ms", "time", "at most 100000 s (1e+06 s is implausible: did you mean '1 ms'?)"),  # a time step
+        ("1659 Mg", "mass", "at most 100000 kg (1.659e+06 kg is implausible: check the units)"),
+        ("2 km", "length", "at most 1000 m (2000 m is implausible: check the units)"),  # no false hint
+    ],
+)
+def test_vehicle_pulse_and_road_test_quantities_catch_the_same_slip(text, dimension, fragment):
+    with pytest.raises(ImplausibleValue) as exc:
+        parse_quantity(text, dimension, "vehicle.lead")
+    assert str(exc.value) == f"vehicle.lead: got {text!r}, expected a {dimension} of {fragment}"
+
+
+@pytest.mark.parametrize(
+    ("text", "dimension", "si"),
+    [
+        ("5 mm", "length", 5e-3),
+        ("1.62 m", "length", 1.62),
+        ("1 ms", "time", 1e-3),
+        ("1.659 Mg", "mass", 1659.0),
+    ],
+)
+def test_ordinary_vehicle_and_pulse_values_pass(text, dimension, si):
+    assert parse_quantity(text, dimension, "x") == pytest.approx(si, rel=1e-15)
 
 
 @pytest.mark.parametrize(

@@ -130,7 +130,9 @@ KIND_DIMENSIONS: dict[str, str] = {
 #: L <= 100 mH, R <= 5 kohm, k_r = 22 kN/m, c_r = 1.5 kN*s/m, b = 308 kg), so no physical design is refused.
 #: Resistance gets no milli hint: both mohm (a short) and Mohm (an open circuit) are legitimate values.
 #: Checked by :func:`parse_quantity` and :func:`parse_spice_value`, so element values, bounds, netlist
-#: values and the vehicle's fields of these dimensions all get it.
+#: values and the vehicle's fields of these dimensions all get it. Mass, length and time have ceilings too
+#: (the vehicle's masses and lengths, the pulse, the road test's durations); speed, frequency, stiffness
+#: of the tyre and inertia are not written with milli/mega prefixes in practice (km/h, Hz, kN/m, kg m^2).
 PLAUSIBLE_MAX: dict[str, float] = {
     "capacitance": 1.0,  # F: 100 x Eq. 16's 10 mF
     "inductance": 100.0,  # H: 1000 x Eq. 16's 100 mH
@@ -138,6 +140,10 @@ PLAUSIBLE_MAX: dict[str, float] = {
     "stiffness": 1e9,  # N/m: stiffer than a steel strut rod; 'rigid' links still fit
     "damping": 1e7,  # N*s/m
     "inertance": 1e5,  # kg: 100 t
+    # the vehicle, the pulse and the road test: the same slip in other units
+    "mass": 1e5,  # kg: 100 t (a sprung mass of "1659 Mg"); no milli hint: "1659 mg" is no likelier
+    "length": 1e3,  # m: the lead P = 5 mm and the bump's 50 mm are written in mm ("5 Mm" = 5e6 m)
+    "time": 1e5,  # s: about a day; a time step or settle time of "1 Ms" is one of "1 ms"
 }
 
 _PREFIXES: dict[str, Fraction] = {
@@ -404,7 +410,7 @@ def parse_quantity(
 
 
 #: Dimensions whose usual prefix is milli (mF, mH), so that a mega there is most likely a milli.
-MILLI_TRAPS: frozenset[str] = frozenset({"capacitance", "inductance"})
+MILLI_TRAPS: frozenset[str] = frozenset({"capacitance", "inductance", "length", "time"})
 
 
 def _milli_reading(value: object, dimension: str) -> str | None:
