@@ -22,6 +22,7 @@ MODULES = sorted(
 
 #: The main public API: numpydoc Parameters (or Attributes), Returns (not for a class) and Examples.
 API = {
+    "suspbench.physics.exact": ("rms", "stationary_rms"),
     "suspbench.physics.netlist": (
         "parse_netlist",
         "admittance_polys",

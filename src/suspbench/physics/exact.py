@@ -502,7 +502,53 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
 
 
 def rms(car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto"):
-    """Exact stationary RMS of the 11 outputs, each (B,) (NaN/inf for unrealisable or unstable sets)."""
+    """Exact stationary RMS of the 11 outputs on a rational random road (``filtered``, ``eq17``).
+
+    Parameters
+    ----------
+    car : CarModel
+    road : RoadSpec
+        A road whose PSD is rational (:func:`supports`): its shaping filter augments the state.
+    params : mapping of str to array of shape (B,), optional
+        Batched values of the tuned struts' elements (one swarm); None: the car's own values (B = 1).
+    polys : dict, optional
+        Strut admittance coefficients already computed (:func:`suspbench.physics.spectral.strut_polys`).
+    method : {"auto", "split", "full"}
+        How the Lyapunov problem is solved (see the module docstring); ``auto`` picks per batch.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (B,)
+        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N);
+        NaN or inf for an unrealisable or unstable parameter set.
+
+    Notes
+    -----
+    The output variances are the solution of the Lyapunov equation of the vehicle, struts and road
+    filter, with the front-to-rear delay entering as ``e^{mu tau}`` on the lag term: no frequency
+    grid, no quadrature error. The frequency grid (:func:`suspbench.physics.spectral.rms`) is the
+    second route and agrees to about 5e-4.
+
+    Examples
+    --------
+    The passive car on an ISO class C road at 20 m/s: RMS is linear in the road's amplitude, in-phase
+    tracks give no roll, and the grid agrees to 0.05 %.
+
+    >>> from dataclasses import replace
+    >>> from suspbench.physics import spectral
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> out = rms(car, road)
+    >>> round(float(out["body_acc"][0]), 4), round(float(out["dtl_lr"][0]), 1)  # m/s², N
+    (0.8239, 809.4)
+    >>> float(rms(car, replace(road, scale=2.0))["sws_lr"][0] / out["sws_lr"][0])
+    2.0
+    >>> float(rms(car, replace(road, coherence=1.0))["roll_acc"][0])
+    0.0
+    >>> bool(abs(spectral.rms(car, road)["body_acc"][0] / out["body_acc"][0] - 1) < 5e-4)
+    True
+    """
     var = variances(car, road, params, polys, method)
     return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
 
@@ -528,7 +574,42 @@ def use_exact(road, evaluator: str = "auto") -> bool:
 
 
 def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) -> dict[str, np.ndarray]:
-    """RMS of the 11 outputs, each (B,), by the configured evaluator (exact or the frequency grid)."""
+    """RMS of the 11 outputs by the configured evaluator: exact for rational roads, else the grid.
+
+    Parameters
+    ----------
+    car, road, params, polys
+        As in :func:`rms`.
+    evaluator : {"auto", "exact", "grid"}
+        ``auto``: :func:`rms` for a rational road (``filtered``, ``eq17``) and the frequency grid
+        (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact`` on ``iso8608`` is an error.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (B,)
+        As in :func:`rms`.
+
+    Raises
+    ------
+    ValueError
+        An unknown evaluator, or ``exact`` on a road whose PSD is not rational.
+
+    Examples
+    --------
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> bool(stationary_rms(car, road)["sws_lr"][0] == rms(car, road)["sws_lr"][0])  # auto: exact
+    True
+    >>> iso = RoadSpec("iso8608", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> from suspbench.physics import spectral
+    >>> bool(stationary_rms(car, iso)["body_acc"][0] == spectral.rms(car, iso)["body_acc"][0])  # the grid
+    True
+    >>> stationary_rms(car, iso, evaluator="exact")
+    Traceback (most recent call last):
+    ...
+    ValueError: evaluator 'exact' needs a rational road (filtered, eq17), got 'iso8608'
+    """
     if use_exact(road, evaluator):
         return rms(car, road, params, polys)
     from suspbench.physics import spectral
