@@ -209,9 +209,9 @@ def build_search_report(
         second = [
             "## Second route: the same networks by differential evolution",
             "",
-            "A count or a ranking above is published only where a second optimiser agrees. "
-            "`configs/search_de.yaml` re-optimises the cells where networks beat the best passive strut "
-            "(series layout, c_r tuned with the network, both inertances, with and without Eq. 15) by "
+            "The counts above are PSO's. A count or a ranking is published only where a second optimiser "
+            "agrees: `configs/search_de.yaml` re-optimises the cells where networks beat the best passive "
+            "strut (series layout, c_r tuned with the network, both inertances, with and without Eq. 15) by "
             "scipy's differential evolution (no local polish), on the same objective and evaluator.",
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",

@@ -108,7 +108,15 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
                 int((dev > AGREE_TOL).sum() + (nets["feasible"] != nets["feasible_2"]).sum()),
             ]
         )
+    unsettled = [r[0] for r in rows if r[-1] > 0.1 * r[1]]
     notes = [
+        (
+            "the ranking is NOT settled (more than 10 % of its networks disagree) in: "
+            + "; ".join(unsettled)
+            + ". There only the 'both' count is a result (a lower bound), and the order of networks is not"
+            if unsettled
+            else "every cell settled: at most 10 % of its networks disagree"
+        ),
         f"PSO = configs/search.yaml (PSO + its polish); {label} = the second route on the same networks "
         "(scipy differential evolution, no polish), same objective and evaluator",
         "beat damper = feasible and below the best passive strut of its own route by more than "
