@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadfile
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests
@@ -34,7 +34,7 @@ bench: $(STAMP)
 reproduce: $(STAMP)
 	$(BIN)/suspbench optimise configs/paper.yaml --workers 2
 	$(BIN)/suspbench optimise configs/paper_de.yaml --workers 2 --quiet
-	$(BIN)/suspbench report reproduction results/paper --crosscheck results/paper_de --search results/search --search-crosscheck results/search_de --out REPRODUCTION.md
+	$(BIN)/suspbench report reproduction results/paper --crosscheck results/paper_de --search results/search --search-crosscheck results/search_de --search-bound results/pr_bound --out REPRODUCTION.md
 
 search: $(STAMP)
 	$(BIN)/suspbench optimise configs/search.yaml --workers 2 --quiet

@@ -1,10 +1,11 @@
 """Every command of the README runs (issue 14 item 14): the README cannot drift from the CLI.
 
 Each ``suspbench ...`` line of a ``sh`` block runs as written, in a scratch directory holding the repository's
-configs, package data, examples and a copy of the committed results, with three documented reductions so
+configs, package data, examples and a copy of the committed results, with four documented reductions so
 the suite stays fast: optimisations run once, 2 iterations of 4 particles (DE: 1 generation of 2), ``bench``
-measures only its PSO part, and a command that needs a Dask scheduler on another machine is only checked for
-its flags (``--help``). ``make`` lines are checked with ``make -n`` (the target exists and expands).
+measures only its PSO part, a virtual road test runs 20 tests instead of the README's count, and a
+command that needs a Dask scheduler on another machine is only checked for its flags (``--help``).
+``make`` lines are checked with ``make -n`` (the target exists and expands).
 """
 
 from __future__ import annotations
@@ -95,6 +96,8 @@ def test_readme_command_runs(command, scratch):
         args += [*SMALL, "--quiet"]
     elif args[:1] == ["bench"]:
         args += ["--only", "pso"]
+    elif args[:1] == ["roadtest"] and "--runs" in args:
+        args[args.index("--runs") + 1] = "20"
     res = _run(args, scratch)
     assert res.exit_code == 0, f"{command}\n{res.output}"
     if redirect:

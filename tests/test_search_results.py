@@ -100,10 +100,44 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
 
     committed = (ROOT / "SEARCH.md").read_text(encoding="utf-8")
     cross = "results/search_de" if (SEARCH_DE / "jobs.parquet").exists() else None
+    bound = "results/pr_bound" if (ROOT / "results" / "pr_bound" / "jobs.parquet").exists() else None
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
-        text = build_search_report("results/search", figure="results/search/ranking.png", crosscheck=cross)
+        text = build_search_report(
+            "results/search", figure="results/search/ranking.png", crosscheck=cross, bound=bound
+        )
     finally:
         os.chdir(cwd)
     assert _strip(text) == _strip(committed)
+
+
+BOUND = ROOT / "results" / "pr_bound"
+
+
+@pytest.mark.skipif(not (BOUND / "jobs.parquet").exists(), reason="results/pr_bound not committed")
+def test_bound_and_search_agree_that_nothing_beats_passive_under_eq15():
+    """Two routes to "no passive network beats passive under Eq. 15 (series, Table 1's c_r)": every one of
+    the 65 enumerated networks (results/search) and the positive-real bound of degree 2-4 (every passive
+    admittance of that degree, any topology: results/pr_bound) stay within 1e-3 of f = 5; and the bound
+    is no worse than the best enumerated network of degree 2 by more than the optimisers' tolerance."""
+    from suspbench.report.search import with_bound
+
+    frame = ranking.ranking_frame(with_bound(results.load_results(SEARCH), BOUND))
+    for b in (308.0,):
+        nets, _ = _cell(frame, "series", b, "paper", "Table 1")
+        assert not nets["beats_passive"].any()
+        sel = frame[(frame["kind"] == "pr_bound") & (frame["layout"] == "series") & (frame["b"] == b)]
+        sel = sel[
+            (sel["constraints"] == "paper")
+            & (sel["cr"] == "Table 1")
+            & sel["label"].str.startswith("PR bound,")
+        ]
+        degrees = {
+            int(lab.rsplit(" ", 1)[1]): f for lab, f in zip(sel["label"], sel["objective"], strict=True)
+        }
+        assert {2, 3, 4} <= set(degrees)
+        for n in (2, 3, 4):
+            assert degrees[n] > 5.0 - ranking.BEAT_TOL  # no PR admittance of degree <= n beats passive
+        best = float(nets[nets["feasible"].astype(bool)]["objective"].min())
+        assert degrees[2] <= best + 1e-6  # the bound covers every degree-2 network

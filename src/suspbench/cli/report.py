@@ -227,12 +227,15 @@ def reproduction_cmd(
     search_crosscheck: Annotated[
         Path | None, typer.Option(help="The search's second route (configs/search_de.yaml).")
     ] = None,
+    search_bound: Annotated[
+        Path | None, typer.Option(help="The positive-real bound (configs/pr_bound.yaml).")
+    ] = None,
 ) -> None:
     """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""
     from suspbench.report import reproduction
 
     check_output_file(out)
-    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck)
+    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck, search_bound)
     out.write_text(text, encoding="utf-8")
     typer.echo(str(out))
 

@@ -356,11 +356,13 @@ def build_report(
     crosscheck: str | Path | None = None,
     search: str | Path | None = None,
     search_crosscheck: str | Path | None = None,
+    search_bound: str | Path | None = None,
 ) -> str:
     """The text of REPRODUCTION.md for a results directory (and an optional cross-check run).
 
-    ``search`` (and its second route ``search_crosscheck``): results of ``configs/search.yaml``, for the
-    section that answers the ranking claims over the whole class of networks.
+    ``search`` (its second route ``search_crosscheck``, the positive-real bound ``search_bound``):
+    results of ``configs/search.yaml``, for the section that answers the ranking claims over the whole
+    class of networks.
     """
     label = str(results_dir)
     res = results.load_results(results_dir)
@@ -377,6 +379,7 @@ def build_report(
         + (f" --crosscheck {crosscheck}" if crosscheck else "")
         + (f" --search {search}" if search else "")
         + (f" --search-crosscheck {search_crosscheck}" if search_crosscheck else "")
+        + (f" --search-bound {search_bound}" if search_bound else "")
         + "` from the results and the paper's published "
         "tables; do not edit by hand. Regenerate it after a new run (`make reproduce`).",
         "",
@@ -405,7 +408,7 @@ def build_report(
         from suspbench.report.search_summary import reproduction_section
 
         i = out.index("## Interpretations")
-        out[i:i] = reproduction_section(search, search_crosscheck)
+        out[i:i] = reproduction_section(search, search_crosscheck, search_bound)
     out += [*interpretations_markdown(ev).rstrip("\n").split("\n"), ""]
     out += ["## Tables: paper vs ours", ""]
     for t in (

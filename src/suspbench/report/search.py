@@ -160,12 +160,13 @@ def with_bound(res: results.Results, bound_dir: str | Path) -> results.Results:
     """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
     that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
 
-    Only the bound's network-level jobs are taken; sweep columns the search does not have are dropped
-    (the bound's degree is read from its config).
+    Only the bound's positive-real jobs are taken (network level: the cells of their layout; whole strut:
+    every cell of their b and constraints); sweep columns the search does not have are dropped (the
+    bound's degree is read from its config).
     """
     other = results.load_results(bound_dir)
     jobs = other.done
-    jobs = jobs[jobs["family"] == "positive_real"] if "family" in jobs else jobs.iloc[0:0]
+    jobs = jobs[jobs["family"].isin(list(ranking.PR_FAMILIES))] if "family" in jobs else jobs.iloc[0:0]
     jobs = jobs[[c for c in jobs.columns if c in res.jobs.columns]]
     ids = set(jobs["job_id"])
 

@@ -64,9 +64,32 @@ def _line(frame: pd.DataFrame, other: pd.DataFrame | None, layout: str, b: float
     return text
 
 
-def reproduction_section(search_dir: str | Path, crosscheck: str | Path | None = None) -> list[str]:
-    """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``."""
-    frame = ranking.ranking_frame(results.load_results(search_dir))
+def _bound_lines(frame: pd.DataFrame) -> list[str]:
+    rows = frame[frame["kind"] == "pr_bound"]
+    out = []
+    for (layout, b, cons, cr), g in rows.groupby(["layout", "b", "constraints", "cr"], sort=False):
+        nets = _cell(frame, layout, b, cons, cr)
+        nets = nets[(nets["kind"] == "network") & nets["feasible"].astype(bool)]
+        best = f"{nets['objective'].min():.7g}" if len(nets) else "none feasible"
+        levels = "; ".join(
+            f"{r.label}: {r.objective:.7g}{'' if r.feasible else ' (infeasible)'}" for r in g.itertuples()
+        )
+        out.append(
+            f"- {layout}, b = {b:g} kg, {'Eq. 15' if cons == 'paper' else 'no constraints'}, c_r "
+            f"{'tuned' if cr == 'tuned' else '= Table 1'}: best network of the search {best}; {levels}"
+        )
+    return out
+
+
+def reproduction_section(
+    search_dir: str | Path, crosscheck: str | Path | None = None, bound: str | Path | None = None
+) -> list[str]:
+    """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``
+    (with the second route ``crosscheck`` and the positive-real ``bound`` results when given)."""
+    from suspbench.report.search import with_bound
+
+    res = results.load_results(search_dir)
+    frame = ranking.ranking_frame(with_bound(res, bound) if bound else res)
     other = ranking.ranking_frame(results.load_results(crosscheck)) if crosscheck else None
     lines = [
         "## The ranking question over the whole class (SEARCH.md)",
@@ -85,6 +108,17 @@ def reproduction_section(search_dir: str | Path, crosscheck: str | Path | None =
                     line = _line(frame, other, layout, b, cons, cr)
                     if line:
                         lines.append(line)
+    blines = _bound_lines(frame)
+    if blines:
+        lines += [
+            "",
+            "The positive-real bound (`configs/pr_bound.yaml`, README): the best objective over *every* "
+            "passive admittance of McMillan degree <= n on the motor terminals (network) or as the whole "
+            "rear strut, any topology and number of resistors; an optimised value, so a bound only as far "
+            "as the optimiser reaches it:",
+            "",
+            *blines,
+        ]
     series = _cell(frame, "series", 308.0, "none", "Table 1")
     damper = series[series["kind"] == "damper"]
     if len(damper):
