@@ -224,18 +224,9 @@ def _general_tree_sum(net, vals, extra=None):
     """The general path of admittance_polys (term-by-term products over spanning trees)."""
     from suspbench.physics import netlist as nl
 
-    extra = extra or {}
-    sizes = [np.size(v) for v in vals.values()] + [
-        np.atleast_2d(p).shape[0] for q in extra.values() for p in q
-    ]
-    bsz = max(sizes)
-    polys = [
-        (np.atleast_2d(extra[e.name][0]), np.atleast_2d(extra[e.name][1]))
-        if e.name in extra
-        else nl.element_polys(e.kind, vals[e.name])
-        for e in net.elements
-    ]
-    polys = [(np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys]
+    polys = nl._element_pairs(
+        net, {k: np.asarray(v, dtype=float).reshape(-1) for k, v in vals.items()}, extra or {}
+    )
     num, den = nl._tree_sum(net.topology.trees, polys), nl._tree_sum(net.topology.forests, polys)
     bad = nl._is_zero(num) & nl._is_zero(den)
     if bad.any():

@@ -239,3 +239,23 @@ def test_a_sweep_names_its_speeds_with_units(tmp_path, figures):
     fig, _ = figures.pop()
     assert "each job's speed (10, 20 m/s)" in fig.axes[0].get_title()
     assert "bridge_a [road.speed=10 m/s]" in legend_texts(fig)
+
+
+def test_a_legend_of_many_curves_names_only_the_references():
+    """A search's hundreds of jobs must not make a legend many times the figure's height."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from suspbench.report import plots
+
+    fig, ax = plt.subplots()
+    for i in range(plots.MAX_LEGEND + 5):
+        ax.plot([0, 1], [i, i], label=f"job {i}")
+    ax.axhline(0.0, label="passive (f = 5)")
+    plots._legend_below(fig, [ax])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    plt.close(fig)
+    assert labels[0] == "passive (f = 5)" and len(labels) == 2
+    assert labels[1].startswith(f"{plots.MAX_LEGEND + 5} curves")

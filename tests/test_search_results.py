@@ -36,12 +36,7 @@ def frame():
 
 
 def _cell(frame, layout, b, constraints, cr):
-    sel = frame[
-        (frame["layout"] == layout)
-        & (frame["b"] == b)
-        & (frame["constraints"] == constraints)
-        & (frame["cr"] == cr)
-    ]
+    sel = ranking.cell_rows(frame, ranking.Cell(layout, b, constraints, cr, ""))
     return sel[sel["kind"] == "network"].sort_values("rank"), sel[sel["kind"] == "damper"]
 
 

@@ -431,8 +431,23 @@ def admittance_polys(
     """
     extra = dict(extra or {})
     vals = _values_for(net, values, skip=set(extra))
+    polys = None
     if len(extra) <= 1 and all(e.kind in _MONOMIAL or e.name in extra for e in net.elements):
-        return _monomial_polys(net, vals, extra)
+        num, den = _monomial_polys(net, vals, extra)
+    else:
+        polys = _element_pairs(net, vals, extra)
+        num, den = _tree_sum(net.topology.trees, polys), _tree_sum(net.topology.forests, polys)
+    bad = _is_zero(num) & _is_zero(den)
+    if np.any(bad):
+        polys = polys if polys is not None else _element_pairs(net, vals, extra)
+        num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
+    return num, den
+
+
+def _element_pairs(
+    net: Netlist, vals: Mapping[str, np.ndarray], extra: Mapping[str, PolyPair]
+) -> list[PolyPair]:
+    """Each element's admittance (num, den), broadcast to one batch size."""
     polys: list[PolyPair] = []
     for e in net.elements:
         if e.name in extra:
@@ -443,14 +458,7 @@ def admittance_polys(
         else:
             polys.append(element_polys(e.kind, vals[e.name]))
     bsz = max(p[0].shape[0] for p in polys)
-    polys = [(np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys]
-    topo = net.topology
-    num = _tree_sum(topo.trees, polys)
-    den = _tree_sum(topo.forests, polys)
-    bad = _is_zero(num) & _is_zero(den)
-    if np.any(bad):
-        num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
-    return num, den
+    return [(np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys]
 
 
 #: Element kinds whose admittance num and den are monomials: kind -> ((num has v, num degree),
@@ -499,8 +507,9 @@ class _MonomialSum:
 def _monomial_polys(
     net: Netlist, vals: Mapping[str, np.ndarray], extra: Mapping[str, PolyPair] | None = None
 ) -> PolyPair:
-    """:func:`admittance_polys` of a netlist of R, L, C, c, b, k elements and at most one element with a
-    polynomial admittance (``extra``, e.g. the mechatronic 'm'): the common cases, precomputed.
+    """The tree sums of :func:`admittance_polys` for a netlist of R, L, C, c, b, k elements and at most one
+    element with a polynomial admittance (``extra``, e.g. the mechatronic 'm'): the common cases,
+    precomputed (the caller repairs degenerate members).
 
     With a polynomial element P = n_P/d_P, the tree sum splits into the trees that hold it and those
     that don't: num = A(s) n_P(s) + B(s) d_P(s), A and B monomial sums over the other elements.
@@ -543,20 +552,7 @@ def _monomial_polys(
         for t in terms:
             total[:, width - t.shape[1] :] += t
         out.append(total)
-    num, den = out
-    bad = _is_zero(num) & _is_zero(den)
-    if np.any(bad):
-        polys = [
-            (np.atleast_2d(extra[e.name][0]), np.atleast_2d(extra[e.name][1]))
-            if e.name in extra
-            else element_polys(e.kind, vals[e.name])
-            for e in net.elements
-        ]
-        polys = [
-            (np.broadcast_to(n, (bsz, n.shape[1])), np.broadcast_to(d, (bsz, d.shape[1]))) for n, d in polys
-        ]
-        num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
-    return num, den
+    return out[0], out[1]
 
 
 def _tree_sum(masks: np.ndarray, polys: list[PolyPair]) -> np.ndarray:

@@ -136,10 +136,23 @@ def _save(fig, out: Path, dpi: int = DPI, legend_below: bool = False) -> Path:
     return out
 
 
+#: More labelled curves than this and the legend names only the reference curves (a search's 1,000
+#: jobs would make a legend many times the figure's height); ``--networks`` picks curves to label.
+MAX_LEGEND = 24
+
+
 def _legend_below(fig, axes) -> None:
     """One legend for the figure, below the axes, so that it covers no data."""
     handles, labels = axes[0].get_legend_handles_labels()
     seen = dict(zip(labels, handles, strict=True))
+    if len(seen) > MAX_LEGEND:
+        n = len(seen)
+        seen = {lab: h for lab, h in seen.items() if lab.startswith("passive")}
+        from matplotlib.lines import Line2D
+
+        seen[f"{n - len(seen)} curves, too many to label (pick some with --networks)"] = Line2D(
+            [], [], color="0.5"
+        )
     long = max((len(lab) for lab in seen), default=0) > 40
     fig.legend(
         list(seen.values()),

@@ -195,6 +195,14 @@ def cells(frame: pd.DataFrame) -> list[Cell]:
     return [Cell(*r) for r in keys.itertuples(index=False)]
 
 
+def cell_rows(frame: pd.DataFrame, cell: Cell) -> pd.DataFrame:
+    """The rows of ``frame`` (a ranking or job frame) that belong to ``cell``."""
+    sel = frame
+    for k in CELL_KEYS:
+        sel = sel[sel[k] == getattr(cell, k)]
+    return sel
+
+
 def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFrame:
     """The ranking as a long frame: network rows (ranked per cell) and the cells' reference rows.
 

@@ -62,7 +62,7 @@ def counts_table(frame: pd.DataFrame) -> Table:
     ]
     rows = []
     for cell in ranking.cells(frame):
-        sel = _cell(frame, cell)
+        sel = ranking.cell_rows(frame, cell)
         nets = sel[sel["kind"] == "network"]
         feasible = nets[nets["feasible"].astype(bool)].sort_values("rank")
         best = feasible.iloc[0] if len(feasible) else None
@@ -91,13 +91,6 @@ def counts_table(frame: pd.DataFrame) -> Table:
     return Table("How many networks beat passive and the best passive strut", cols, rows, notes)
 
 
-def _cell(frame: pd.DataFrame, cell: ranking.Cell) -> pd.DataFrame:
-    sel = frame
-    for k in ranking.CELL_KEYS:
-        sel = sel[sel[k] == getattr(cell, k)]
-    return sel
-
-
 def _name(row) -> str:
     b = row.get("builtin")
     return f"{row['network']} ({b})" if isinstance(b, str) else str(row["network"])
@@ -119,7 +112,7 @@ def paper_networks_table(frame: pd.DataFrame) -> Table | None:
     ]
     rows = []
     for c in ranking.cells(frame):
-        cell = _cell(nets, c)
+        cell = ranking.cell_rows(nets, c)
         row: list = [c.layout, c.b, _cons(c.constraints), c.cr, len(cell)]
         for n in have:
             s = cell[cell["builtin"] == n]
@@ -264,7 +257,7 @@ def build_search_report(
         for b in dict.fromkeys(c.b for c in cells if c.layout == layout):
             out += [f"### {layout} layout, b = {b:g} kg", ""]
             for c in (c for c in cells if c.layout == layout and c.b == b):
-                t = ranking.ranking_table(_cell(frame, c), c.title, top=top, short=True)
+                t = ranking.ranking_table(ranking.cell_rows(frame, c), c.title, top=top, short=True)
                 out += [f"#### {c.title}", "", _md(t)]
     out += second
     paper_t = paper_networks_table(frame)
@@ -322,7 +315,7 @@ def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
     lo -= 0.05 * (hi - lo)
     for ax, (layout, b) in zip(axes.flat, panels, strict=False):
         for c in (c for c in cells if (c.layout, c.b) == (layout, b)):
-            sel = _cell(frame, c)
+            sel = ranking.cell_rows(frame, c)
             nets = sel[sel["kind"] == "network"].sort_values("rank")
             color = styles.get((c.constraints, c.cr), None)
             lab = f"{_cons(c.constraints)}, c_r {c.cr}" + (f", {c.other}" if c.other else "")

@@ -41,13 +41,6 @@ def crosscheck_frame(frame: pd.DataFrame, other: pd.DataFrame) -> pd.DataFrame:
     return both
 
 
-def _cell_rows(both: pd.DataFrame, cell: ranking.Cell) -> pd.DataFrame:
-    sel = both
-    for k in ranking.CELL_KEYS:
-        sel = sel[sel[k] == getattr(cell, k)]
-    return sel
-
-
 def _best(nets: pd.DataFrame, suffix: str) -> tuple[str, float]:
     feas = nets[nets["feasible" + suffix].astype(bool)]
     if feas.empty:
@@ -78,7 +71,7 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
     ]
     rows = []
     for cell in ranking.cells(both.assign(kind="network")):
-        sel = _cell_rows(both, cell)
+        sel = ranking.cell_rows(both, cell)
         nets = sel[sel["kind"] == "network"]
         if nets.empty:
             continue

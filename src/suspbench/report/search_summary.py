@@ -25,8 +25,7 @@ def _pct(x) -> str:
 
 
 def _cell(frame: pd.DataFrame, layout: str, b: float, constraints: str, cr: str) -> pd.DataFrame:
-    m = (frame["layout"] == layout) & (frame["b"] == b) & (frame["constraints"] == constraints)
-    return frame[m & (frame["cr"] == cr)]
+    return ranking.cell_rows(frame, ranking.Cell(layout, b, constraints, cr, ""))
 
 
 def _line(frame: pd.DataFrame, other: pd.DataFrame | None, layout: str, b: float, cons: str, cr: str) -> str:
