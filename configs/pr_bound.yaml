@@ -1,6 +1,6 @@
 # The positive-real bound (issue 10): the best objective over ALL passive networks of McMillan degree <= n.
 #
-#   suspbench optimise configs/pr_bound.yaml        # 30 jobs -> results/pr_bound/
+#   suspbench optimise configs/pr_bound.yaml        # 28 jobs -> results/pr_bound/
 #   suspbench compare results/pr_bound
 #
 # Every RLC network (any topology, any number of resistors) has a positive-real (PR) admittance, and every
@@ -13,6 +13,11 @@
 # - suspension.layout {positive_real: {degree: n}}: the whole rear strut's admittance Y(s) (k, c, b and
 #   the network together, no ball screw): what ANY passive rear strut of degree <= n could do on this car.
 #   The passive k || c strut has degree 1; the series layout with a degree-2 network has degree 4.
+#   With `static: spring` the strut keeps the car's rear spring k_r (Y = k_r/s + a PR part of degree
+#   n - 1): it carries the car's weight. The default (`static: free`, every PR Y(s)) is not run here:
+#   its optima drop the static stiffness (no pole of Y at s = 0), which the stationary RMS does not
+#   penalise, and at degree 3 (no constraints) it reached f = 3.167 with K(s) = s*Y(s) ~ s^2 at s = 0, a
+#   body mode with no stiffness that the evaluator cannot see (README, the static spring).
 # - Element bounds (optimise.bounds, Eq. 16) do not apply to the family; see physics/positive_real.py for
 #   the search coordinates (Hurwitz factors + a constant shift; every candidate tested exactly).
 # - The conditions are the paper's: PSO on ISO class C at 20 km/h, with (paper) and without (none) Eq. 15.
@@ -46,11 +51,17 @@ sweep:
   optimise.constraints: [paper, none]
 
 zip:
-  # network family in both layouts (degree 0..4), then the strut-level family (degree 0..4; the
-  # network entry is then unused)
+  # network family in both layouts (degree 0..4), then the strut-level family with the car's rear spring
+  # k_r kept as its static stiffness (static: spring, degree 1..4; degree 1 is k_r || c with c free, the
+  # tuned damper). The strut rows are nested (optimise.nested: degree n's first run is seeded with the
+  # degree n - 1 optimum, so the bound cannot rise with the degree). The network entry is unused under a
+  # strut-level layout.
   - suspension.layout: [series, series, series, series, series,
                         parallel, parallel, parallel, parallel, parallel,
-                        {positive_real: {degree: 0}}, {positive_real: {degree: 1}},
-                        {positive_real: {degree: 2}}, {positive_real: {degree: 3}},
-                        {positive_real: {degree: 4}}]
-    suspension.network.positive_real.degree: [0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 3, 4]
+                        {positive_real: {degree: 1, static: spring}},
+                        {positive_real: {degree: 2, static: spring}},
+                        {positive_real: {degree: 3, static: spring}},
+                        {positive_real: {degree: 4, static: spring}}]
+    suspension.network.positive_real.degree: [0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 1, 2, 3, 4]
+    optimise.nested: [false, false, false, false, false, false, false, false, false, false,
+                      true, true, true, true]

@@ -178,3 +178,25 @@ def test_network_show_reads_the_yaml_mapping_of_suspension_network(tmp_path):
     assert za["degree"] == zb["degree"] and za["numerator"] == pytest.approx(zb["numerator"])
     y.write_text("netlist: 3\n")
     one_line_error(runner.invoke(app, ["network", "show", str(y)]), "netlist")
+
+
+def test_optimise_reads_the_finished_parts_once_per_run(tmp_path, monkeypatch):
+    """Resuming a big search must not re-read every part file once per job (it did: 1,046 jobs x 1,044
+    parts, 17 minutes before the first job of `make search` started)."""
+    import suspbench.runner.store as store
+
+    calls = []
+    real = store.done_ids
+
+    def counting(out_dir):
+        calls.append(out_dir)
+        return real(out_dir)
+
+    monkeypatch.setattr(store, "done_ids", counting)
+    args = ["optimise", "configs/sweep_roads.yaml", "--out", str(tmp_path), "-q"]
+    args += ["--job-fn", "tests.runner_fake_jobs:deterministic_job"]
+    for _ in range(2):  # a first run, then a resume with everything done
+        calls.clear()
+        res = runner.invoke(app, args)
+        assert res.exit_code == 0, res.output
+        assert len(calls) <= 3, len(calls)  # the CLI's count and the plan's (and the runner's), not per job

@@ -204,3 +204,21 @@ def test_search_report_counts_and_ranks(small, tmp_path):
     assert (small.path / search.FIGURE).stat().st_size > 10_000
     link = re.search(r"\!\[[^]]*\]\(([^)]+)\)", out.read_text()).group(1)
     assert (out.parent / link).resolve() == (small.path / search.FIGURE).resolve()
+
+
+def test_budget_settings_are_not_cells():
+    """A search that gives one cell a bigger swarm (configs/search.yaml) keeps one cell per layout x b x
+    constraints x c_r: the optimiser budget says how hard a cell was searched, not what was searched."""
+    import pandas as pd
+
+    from suspbench.report.ranking import _other_columns
+
+    cols = [
+        "sweep.optimise.pso.particles",
+        "sweep.optimise.pso.iterations",
+        "sweep.optimise.restarts",
+        "sweep.optimise.nested",
+        "sweep.road.speed",
+        "sweep.optimise.seed",
+    ]
+    assert _other_columns(pd.DataFrame(columns=cols)) == ["sweep.road.speed"]

@@ -143,6 +143,8 @@ def test_job_id_known_answer(monkeypatch):
     cfg = load("road: {class: D}")
     dump = cfg.model_dump(mode="json")
     dump.pop("name")
+    assert dump["optimise"].pop("nested") is False  # options added later, at their old behaviour, are
+    # left out of the hash (sweep.ID_NEUTRAL_DEFAULTS), so published job ids stay valid
     payload = f"suspbench-physics-{suspbench.PHYSICS_VERSION}\n" + json.dumps(
         dump, sort_keys=True, separators=(",", ":"), ensure_ascii=False
     )

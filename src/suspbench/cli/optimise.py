@@ -83,7 +83,8 @@ def optimise_command(
         for w in cost.warnings():
             typer.echo(f"warning: {w} (see `suspbench plan {config}`)", err=True)
 
-    todo = len(jobs) if force else len([j for j in jobs if j["job_id"] not in done_ids(out_dir)])
+    done = set() if force else done_ids(out_dir)  # once: it reads every part file
+    todo = len([j for j in jobs if j["job_id"] not in done])
     if todo == 1 and job_fn == DEFAULT_FN and not quiet and executor == "process":
         job_fn = "suspbench.optimise.job:run_job_with_progress"  # in-process, with a bar over iterations
     try:

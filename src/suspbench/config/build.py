@@ -14,6 +14,8 @@ Netlist errors from the physics modules are UserErrors; their paths are placed u
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Literal
@@ -26,6 +28,7 @@ from suspbench.config.schema import (
 )
 from suspbench.errors import ConfigError, UserError
 from suspbench.physics.netlist import Netlist
+from suspbench.physics.positive_real import FREE_STRUT_WARNING, PositiveRealFamily
 from suspbench.physics.road import ISO_CLASSES, PulseSpec, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import CarModel, VehicleParams, build_car, passive_car
 
@@ -104,6 +107,11 @@ def rear_strut(cfg: Config) -> tuple[Netlist, Netlist | None, dict[str, float]]:
 
 def _car(cfg: Config, vehicle: VehicleParams) -> CarModel:
     layout, network, values = rear_strut(cfg)
+    if isinstance(layout, PositiveRealFamily):
+        if layout.static_stiffness:  # strut family with static: spring -> the car's k_r
+            layout = dataclasses.replace(layout, static_stiffness=float(vehicle.kr))
+        else:
+            warnings.warn(FREE_STRUT_WARNING, UserWarning, stacklevel=2)
     try:
         return build_car(vehicle, layout, network, values)
     except UserError as err:

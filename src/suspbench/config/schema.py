@@ -312,10 +312,18 @@ class PositiveRealOptions(_Model):
 
     ``parametrisation``: ``factors`` (Hurwitz factors + the constant shift, the default) or
     ``coefficients`` (the coefficients searched directly, every candidate tested exactly).
+
+    ``static`` (strut level, ``suspension.layout`` only): ``spring`` keeps the car's rear spring k_r as
+    the strut's static stiffness, Y(s) = k_r/s + Y_pr(s) with Y_pr PR of degree <= degree - 1 (the
+    strut carries the car's weight; Smith & Wang's fixed static stiffness). ``free`` (the default, as
+    before) searches every PR Y(s) of degree <= n, including struts with no static stiffness (no pole
+    at s = 0), which could not carry the car's weight: the stationary RMS does not see the static
+    sag, so that bound is optimistic.
     """
 
     degree: _integer(0, maximum=8)
     parametrisation: Literal["factors", "coefficients"] = "factors"
+    static: Literal["free", "spring"] | None = None
 
 
 class PositiveRealSpec(_Model):
@@ -328,11 +336,22 @@ class PositiveRealSpec(_Model):
 
     positive_real: PositiveRealOptions
 
-    def family(self, level: str):
+    def family(self, level: str, static_stiffness: float = 0.0):
+        """The family; ``static_stiffness`` [N/m] is the car's rear spring when ``static: spring``
+        (the builder passes it; 1.0 stands in where only the shape matters, e.g. for names)."""
         from suspbench.physics.positive_real import PositiveRealFamily
 
         o = self.positive_real
-        return PositiveRealFamily(o.degree, level=level, parametrisation=o.parametrisation)
+        k = (static_stiffness or 1.0) if (level == "strut" and o.static == "spring") else 0.0
+        return PositiveRealFamily(
+            o.degree, level=level, parametrisation=o.parametrisation, static_stiffness=k
+        )
+
+    @property
+    def label_suffix(self) -> str:
+        """``_spring`` for the strut family with the static spring kept (a different family, so a
+        different name in the tables), else empty."""
+        return "_spring" if self.positive_real.static == "spring" else ""
 
 
 def _by_type(v: Any) -> str | None:
@@ -489,6 +508,26 @@ class SuspensionConfig(_Model):
 
     @model_validator(mode="after")
     def _resolve(self) -> SuspensionConfig:
+        if isinstance(self.network, PositiveRealSpec) and self.network.positive_real.static is not None:
+            fail(
+                "no 'static' (it applies to suspension.layout's strut family only)",
+                subpath="network.positive_real.static",
+                value=self.network.positive_real.static,
+            )
+        if isinstance(self.layout, PositiveRealSpec) and self.layout.positive_real.static == "spring":
+            o = self.layout.positive_real
+            if o.degree < 1:
+                fail(
+                    "degree >= 1 with static: spring (k_r/s alone has degree 1)",
+                    subpath="layout.positive_real.degree",
+                    value=o.degree,
+                )
+            if o.parametrisation != "factors":
+                fail(
+                    "parametrisation 'factors' with static: spring",
+                    subpath="layout.positive_real.parametrisation",
+                    value=o.parametrisation,
+                )
         try:
             layout = layout_netlist(self.layout)
         except UserError as err:
@@ -562,7 +601,7 @@ class SuspensionConfig(_Model):
         ``positive_real_deg<n>`` for the PR family and ``positive_real_strut_deg<n>`` under a positive-real
         layout (which has no network of its own)."""
         if isinstance(self.layout, PositiveRealSpec):
-            return f"positive_real_strut_deg{self.layout.positive_real.degree}"
+            return f"positive_real_strut_deg{self.layout.positive_real.degree}{self.layout.label_suffix}"
         if isinstance(self.network, PositiveRealSpec):
             return self.network.family("network").label
         if isinstance(self.network, str):
@@ -830,6 +869,9 @@ class OptimiseConfig(_Model):
     #: local polish of each run's best point (PSO: suspbench.optimise.polish; DE: scipy's own polish)
     polish: bool = True
     polish_method: Literal["slsqp", "trust-constr", "nelder-mead"] = "slsqp"
+    #: positive-real families only: optimise degree n - 1 first (recursively) and seed degree n's first
+    #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
+    nested: bool = False
     pso: PSOConfig = Field(default_factory=PSOConfig)
     de: DEConfig = Field(default_factory=DEConfig)
     bounds: Annotated[

@@ -55,10 +55,31 @@ def resolved_dict(cfg: Config) -> dict[str, Any]:
     return cfg.model_dump(mode="json")
 
 
+#: options added after results were published, at the default that reproduces the old behaviour: left
+#: out of the hashed config, so a job's id (and the resumable results) do not change when one is added
+ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
+    ("optimise.nested", False),
+    ("suspension.layout.positive_real.static", None),
+    ("suspension.network.positive_real.static", None),
+)
+
+
+def _drop_neutral(data: dict[str, Any]) -> None:
+    for path, default in ID_NEUTRAL_DEFAULTS:
+        *parents, leaf = path.split(".")
+        node: Any = data
+        for seg in parents:
+            node = node.get(seg) if isinstance(node, dict) else None
+        if isinstance(node, dict) and leaf in node and node[leaf] == default:
+            del node[leaf]
+
+
 def canonical_json(cfg: Config | dict[str, Any]) -> str:
-    """Sorted-key, compact JSON of a resolved config without ``name`` (what the job id hashes)."""
+    """Sorted-key, compact JSON of a resolved config without ``name`` (what the job id hashes), and
+    without the :data:`ID_NEUTRAL_DEFAULTS` options at their neutral default."""
     data = resolved_dict(cfg) if isinstance(cfg, Config) else copy.deepcopy(cfg)
     data.pop("name", None)
+    _drop_neutral(data)
     return json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
 
 

@@ -158,6 +158,7 @@ def minimise_de(
     constraint_fn: BatchFun | None = None,
     callback: Callable[[dict[str, Any]], bool | None] | None = None,
     bound_tol: float = 1e-3,
+    x0: NDArray[np.float64] | None = None,
 ) -> OptimiseResult:
     """Minimise ``fun`` over ``space`` with scipy's differential evolution (see module docstring).
 
@@ -179,6 +180,9 @@ def minimise_de(
     callback : callable, optional
         Receives the generation's history record plus ``"x"`` and ``"violation"`` of the best point;
         returning True stops the run.
+    x0 : array, optional
+        A physical point ``(d,)`` put into the initial population (scipy's ``x0``); the result is
+        never worse than it.
 
     Returns
     -------
@@ -239,6 +243,7 @@ def minimise_de(
         mutation=mutation,
         recombination=recombination,
         init=init,
+        x0=None if x0 is None else space.to_unit(np.asarray(x0, dtype=float)),
         polish=scipy_polish if polish else False,
         updating="deferred",
         vectorized=True,

@@ -36,6 +36,10 @@ def tuned_names(car, bounds: dict[str, tuple[float, float]]) -> tuple[str, ...]:
     return tuple(n for n in bounds if n in have)
 
 
+#: rounding-level violations that a nested positive-real run counts as feasible (see Objective)
+NESTED_VIOLATION_FLOOR = 1e-12
+
+
 def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     """Run the configured optimiser (restarts, polish).
 
@@ -60,6 +64,7 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
         constraints=opt.constraints,
         reference=exp.passive,
         evaluator=evaluator,
+        violation_floor=NESTED_VIOLATION_FLOOR if (family is not None and opt.nested) else 0.0,
     )
     if not names:
         return names, None, objective, passive_rms
@@ -74,8 +79,31 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
         )
     from suspbench.optimise.solve import solve
 
-    res = solve(objective, space, opt, callback=progress)
+    x0, lower = None, None
+    if family is not None and opt.nested and family.degree > family.min_degree:
+        lower = _lower_degree_optimum(cfg)
+        x0 = np.array([family.embed(lower["values"])[n] for n in names])
+    res = solve(objective, space, opt, callback=progress, x0=x0)
+    if lower is not None:
+        res.settings["nested_from"] = {"degree": family.degree - 1, "objective": lower["objective"]}
     return names, res, objective, passive_rms
+
+
+def _lower_degree_optimum(cfg) -> dict:
+    """The optimum of the same job one positive-real degree lower (itself nested): ``values``
+    (coordinates of the lower family) and ``objective``."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import PositiveRealSpec
+
+    sus = cfg.suspension
+    field = "layout" if isinstance(sus.layout, PositiveRealSpec) else "network"
+    spec = getattr(sus, field)
+    opts = spec.positive_real.model_copy(update={"degree": spec.positive_real.degree - 1})
+    lower_cfg = cfg.model_copy(
+        update={"suspension": sus.model_copy(update={field: spec.model_copy(update={"positive_real": opts})})}
+    )
+    names, res, _, _ = optimise(build_experiment(lower_cfg), lower_cfg)
+    return {"values": dict(zip(names, (float(v) for v in res.x), strict=True)), "objective": float(res.fun)}
 
 
 def evaluate_conditions(exp, values: dict[str, float], configured: bool = False) -> list[dict]:

@@ -62,6 +62,10 @@ class Objective:
     #: auto (exact on a rational road) | exact | grid
     evaluator: str = "auto"
     evaluations: int = 0
+    #: violations up to this count as 0 (default 0: none). The nested positive-real search sets 1e-12:
+    #: a lower-degree optimum on an active Eq. 15 constraint, re-evaluated through the cancelled
+    #: factor of its embedding, differs by rounding (~1e-15) and must stay feasible
+    violation_floor: float = 0.0
     #: per-term margins 1 + FEAS_TOL - ratio_i (n, terms) of the last call under ``constraints: paper``
     #: (>= 0: that Eq. 15 term holds; a smooth constraint for the local polish), else None
     last_margins: np.ndarray | None = field(default=None, repr=False)
@@ -101,6 +105,8 @@ class Objective:
                 obj += w * ratios[t]
                 if self.constraints == "paper":
                     viol += np.maximum(0.0, ratios[t] - 1.0 - FEAS_TOL)
+        if self.violation_floor > 0.0:
+            viol = np.where(viol <= self.violation_floor, 0.0, viol)
         bad = ~np.isfinite(obj) | ~np.isfinite(viol)
         if self.check_stability and not self.exact:  # the exact evaluator flags unstable sets itself
             bad |= ~spectral.is_stable(self.car, polys=polys)

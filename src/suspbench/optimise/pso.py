@@ -122,6 +122,7 @@ def minimise(
     bound_tol: float = 1e-3,
     constraint_handling: Literal["epsilon", "deb"] = "epsilon",
     epsilon_fraction: float = 0.5,
+    x0: NDArray[np.float64] | None = None,
 ) -> OptimiseResult:
     """Minimise ``fun`` over ``space`` with a gbest particle swarm.
 
@@ -153,6 +154,9 @@ def minimise(
         * ``"clip"``: put on the bound, velocity component set to 0.
         * ``"random"``: re-drawn uniformly in ``[0, 1]``, velocity component set to 0.
     init : ``"lhs"`` (Latin hypercube, default) or ``"uniform"`` initial positions.
+    x0 : optional physical point ``(d,)`` that replaces the first particle of the initial swarm (drawn
+        as usual, so the random stream is the same with or without it). The result is then never worse
+        than ``x0`` under Deb's rules (the archive keeps every evaluated point).
     stall_iterations, stall_tol : optional early stop when the best point has not improved by more
         than ``stall_tol`` (objective if feasible, violation if not; becoming feasible always counts)
         for ``stall_iterations`` consecutive iterations.
@@ -225,6 +229,8 @@ def minimise(
     X = latin_hypercube(rng, n, d) if init == "lhs" else rng.random((n, d))
     v0 = vmax if vmax is not None else 1.0
     V = rng.uniform(-v0, v0, size=(n, d))
+    if x0 is not None:
+        X[0] = space.to_unit(np.asarray(x0, dtype=float))
     obj, viol, invalid = evaluate(X)
     evaluations, n_invalid = n, int(invalid.sum())
     n_infeasible = int(np.sum(~invalid & (viol > 0.0)))

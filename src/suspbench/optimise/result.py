@@ -319,7 +319,15 @@ class OptimiseResult:
 
     @property
     def optimality(self) -> str:
-        """One-line verdict from the restarts (:func:`optimality_note`)."""
-        return optimality_note(
+        """One-line verdict from the restarts (:func:`optimality_note`); a nested positive-real run
+        (``settings["nested_from"]``) says which lower-degree optimum seeded it."""
+        note = optimality_note(
             self.method, self.polish is not None, self.restart_funs, self.restart_violations
         )
+        nested = (self.settings or {}).get("nested_from")
+        if nested:
+            note += (
+                f"; nested: run 1 seeded with the degree-{nested['degree']} optimum"
+                f" f = {nested['objective']:.8g}"
+            )
+        return note

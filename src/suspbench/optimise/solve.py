@@ -84,6 +84,7 @@ def solve(
     *,
     callback: Callable[[dict[str, Any]], bool | None] | None = None,
     constraint_fn: BatchFun | None = None,
+    x0: Any = None,
 ) -> OptimiseResult:
     """Run ``settings.restarts`` polished PSO or DE runs on ``fun`` over ``space``; keep the best.
 
@@ -97,6 +98,9 @@ def solve(
     callback : called after every swarm evaluation of every run with its history record (``restart``
         says which run); returning True stops the run and skips the remaining restarts.
     constraint_fn : optional cheap extra violation.
+    x0 : optional physical point (d,) put into the first run's initial swarm / population only (the
+        other restarts stay independent evidence); the result is never worse than ``x0``. The nested
+        positive-real search seeds degree n with the degree n - 1 optimum this way.
 
     Returns
     -------
@@ -115,6 +119,7 @@ def solve(
             return callback({**rec, "restart": k}) if callback is not None else None
 
         kw = {"callback": cb if callback is not None else None, "constraint_fn": constraint_fn}
+        kw["x0"] = x0 if k == 0 else None
         if settings.method == "pso":
             run = minimise(fun, space, seed=ss, **kw, **settings.pso.model_dump())
             if settings.polish:

@@ -66,6 +66,7 @@ from suspbench.physics.netlist import polymul
 
 __all__ = [
     "BOUNDS_NOTE",
+    "FREE_STRUT_WARNING",
     "PR_VIOLATION",
     "PositiveRealFamily",
     "even_part",
@@ -430,10 +431,30 @@ class PositiveRealFamily:
     num_decades: float = 10.0
     den_decades: float = 8.0
     factor_decades: float = 8.0
+    #: strut level: a fixed static spring k [N/m] in parallel, Y = k/s + Y_pr(s) with Y_pr PR of degree
+    #: <= degree - 1 (0: no static spring imposed)
+    static_stiffness: float = 0.0
 
     def __post_init__(self) -> None:
         if not (isinstance(self.degree, int) and 0 <= self.degree <= 8):
             raise ValueError(f"degree: got {self.degree!r}, expected an integer 0..8")
+        if self.static_stiffness:
+            if not (self.static_stiffness > 0 and math.isfinite(self.static_stiffness)):
+                raise ValueError(f"static_stiffness: got {self.static_stiffness!r}, expected > 0 N/m")
+            if self.level != "strut" or self.degree < 1 or self.parametrisation != "factors":
+                raise ValueError(
+                    "static: spring needs the strut level, degree >= 1 and the 'factors' parametrisation"
+                )
+
+    @property
+    def min_degree(self) -> int:
+        """The lowest degree of this kind of family: 1 with a static spring (k/s), else 0."""
+        return 1 if self.static_stiffness else 0
+
+    @property
+    def _pr(self) -> int:
+        """Degree of the searched PR part (the whole Y, or Y - k/s with a static spring)."""
+        return self.degree - (1 if self.static_stiffness else 0)
 
     @property
     def admittance_scale(self) -> float:
@@ -444,7 +465,7 @@ class PositiveRealFamily:
     @property
     def label(self) -> str:
         """``positive_real_deg2``: the network (or layout) name in the results tables."""
-        return f"positive_real_deg{self.degree}"
+        return f"positive_real_deg{self.degree}" + ("_spring" if self.static_stiffness else "")
 
     @property
     def family(self) -> str:
@@ -457,7 +478,7 @@ class PositiveRealFamily:
 
     @property
     def _factored(self) -> bool:
-        return self.parametrisation == "factors" and self.degree >= 1
+        return self.parametrisation == "factors" and (self._pr >= 1 or bool(self.static_stiffness))
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -466,7 +487,7 @@ class PositiveRealFamily:
             return self.coefficient_names
         out = ["g"]
         for part in ("num", "den"):
-            for j, fd in enumerate(_factor_shape(self.degree), start=1):
+            for j, fd in enumerate(_factor_shape(self._pr), start=1):
                 out += [f"{part}{j}_s{p}" for p in range(fd, -1, -1)]
         return tuple(out)
 
@@ -549,14 +570,19 @@ class PositiveRealFamily:
         polys = {}
         for part in ("num", "den"):
             p = np.ones((bsz, 1))
-            for j, fd in enumerate(_factor_shape(n), start=1):
+            for j, fd in enumerate(_factor_shape(self._pr), start=1):
                 f = np.stack([cols[f"{part}{j}_s{q}"] * self.w0**-q for q in range(fd, -1, -1)], axis=1)
                 p = polymul(p, f)
             polys[part] = p
         num = polys["num"] * cols["g"][:, None]
         den = polys["den"]
         delta = constant_shift(num, den)
-        return num + delta[:, None] * den, den
+        num = num + delta[:, None] * den
+        if self.static_stiffness:  # Y = k/s + num/den = (s num + k den) / (s den)
+            sden = np.pad(den, ((0, 0), (0, 1)))
+            num = np.pad(num, ((0, 0), (0, 1))) + self.static_stiffness * np.pad(den, ((0, 0), (1, 0)))
+            den = sden
+        return num, den
 
     def coefficients(self, values: Mapping[str, object]) -> dict[str, np.ndarray]:
         """The coefficients ``a_k``, ``d_k`` of Y (name -> (B,)) for the coordinates ``values``."""
@@ -569,6 +595,71 @@ class PositiveRealFamily:
     def deficit(self, values: Mapping[str, object]) -> np.ndarray:
         """:func:`pr_deficit` of the family member(s) ``values``: 0 iff PR."""
         return pr_deficit(*self.polys(values))
+
+    def lower(self) -> PositiveRealFamily:
+        """The same family one degree lower (degree >= 1)."""
+        from dataclasses import replace
+
+        if self._pr < 1:
+            raise ValueError(f"the degree-{self.degree} family has no lower degree")
+        return replace(self, degree=self.degree - 1)
+
+    def embed(self, lower_values: Mapping[str, float]) -> dict[str, float]:
+        """Coordinates of this family for the same admittance as ``lower_values`` of :meth:`lower`.
+
+        The degree-(n-1) member Y is written with a cancelling left-half-plane factor ``(s/w0 + 1)``
+        in numerator and denominator, which changes nothing in Y(s) (the factor's root s = -w0 is
+        strictly stable, so no hidden unstable mode either) and lies inside this family's box:
+
+        * n odd: the lower member's factors are kept and the linear factor ``s/w0 + 1`` is added to
+          both N and D;
+        * n even: the lower member's linear factors ``x1 s' + x0`` (num and den) become the quadratics
+          ``(x1 s'^2 + (x1 + x0) s' + x0) / 2`` (coefficients stay <= 1; the common 1/2 cancels);
+        * n = 1 from the degree-0 resistor ``a0 / d0``: ``g = a0`` and ``(s'+1) / (d0 (s'+1))`` (a short,
+          ``d0 = 0``, keeps the denominator 0; an open, ``a0 = 0``, the gain 0).
+
+        The nested search (``optimise.nested``) seeds the degree-n optimisation with this point, so
+        the degree-n bound can never come out above the degree-(n-1) one. Only the ``factors``
+        parametrisation nests (``coefficients`` would need a rescaled box).
+
+        Examples
+        --------
+        >>> fam = PositiveRealFamily(2, level="strut")
+        >>> low = {"g": 2.0e4, "num1_s1": 0.3, "num1_s0": 1.0, "den1_s1": 0.5, "den1_s0": 0.02}
+        >>> up = fam.embed(low)
+        >>> s = 1j * np.array([0.3, 3.0, 30.0])
+        >>> yl = np.polyval(fam.lower().polys(low)[0][0], s) / np.polyval(fam.lower().polys(low)[1][0], s)
+        >>> yu = np.polyval(fam.polys(up)[0][0], s) / np.polyval(fam.polys(up)[1][0], s)
+        >>> bool(np.allclose(yl, yu, rtol=1e-12))
+        True
+        """
+        if not self._factored:
+            raise ValueError("nesting needs the 'factors' parametrisation")
+        low = self.lower()
+        vals = {n: float(lower_values[n]) for n in low.names}
+        n = self._pr
+        out: dict[str, float] = {}
+        if n == 1 and self.static_stiffness:  # from Y_pr = g
+            return {"g": vals["g"], "num1_s1": 1.0, "num1_s0": 1.0, "den1_s1": 1.0, "den1_s0": 1.0}
+        if n == 1:
+            a0, d0 = vals["a0"], vals["d0"]
+            out.update({"g": a0, "num1_s1": 1.0, "num1_s0": 1.0, "den1_s1": d0, "den1_s0": d0})
+            return out
+        out["g"] = vals["g"]
+        shapes = _factor_shape(n)
+        last = len(shapes)
+        for part in ("num", "den"):
+            for j, fd in enumerate(_factor_shape(n - 1), start=1):
+                if fd == 2 or n % 2 == 1:  # kept as it is
+                    out.update({f"{part}{j}_s{p}": vals[f"{part}{j}_s{p}"] for p in range(fd + 1)})
+                else:  # the linear factor times (s' + 1) / 2
+                    x1, x0 = vals[f"{part}{j}_s1"], vals[f"{part}{j}_s0"]
+                    out.update(
+                        {f"{part}{j}_s2": x1 / 2, f"{part}{j}_s1": (x1 + x0) / 2, f"{part}{j}_s0": x0 / 2}
+                    )
+            if n % 2 == 1:
+                out.update({f"{part}{last}_s1": 1.0, f"{part}{last}_s0": 1.0})
+        return {name: out[name] for name in self.names}
 
     def with_parametrisation(self, parametrisation: Parametrisation) -> PositiveRealFamily:
         from dataclasses import replace
@@ -654,6 +745,12 @@ def parameter_rows(family: PositiveRealFamily, values: Mapping[str, float], flag
         ]
     return rows
 
+
+FREE_STRUT_WARNING = (
+    "suspension.layout positive_real without 'static: spring' searches every PR strut, including struts "
+    "with no static stiffness (they could not carry the car's weight) and body modes with none, which "
+    "the stationary RMS cannot see: an optimistic, possibly meaningless bound; set static: spring"
+)
 
 BOUNDS_NOTE = (
     "element bounds (optimise.bounds) do not apply to the positive_real family: it searches every "

@@ -58,11 +58,19 @@ def _is_seed(path: str) -> bool:
     return path.split(".")[-1].endswith("seed")
 
 
+#: optimiser budget settings: how hard a cell was searched, not what was searched (not a cell key)
+BUDGET_PATHS = ("optimise.pso.", "optimise.de.", "optimise.restarts", "optimise.polish", "optimise.nested")
+
+
+def _is_budget(path: str) -> bool:
+    return path.startswith(BUDGET_PATHS)
+
+
 def _other_columns(jobs: pd.DataFrame) -> list[str]:
     out = []
     for c in jobs.columns:
         p = swept_path(c)
-        if p is None or p in _OWN_PATHS or _is_seed(p) or p.startswith("optimise.bounds.c"):
+        if p is None or p in _OWN_PATHS or _is_seed(p) or _is_budget(p) or p.startswith("optimise.bounds.c"):
             continue
         out.append(c)
     return out
@@ -70,6 +78,12 @@ def _other_columns(jobs: pd.DataFrame) -> list[str]:
 
 #: jobs.parquet ``family`` values of the positive-real bound (helper `prbound`): network or whole strut.
 PR_FAMILIES = {"positive_real": "network", "positive_real_strut": "strut"}
+#: reference-row label per bound level (``strut_spring``: the strut family with ``static: spring``)
+PR_LEVEL_LABELS = {
+    "network": "PR bound",
+    "strut": "PR bound (whole strut, no static spring imposed)",
+    "strut_spring": "PR bound (whole strut, static spring k_r kept)",
+}
 
 
 def _pr_level(row: pd.Series, cfg: dict) -> tuple[str | None, int | None]:
@@ -84,6 +98,10 @@ def _pr_level(row: pd.Series, cfg: dict) -> tuple[str | None, int | None]:
     level = PR_FAMILIES.get(fam) if isinstance(fam, str) else None
     if level is None:
         return None, None
+    if level == "strut":  # with the car's static spring kept: another family, its own rows
+        spec = (cfg.get("suspension") or {}).get("layout")
+        if isinstance(spec, dict) and (spec.get("positive_real") or {}).get("static") == "spring":
+            level = "strut_spring"
     deg = row.get("pr_degree")
     if deg is None or (isinstance(deg, float) and math.isnan(deg)):
         sus = cfg.get("suspension") or {}
@@ -355,11 +373,11 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
         same &= refs_pr["other"] == cell.other
         net_level = (refs_pr["pr_level"] == "network") & (refs_pr["layout"] == cell.layout)
         net_level &= refs_pr["cr"] == cell.cr
-        prs = refs_pr[same & (net_level | (refs_pr["pr_level"] == "strut"))]
+        prs = refs_pr[same & (net_level | refs_pr["pr_level"].isin(list(PR_LEVEL_LABELS)[1:]))]
         for r in prs.sort_values(["pr_level", "pr_degree"]).itertuples(index=False):
             f = float(r.objective)
             deg = "?" if r.pr_degree is None or pd.isna(r.pr_degree) else str(int(r.pr_degree))
-            what = "PR bound" if r.pr_level == "network" else "PR bound (whole strut)"
+            what = PR_LEVEL_LABELS[r.pr_level]
             out.append(
                 {
                     **base,

@@ -1,0 +1,183 @@
+"""The nested positive-real search and the strut family with the car's static spring (issue 10).
+
+* the embedding of a degree-(n-1) member into the degree-n family is the same admittance (random
+  PR members, every degree 1..5, both levels, with and without the static spring);
+* ``static: spring`` is k_r/s + a PR part: its degree-1 member is k_r || c, and the degree-1 bound equals
+  the tuned damper (the passive layout with c_r tuned, a different family and code path);
+* nested runs never rise with the degree, even with a tiny swarm that alone would not get there;
+* the new options at their defaults leave every job id unchanged (published results stay resumable);
+* the ranking keeps the two strut families apart.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from suspbench.config.build import build_experiment
+from suspbench.config.loader import validate_config
+from suspbench.config.sweep import job_id
+from suspbench.errors import UserError
+from suspbench.optimise.job import optimise
+from suspbench.physics.positive_real import PositiveRealFamily, is_positive_real
+from suspbench.physics.vehicle import PAPER_VEHICLE
+
+S = 1j * np.logspace(-2, 3, 40)
+
+
+def _y(fam, values):
+    num, den = fam.polys({k: np.array([v]) for k, v in values.items()})
+    with np.errstate(all="ignore"):
+        return np.polyval(num[0], S) / np.polyval(den[0], S)
+
+
+def _random_member(fam, rng):
+    b = fam.bounds()
+    return {k: (float(10 ** rng.uniform(-3, 0)) * b[k][1] if rng.random() > 0.15 else 0.0) for k in fam.names}
+
+
+@pytest.mark.parametrize("static", [0.0, 22e3])
+@pytest.mark.parametrize("level", ["network", "strut"])
+def test_embedding_keeps_the_admittance(level, static):
+    if static and level == "network":
+        pytest.skip("the static spring is a strut-level option")
+    rng = np.random.default_rng(3)
+    bad, tried = [], 0
+    for n in range(2 if static else 1, 6):  # degrees the bound runs use (<= 4) and one more
+        fam = PositiveRealFamily(n, level=level, static_stiffness=static)
+        low = fam.lower()
+        for _ in range(25):
+            v = _random_member(low, rng)
+            if low.deficit({k: np.array([x]) for k, x in v.items()})[0] > 0:
+                continue  # a non-PR member is infeasible anyway: only PR members are ever embedded
+            tried += 1
+            up = fam.embed(v)
+            assert set(up) == set(fam.names)
+            yl, yu = _y(low, v), _y(fam, up)
+            fin = np.isfinite(yl)
+            # the constant shift is recomputed through the cancelled factor: equal to ~1e-5 relative
+            if not (np.array_equal(fin, np.isfinite(yu)) and np.allclose(yl[fin], yu[fin], rtol=1e-5)):
+                bad.append((n, v))
+    assert tried > 40 and not bad, (tried, bad[:2])
+
+
+def test_embedding_is_exact_for_pr_members_without_shift():
+    """A PR lower member (shift 0) embeds to exactly the same function (1e-12)."""
+    fam = PositiveRealFamily(3, level="strut")
+    low = {"g": 2e4, "num1_s2": 0.2, "num1_s1": 0.5, "num1_s0": 0.1, "den1_s2": 0.3, "den1_s1": 0.4}
+    low["den1_s0"] = 0.05
+    assert is_positive_real(*fam.lower().polys({k: np.array([v]) for k, v in low.items()}))[0]
+    assert np.allclose(_y(fam.lower(), low), _y(fam, fam.embed(low)), rtol=1e-12)
+
+
+def test_static_spring_member_is_k_over_s_plus_the_pr_part():
+    k = PAPER_VEHICLE.kr
+    fam = PositiveRealFamily(1, level="strut", static_stiffness=k)
+    assert fam.names == ("g",) and fam.label == "positive_real_deg1_spring"
+    num, den = fam.polys({"g": np.array([1500.0])})
+    assert num[0].tolist() == [1500.0, k] and den[0].tolist() == [1.0, 0.0]  # (c s + k) / s
+    fam2 = PositiveRealFamily(2, level="strut", static_stiffness=k)
+    v = _random_member(fam2, np.random.default_rng(1))
+    num, den = fam2.polys({n: np.array([x]) for n, x in v.items()})
+    assert den[0, -1] == 0.0  # a pole at s = 0 ...
+    assert num[0, -1] == pytest.approx(k * den[0, -2])  # ... with residue k_r: the static stiffness
+    assert is_positive_real(num, den)[0] or fam2.deficit({n: np.array([x]) for n, x in v.items()})[0] > 0
+
+
+def _cfg(layout, constraints="none", particles=12, iterations=12, restarts=1, nested=False, **optimise_extra):
+    return validate_config(
+        {
+            "suspension": {"layout": layout, "network": "bridge_a"},
+            "optimise": {
+                "constraints": constraints,
+                "seed": 0,
+                "pso": {"particles": particles, "iterations": iterations},
+                "restarts": restarts,
+                "nested": nested,
+                **optimise_extra,
+            },
+            "evaluate": [],
+        }
+    )
+
+
+def test_degree1_with_static_spring_is_the_tuned_damper():
+    """Two routes to one number: the PR strut family of degree 1 with k_r kept, and the passive
+    layout k_r || c_r with c_r tuned (the search's baseline; Eq. 16-like bounds 0.1..10 kN*s/m)."""
+    spring = _cfg({"positive_real": {"degree": 1, "static": "spring"}})
+    _, pr, _, _ = optimise(build_experiment(spring), spring)
+    damper = _cfg("passive", bounds={"c": [100.0, 10000.0]})
+    names, dres, _, _ = optimise(build_experiment(damper), damper)
+    assert names == ("c",) and 1000.0 < dres.x[0] < 9000.0  # an interior optimum (c ~ 3.14 kN*s/m)
+    assert pr.fun == pytest.approx(dres.fun, abs=1e-7)
+    assert pr.x[0] == pytest.approx(dres.x[0], rel=1e-3)  # the same c
+
+
+@pytest.mark.parametrize("static", [None, "spring"])
+def test_nested_bound_never_rises_with_the_degree(static):
+    spec = {"static": static} if static else {}
+    funs = []
+    for n in range(1 if static else 0, 4):
+        cfg = _cfg({"positive_real": {"degree": n, **spec}}, particles=8, iterations=6, nested=True)
+        _, res, _, _ = optimise(build_experiment(cfg), cfg)
+        funs.append(res.fun)
+        if len(funs) > 1:
+            assert "nested: run 1 seeded with the degree" in res.optimality
+    assert all(b <= a + 1e-7 for a, b in zip(funs, funs[1:], strict=False)), funs
+
+
+def test_new_options_at_their_default_keep_job_ids():
+    base = {"suspension": {"layout": {"positive_real": {"degree": 2}}, "network": "bridge_a"}, "evaluate": []}
+    plain = job_id(validate_config(base))
+    explicit = {**base, "optimise": {"nested": False}}
+    layout = {"positive_real": {"degree": 2, "static": None}}
+    explicit["suspension"] = {"layout": layout, "network": "bridge_a"}
+    assert job_id(validate_config(explicit)) == plain
+    assert job_id(validate_config({**base, "optimise": {"nested": True}})) != plain
+    spring = {**base, "suspension": {"layout": {"positive_real": {"degree": 2, "static": "spring"}}}}
+    assert job_id(validate_config(spring)) != plain
+
+
+COEFFICIENTS_SPRING = {"degree": 2, "static": "spring", "parametrisation": "coefficients"}
+
+
+@pytest.mark.parametrize(
+    ("suspension", "path"),
+    [
+        ({"network": {"positive_real": {"degree": 2, "static": "spring"}}}, "network.positive_real.static"),
+        ({"layout": {"positive_real": {"degree": 0, "static": "spring"}}}, "layout.positive_real.degree"),
+        (
+            {"layout": {"positive_real": COEFFICIENTS_SPRING}},
+            "layout.positive_real.parametrisation",
+        ),
+    ],
+)
+def test_static_spring_misuse_is_a_one_line_error(suspension, path):
+    with pytest.raises(UserError) as err:
+        validate_config({"suspension": {"network": "bridge_a", **suspension}})
+    assert path in str(err.value) and "\n" not in str(err.value)
+
+
+def test_ranking_keeps_the_two_strut_families_apart():
+    from suspbench.report import ranking
+
+    row = {"family": "positive_real_strut", "pr_degree": 2}
+    free = ranking._pr_level(row, {"suspension": {"layout": {"positive_real": {"degree": 2}}}})
+    spec = {"positive_real": {"degree": 2, "static": "spring"}}
+    spring = ranking._pr_level(row, {"suspension": {"layout": spec}})
+    assert free == ("strut", 2) and spring == ("strut_spring", 2)
+    assert ranking.PR_LEVEL_LABELS["strut"] != ranking.PR_LEVEL_LABELS["strut_spring"]
+
+
+def test_free_strut_family_warns_and_spring_does_not():
+    import warnings
+
+    from suspbench.physics.positive_real import FREE_STRUT_WARNING
+
+    with pytest.warns(UserWarning, match="static: spring"):
+        build_experiment(_cfg({"positive_real": {"degree": 2}}))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        exp = build_experiment(_cfg({"positive_real": {"degree": 2, "static": "spring"}}))
+    assert exp.car.struts[exp.car.tuned[0]].family.static_stiffness == PAPER_VEHICLE.kr
+    assert "\n" not in FREE_STRUT_WARNING
