@@ -20,8 +20,8 @@
 # - Only the optimisation road is evaluated (`evaluate: []`): the ranking needs the Eq. 13 terms there
 #   and nothing else, and the pulse time-domain runs would dominate the run time.
 # - The PSO budget is smaller than the paper's 40 x 100 and there is one run per job (no restarts): the
-#   optimiser's local polish settles each optimum (README, Optimiser). Rank differences below ~1e-3
-#   deserve a second look (more restarts: --set optimise.restarts=8, or method de).
+#   optimiser's local polish settles each optimum (README, Optimiser), except in the cell named in the
+#   zip below. Rank differences below ~1e-3 deserve a second look (configs/search_de.yaml, SEARCH.md).
 name: search
 
 vehicle: paper
@@ -54,7 +54,18 @@ structures:
   baseline: {c: [0.1 kN*s/m, 10 kN*s/m]}
 
 sweep:
-  suspension.layout: [series, parallel]
   vehicle.b: [308 kg, 30 kg]
-  optimise.constraints: [paper, none]
-  optimise.bounds.c: [null, [0.1 kN*s/m, 10 kN*s/m]]   # the network alone, or with c_r tuned as well
+
+zip:
+  # layout x constraints x (the network alone | with c_r tuned as well), each with its optimiser budget.
+  # The series layout with c_r tuned and no constraints gets the paper's 40 x 100 swarm and 2 restarts:
+  # there a 20 x 40 swarm stopped on the tuned-damper plateau (f = 4.63558) for 6-11 of 65 networks that
+  # DE takes to 4.6300 (SEARCH.md, second route); 40 x 100 x 2 reaches DE's optimum. The budget is not a
+  # cell of the ranking (report/ranking.py).
+  - suspension.layout: [series, series, series, series, parallel, parallel, parallel, parallel]
+    optimise.constraints: [paper, paper, none, none, paper, paper, none, none]
+    optimise.bounds.c: [null, [0.1 kN*s/m, 10 kN*s/m], null, [0.1 kN*s/m, 10 kN*s/m],
+                        null, [0.1 kN*s/m, 10 kN*s/m], null, [0.1 kN*s/m, 10 kN*s/m]]
+    optimise.pso.particles: [20, 20, 20, 40, 20, 20, 20, 20]
+    optimise.pso.iterations: [40, 40, 40, 100, 40, 40, 40, 40]
+    optimise.restarts: [1, 1, 1, 2, 1, 1, 1, 1]
