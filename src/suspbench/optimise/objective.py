@@ -66,9 +66,6 @@ class Objective:
     #: a lower-degree optimum on an active Eq. 15 constraint, re-evaluated through the cancelled
     #: factor of its embedding, differs by rounding (~1e-15) and must stay feasible
     violation_floor: float = 0.0
-    #: per-term margins 1 + FEAS_TOL - ratio_i (n, terms) of the last call under ``constraints: paper``
-    #: (>= 0: that Eq. 15 term holds; a smooth constraint for the local polish), else None
-    last_margins: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         unknown = [t for t in self.terms if t not in METRICS]
@@ -94,6 +91,14 @@ class Objective:
         return {t: r[t] / p for t, _, p in self._terms}
 
     def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Objective (n,) and violation (n,) of the swarm X (n, d)."""
+        obj, viol, _ = self.with_margins(X)
+        return obj, viol
+
+    def with_margins(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """As :meth:`__call__`, plus the per-term margins ``1 + FEAS_TOL - ratio_i`` (n, terms) under
+        ``constraints: paper`` (>= 0: that Eq. 15 term holds; the smooth constraints of the local
+        polish, :mod:`suspbench.optimise.polish`), else None."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         self.evaluations += X.shape[0]
         polys = spectral.strut_polys(self.car, self.params(X))  # shared by the RMS and the stability check
@@ -125,8 +130,7 @@ class Objective:
             viol[nonpr] = PR_VIOLATION + np.minimum(deficit[nonpr], 1e3)
             if margins is not None:
                 margins[nonpr] = -viol[nonpr, None]
-        self.last_margins = margins
-        return obj, viol
+        return obj, viol, margins
 
 
 def degeneracy(

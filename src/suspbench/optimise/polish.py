@@ -23,7 +23,7 @@ the point worse, and a constrained problem (Eq. 15) returns a feasible point whe
 
 The continuous search is SLSQP by default (``method``): bounds, the constraints (only when the swarm
 ever met a positive violation: with ``constraints: none`` there is none to pass) as one smooth
-inequality per term when the objective exposes its per-term margins (``fun.last_margins``, (n, c),
+inequality per term when the objective gives its per-term margins (``fun.with_margins``, (n, c),
 >= 0 satisfied: Eq. 15's 1 - ratio_i) and otherwise the aggregated violation as one inequality (a
 hinge with no gradient inside the feasible set: SLSQP zigzags along a boundary optimum, 100 iterations
 and ~1,000 evaluations where the per-term form takes ~10), and second-order finite-difference
@@ -99,9 +99,12 @@ class _Archive:
         self.viol: list[NDArray] = []
         self.invalid: list[NDArray] = []
         self.calls = 0
-        #: per-term constraint margins (>= 0: satisfied) of each evaluated point, when ``fun`` exposes them
-        #: (``fun.last_margins``, as :class:`suspbench.optimise.objective.Objective` does); None otherwise
-        self.margin_memo: dict[bytes, NDArray] | None = {} if constraint_fn is None else None
+        #: per-term constraint margins (>= 0: satisfied) of each evaluated point, when ``fun`` gives them
+        #: (``fun.with_margins(X) -> (objective, violation, margins)``, as
+        #: :class:`suspbench.optimise.objective.Objective` does); None otherwise
+        with_margins = getattr(fun, "with_margins", None)
+        self._with_margins = with_margins if constraint_fn is None else None
+        self.margin_memo: dict[bytes, NDArray] | None = {} if self._with_margins is not None else None
         self.best_u: NDArray[np.float64] | None = None
         self.best = (np.inf, np.inf)
 
@@ -120,8 +123,12 @@ class _Archive:
             idx = [keys.index(k) for k in miss]
             X = self.space.to_physical(U[idx])
             extra = self.constraint_fn(X) if self.constraint_fn is not None else None
-            obj, viol, invalid = sanitise(self.fun(X), len(idx), extra)
-            margins = getattr(self.fun, "last_margins", None)
+            if self._with_margins is not None:
+                *raw, margins = self._with_margins(X)
+                obj, viol, invalid = sanitise(tuple(raw), len(idx), extra)
+            else:
+                obj, viol, invalid = sanitise(self.fun(X), len(idx), extra)
+                margins = None
             if self.margin_memo is not None:
                 if margins is None or np.shape(margins)[0] != len(idx):
                     self.margin_memo = None  # not available: the local method falls back to the violation
