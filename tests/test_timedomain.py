@@ -230,6 +230,14 @@ def test_solve_ivp_baseline_agrees_with_simulate():
         assert b[m] == pytest.approx(a[m], rel=1e-4), m
 
 
+def test_solve_ivp_rms_is_random_rms_with_an_ode_solver():
+    """One road run, two solvers: the baseline is random_rms(solver=<solve_ivp method>), to the bit."""
+    car, road = _car("passive"), _road()
+    run = dict(duration=0.5, dt=5e-3, seed=5, discard=0.1)
+    assert solve_ivp_rms(car, road, method="LSODA", **run) == random_rms(car, road, solver="LSODA", **run)
+    assert random_rms(car, road, solver="LSODA", **run) != random_rms(car, road, **run)
+
+
 # --------------------------------------------------------------------------------------------- pulse
 def _quarter_car_vehicle():
     """A 7-DOF car that under equal inputs at all wheels is four copies of one quarter car."""

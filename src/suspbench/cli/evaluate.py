@@ -18,6 +18,15 @@ from suspbench.cli.common import ConfigArg, SetOption, app, print_json, user_err
 from suspbench.errors import UsageError
 
 
+def _jobs(config: str, overrides: list[str] | None):
+    """The loaded config and its jobs (the sweep/zip matrix)."""
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand
+
+    cfg = load_config(config, overrides or [])
+    return cfg, expand(cfg)
+
+
 @app.command("schema")
 @user_errors
 def schema_command() -> None:
@@ -50,13 +59,10 @@ def plan_command(
     The cost: jobs already done in the results directory, objective evaluations (at most), and a time
     estimated from the evaluation rate of earlier jobs there or, failing that, measured now.
     """
-    from suspbench.config.loader import load_config
-    from suspbench.config.sweep import expand
     from suspbench.report import plan
     from suspbench.report.tables import render
 
-    cfg = load_config(config, overrides or [])
-    jobs = expand(cfg)
+    cfg, jobs = _jobs(config, overrides)
     if as_json:
         print_json([{"job_id": j.job_id, "swept": j.swept} for j in jobs])
         return
@@ -73,20 +79,17 @@ def plan_command(
 def evaluate_command(
     config: ConfigArg,
     overrides: SetOption = None,
-    as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON (SI units).")] = False,
     job: Annotated[
         str | None,
         typer.Option("--job", help="With a sweep: evaluate only the job with this id (or id prefix)."),
     ] = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON (SI units).")] = False,
 ) -> None:
     """Evaluate the passive baseline and the configured strut: RMS on `road`, peak-to-peak on `pulse`."""
-    from suspbench.config.loader import load_config
-    from suspbench.config.sweep import expand
     from suspbench.report import evaluate, plan
     from suspbench.report.tables import render
 
-    cfg = load_config(config, overrides or [])
-    jobs = expand(cfg)
+    cfg, jobs = _jobs(config, overrides)
     if job is not None:
         picked = [j for j in jobs if j.job_id.startswith(job)]
         if len(picked) != 1:

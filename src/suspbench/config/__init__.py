@@ -10,14 +10,15 @@ from __future__ import annotations
 from suspbench.lazy import lazy_getattr
 
 _EXPORTS = {
-    "Config": "schema",
-    "load_config": "loader",
-    "loads_config": "loader",
-    "expand_jobs": "sweep",
-    "job_id": "sweep",
-    "build_experiment": "build",
-    "parse_quantity": "quantities",
-    "parse_spice_value": "quantities",
+    name: module
+    for module, names in {
+        "schema": ("Config",),
+        "loader": ("load_config", "loads_config"),
+        "sweep": ("expand_jobs", "job_id"),
+        "build": ("build_experiment",),
+        "quantities": ("parse_quantity", "parse_spice_value"),
+    }.items()
+    for name in names
 }
 
 __all__ = sorted(_EXPORTS)

@@ -447,15 +447,59 @@ def random_rms(
     params: Mapping[str, float] | None = None,
     discard: float = 2.0,
     hold: str = "foh",
+    solver: str = "discrete",
+    rtol: float = 1e-6,
+    atol: float = 1e-9,
 ) -> dict[str, float]:
     """RMS of each metric over ``duration`` s of a seeded random road, after ``discard`` s of warm-up.
 
     The state starts at rest for the first road sample; the warm-up removes the remaining transient.
+    ``solver="discrete"`` runs the exact discretisation (:func:`simulate`, with ``hold``); a
+    ``scipy.integrate.solve_ivp`` method name (``"RK45"``, ``"LSODA"``, ...) integrates the same model
+    with that general ODE solver instead (``rtol``, ``atol``), see :func:`solve_ivp_rms`.
     """
     ss = state_space(car, params)
     q, n_skip = road_record(road, duration, dt, seed, discard)
-    y = simulate(ss, q, dt, hold=hold)[:, n_skip:]
-    return {m: float(v) for m, v in zip(ss.outputs, _rms(y, axis=1), strict=True)}
+    if solver == "discrete":
+        y = simulate(ss, q, dt, hold=hold)
+    else:
+        y = _solve_ivp_outputs(ss, q, dt, solver, rtol, atol)
+    return {m: float(v) for m, v in zip(ss.outputs, _rms(y[:, n_skip:], axis=1), strict=True)}
+
+
+def solve_ivp_rms(car, road, method: str = "RK45", **run) -> dict[str, float]:
+    """Baseline: :func:`random_rms` (same model, road and ``run`` keywords) by ``scipy.integrate.solve_ivp``.
+
+    The road is linearly interpolated between its samples (as with ``hold="foh"``), the state starts at
+    rest for the first road sample, outputs are taken at the sample times.  This is how a general ODE
+    solver (the paper's Simulink-style time-domain method) does it; it is slow because the network's
+    fast poles make RK45 take tiny steps.
+    """
+    return random_rms(car, road, solver=method, **run)
+
+
+def _solve_ivp_outputs(ss: StateSpace, q: np.ndarray, dt: float, method: str, rtol: float, atol: float):
+    """The outputs (n_out, N) at the road's sample times, integrated by ``solve_ivp`` from rest."""
+    from scipy.integrate import solve_ivp
+
+    nsteps = q.shape[1]
+    a, b, c = ss.A, ss.B, ss.C  # physical coordinates, so that atol means metres and m/s
+    last = nsteps - 2
+
+    def rhs(t, x):
+        pos = t / dt
+        k = min(max(int(pos), 0), last)
+        w = pos - k
+        u = q[:, k] * (1.0 - w) + q[:, k + 1] * w
+        return a @ x + b @ u
+
+    t_eval = np.arange(nsteps) * dt
+    _, (sc, _) = linalg.matrix_balance(ss.A, permute=False, separate=True)
+    x0 = _static_state(ss, q[:, 0]) * sc  # balanced -> physical coordinates
+    sol = solve_ivp(rhs, (0.0, t_eval[-1]), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"solve_ivp failed: {sol.message}")
+    return c @ sol.y + ss.D @ q
 
 
 def pulse_response(
@@ -474,50 +518,6 @@ def pulse_p2p(
     """Peak-to-peak of each metric over the pulse."""
     _, ys = pulse_response(car, pulse, dt, params, hold)
     return {m: float(_p2p(v)) for m, v in ys.items()}
-
-
-def solve_ivp_rms(
-    car,
-    road,
-    duration: float = 10.0,
-    dt: float = 5e-3,
-    seed=0,
-    params: Mapping[str, float] | None = None,
-    discard: float = 2.0,
-    method: str = "RK45",
-    rtol: float = 1e-6,
-    atol: float = 1e-9,
-) -> dict[str, float]:
-    """Baseline: the same model and road as :func:`random_rms`, integrated by ``scipy.integrate.solve_ivp``.
-
-    The road is linearly interpolated between its samples (as with ``hold="foh"``), the state starts at
-    rest for the first road sample, outputs are taken at the sample times.  This is how a general ODE
-    solver (the paper's Simulink-style time-domain method) does it; it is slow because the network's
-    fast poles make RK45 take tiny steps.
-    """
-    from scipy.integrate import solve_ivp
-
-    ss = state_space(car, params)
-    q, n_skip = road_record(road, duration, dt, seed, discard)
-    nsteps = q.shape[1]
-    a, b, c = ss.A, ss.B, ss.C  # physical coordinates, so that atol means metres and m/s
-    last = nsteps - 2
-
-    def rhs(t, x):
-        pos = t / dt
-        k = min(max(int(pos), 0), last)
-        w = pos - k
-        u = q[:, k] * (1.0 - w) + q[:, k + 1] * w
-        return a @ x + b @ u
-
-    t_eval = np.arange(nsteps) * dt
-    _, (sc, _) = linalg.matrix_balance(ss.A, permute=False, separate=True)
-    x0 = _static_state(ss, q[:, 0]) * sc  # balanced -> physical coordinates
-    sol = solve_ivp(rhs, (0.0, t_eval[-1]), x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(f"solve_ivp failed: {sol.message}")
-    y = (c @ sol.y + ss.D @ q)[:, n_skip:]
-    return {m: float(v) for m, v in zip(ss.outputs, _rms(y, axis=1), strict=True)}
 
 
 __all__ = [

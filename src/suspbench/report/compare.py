@@ -12,6 +12,7 @@ side by side with the difference against the first.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
@@ -68,22 +69,34 @@ def _failed_note(res: Results) -> str | None:
     return f"{len(f)} failed job(s) not shown: {shown}{more}"
 
 
-def metric_table(
-    res: Results,
-    statistic: str = "rms",
-    excitation: str | None = None,
-    speed: float | None = None,
-    condition: str | None = None,
-    metrics: list[str] | None = None,
-    aggregate: str = "best",
-    networks: list[str] | None = None,
-    case: str = "optimised",
-) -> Table:
-    """Tables 3/4 (rms) or Table 7 (p2p): rows = metrics, passive next to each network."""
-    excitation = excitation or {v: k for k, v in STATISTICS.items()}[statistic]
+@dataclass(frozen=True)
+class Selection:
+    """What a metric table shows (``suspbench compare``'s options).
+
+    The condition: ``excitation`` and ``speed``, or a named ``condition``; the ``metrics``; the ``aggregate``
+    over seeds (best, mean, median); the ``networks``; the ``case`` (optimised or configured values).
+    """
+
+    excitation: str | None = None
+    speed: float | None = None
+    condition: str | None = None
+    metrics: list[str] | None = None
+    aggregate: str = "best"
+    networks: list[str] | None = None
+    case: str = "optimised"
+
+
+def metric_table(res: Results, statistic: str = "rms", **selection) -> Table:
+    """Tables 3/4 (rms) or Table 7 (p2p): rows = metrics, passive next to each network.
+
+    ``selection``: the keywords of :class:`Selection`.
+    """
+    sel = Selection(**selection)
+    case, aggregate, networks = sel.case, sel.aggregate, sel.networks
+    excitation = sel.excitation or {v: k for k, v in STATISTICS.items()}[statistic]
     check_case(res, case)
-    cond = select_condition(res, statistic, excitation, speed, condition)
-    long = metric_long(res, statistic, cond, metrics, aggregate, networks, case)
+    cond = select_condition(res, statistic, excitation, sel.speed, sel.condition)
+    long = metric_long(res, statistic, cond, sel.metrics, aggregate, networks, case)
     groups = list(dict.fromkeys(long["group"]))
     spread = long["n"].max() > 1
     # one passive column when every group has the same passive value (they should: passive is per condition)
@@ -294,18 +307,15 @@ def _source_labels(results: list[Results]) -> list[str]:
 
 
 def compare_tables(
-    results: list[Results],
-    kind: str = "rms",
-    excitation: str | None = None,
-    speed: float | None = None,
-    condition: str | None = None,
-    metrics: list[str] | None = None,
-    aggregate: str = "best",
-    networks: list[str] | None = None,
-    with_paper: bool = False,
-    case: str = "optimised",
+    results: list[Results], kind: str = "rms", with_paper: bool = False, **selection
 ) -> list[Table]:
-    """What ``suspbench compare`` prints: one dir -> paper-shaped; several (or --paper) -> side by side."""
+    """What ``suspbench compare`` prints: one dir -> paper-shaped; several (or --paper) -> side by side.
+
+    ``selection``: the keywords of :class:`Selection`.
+    """
+    sel = Selection(**selection)
+    excitation, speed, condition, metrics = sel.excitation, sel.speed, sel.condition, sel.metrics
+    aggregate, networks, case = sel.aggregate, sel.networks, sel.case
     if kind not in TABLE_KINDS:
         raise ResultsError("--table", kind, f"one of {', '.join(TABLE_KINDS)}")
     if aggregate not in AGGREGATES:
@@ -322,7 +332,7 @@ def compare_tables(
             return [parameter_table(r, aggregate, networks)]
         if kind == "objective":
             return [objective_table(r, aggregate, networks)]
-        return [metric_table(r, kind, excitation, speed, condition, metrics, aggregate, networks, case)]
+        return [metric_table(r, kind, **selection)]
 
     labels = _source_labels(results)
     notes = [f"{lab}: {r.path}" for lab, r in zip(labels, results, strict=True)]

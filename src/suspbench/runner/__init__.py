@@ -12,20 +12,13 @@ from __future__ import annotations
 from suspbench.lazy import lazy_getattr
 
 _EXPORTS = {
-    "run_jobs": "run",
-    "RunSummary": "run",
-    "DEFAULT_FN": "run",
-    "assemble": "store",
-    "done_ids": "store",
-    "read_tables": "store",
-    "SCHEMA": "store",
-    "TIMING_COLUMNS": "store",
-    "schema_markdown": "store",
-    "Executor": "executors",
-    "SerialExecutor": "executors",
-    "ProcessExecutor": "executors",
-    "DaskExecutor": "executors",
-    "make_executor": "executors",
+    name: module
+    for module, names in {
+        "run": ("run_jobs", "RunSummary", "DEFAULT_FN"),
+        "store": ("assemble", "done_ids", "read_tables", "SCHEMA", "TIMING_COLUMNS", "schema_markdown"),
+        "executors": ("Executor", "SerialExecutor", "ProcessExecutor", "DaskExecutor", "make_executor"),
+    }.items()
+    for name in names
 }
 
 __all__ = sorted(_EXPORTS)
