@@ -136,3 +136,37 @@ def test_bound_and_search_agree_that_nothing_beats_passive_under_eq15():
             assert degrees[n] > 5.0 - ranking.BEAT_TOL  # no PR admittance of degree <= n beats passive
         best = float(nets[nets["feasible"].astype(bool)]["objective"].min())
         assert degrees[2] <= best + 1e-6  # the bound covers every degree-2 network
+
+
+PAPER = ROOT / "results" / "paper"
+
+
+@pytest.mark.skipif(not (PAPER / "jobs.parquet").exists(), reason="results/paper not committed")
+def test_search_section_opening_follows_the_paper_run():
+    """REPRODUCTION.md's search section opens with where the paper's ranked networks end in our run; the
+    sentence comes from the run's objectives, so moving one network off the plateau changes it."""
+    from suspbench.report import search_summary as S
+
+    ranked = S.ranked_networks()
+    assert ranked == ("bridge_a", "bridge_b", "bridge_c", "sp_d", "sp_e", "sp_f")  # claim A1
+    res = results.load_results(PAPER)
+    on = "in our model all six end on the passive plateau under Eq. 15"
+    assert S.plateau_clause(ranking.ranking_frame(res), ranked) == on
+    assert f"hand-picked networks, and {on}. " in (ROOT / "REPRODUCTION.md").read_text(encoding="utf-8")
+
+    jobs = res.jobs.copy()
+    jobs.loc[jobs["network"] == "bridge_a", "objective"] -= 0.01  # bridge (a) now beats passive
+    moved = replace(res, jobs=jobs)
+    clause = S.plateau_clause(ranking.ranking_frame(moved), ranked)
+    assert clause == (
+        "in our model five of the six (bridge_b, bridge_c, sp_d, sp_e, sp_f) end on the passive plateau "
+        "under Eq. 15"
+    )
+    all_moved = jobs.assign(objective=jobs["objective"] - 0.01)
+    assert S.plateau_clause(ranking.ranking_frame(replace(res, jobs=all_moved)), ranked).startswith(
+        "in our model none of the six ends"
+    )
+    lines = S.reproduction_section(SEARCH, paper_run=moved)
+    assert lines[2].startswith(f"Claims A1 and S4.x rank six hand-picked networks, and {clause}. ")
+    assert "(65 networks;" in lines[2]  # the search's own count
+    assert S.reproduction_section(SEARCH)[2].startswith("Claims A1 and S4.x rank six hand-picked networks. ")

@@ -408,7 +408,7 @@ def build_report(
         from suspbench.report.search_summary import reproduction_section
 
         i = out.index("## Interpretations")
-        out[i:i] = reproduction_section(search, search_crosscheck, search_bound)
+        out[i:i] = reproduction_section(search, search_crosscheck, search_bound, paper_run=res)
     out += [*interpretations_markdown(ev).rstrip("\n").split("\n"), ""]
     out += ["## Tables: paper vs ours", ""]
     for t in (

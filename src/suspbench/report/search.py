@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,9 @@ from suspbench.report.tables import Column, Table, render_markdown
 __all__ = [
     "FIGURE",
     "TOP",
+    "CellCounts",
     "build_search_report",
+    "cell_counts",
     "counts_table",
     "paper_networks_table",
     "plot_ranking",
@@ -42,6 +45,50 @@ def _md(table: Table) -> str:
 
 def _cons(c: str) -> str:
     return "Eq. 15" if c == "paper" else c
+
+
+@dataclass(frozen=True)
+class CellCounts:
+    """One cell of a ranking frame counted: what :func:`counts_table` shows per row and REPRODUCTION.md's
+    search section says per line (:mod:`.search_summary`)."""
+
+    networks: pd.DataFrame  #: the cell's network rows
+    best: pd.Series | None  #: the best feasible network, None if none is feasible
+    has_damper: bool  #: whether the cell has a best-damper (c_r tuned) reference row
+    damper_f: float  #: the best damper's objective (nan without one)
+    passive_f: float  #: Table 1's passive strut's objective
+
+    @property
+    def n_networks(self) -> int:
+        return len(self.networks)
+
+    @property
+    def n_feasible(self) -> int:
+        return int(self.networks["feasible"].sum())
+
+    @property
+    def beat_passive(self) -> int:
+        return int(self.networks["beats_passive"].sum())
+
+    @property
+    def beat_damper(self) -> int:
+        return int(self.networks["beats_damper"].sum())
+
+
+def cell_counts(frame: pd.DataFrame, cell: ranking.Cell) -> CellCounts:
+    """The networks of ``cell``, its best feasible one, the references' objectives and the beat counts."""
+    sel = ranking.cell_rows(frame, cell)
+    nets = sel[sel["kind"] == "network"]
+    feasible = nets[nets["feasible"].astype(bool)].sort_values("rank")
+    damper = sel[sel["kind"] == "damper"]
+    passive = sel[sel["kind"] == "passive"]
+    return CellCounts(
+        networks=nets,
+        best=feasible.iloc[0] if len(feasible) else None,
+        has_damper=bool(len(damper)),
+        damper_f=float(damper["objective"].iloc[0]) if len(damper) else math.nan,
+        passive_f=float(passive["objective"].iloc[0]) if len(passive) else math.nan,
+    )
 
 
 def counts_table(frame: pd.DataFrame) -> Table:
@@ -62,26 +109,21 @@ def counts_table(frame: pd.DataFrame) -> Table:
     ]
     rows = []
     for cell in ranking.cells(frame):
-        sel = ranking.cell_rows(frame, cell)
-        nets = sel[sel["kind"] == "network"]
-        feasible = nets[nets["feasible"].astype(bool)].sort_values("rank")
-        best = feasible.iloc[0] if len(feasible) else None
-        damper = sel[sel["kind"] == "damper"]
-        passive = sel[sel["kind"] == "passive"]
+        c = cell_counts(frame, cell)
         rows.append(
             [
                 cell.layout,
                 cell.b,
                 cell.cr,
                 _cons(cell.constraints),
-                len(nets),
-                int(nets["feasible"].sum()),
-                int(nets["beats_passive"].sum()),
-                int(nets["beats_damper"].sum()) if len(damper) else None,
-                _name(best) if best is not None else "none feasible",
-                float(best["objective"]) if best is not None else math.nan,
-                float(damper["objective"].iloc[0]) if len(damper) else math.nan,
-                float(passive["objective"].iloc[0]),
+                c.n_networks,
+                c.n_feasible,
+                c.beat_passive,
+                c.beat_damper if c.has_damper else None,
+                _name(c.best) if c.best is not None else "none feasible",
+                float(c.best["objective"]) if c.best is not None else math.nan,
+                c.damper_f,
+                c.passive_f,
             ]
         )
     notes = [

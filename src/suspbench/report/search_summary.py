@@ -10,14 +10,15 @@ paper's improvements shrink to against the tuned damper.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import pandas as pd
 
+from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
+from suspbench.report.search import cell_counts
 
-__all__ = ["reproduction_section"]
+__all__ = ["plateau", "plateau_clause", "ranked_networks", "reproduction_section"]
 
 
 def _pct(x) -> str:
@@ -28,16 +29,62 @@ def _cell(frame: pd.DataFrame, layout: str, b: float, constraints: str, cr: str)
     return ranking.cell_rows(frame, ranking.Cell(layout, b, constraints, cr, ""))
 
 
+_WORDS = ("none", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven")
+
+
+def _word(n: int) -> str:
+    return _WORDS[n] if 0 <= n < len(_WORDS) else str(n)
+
+
+def ranked_networks() -> tuple[str, ...]:
+    """The networks the paper's ranking claims rank: claim A1's winner and the others (claims.yaml)."""
+    from suspbench.report.claims import load_claims
+
+    a1 = next(c for c in load_claims() if c["id"] == "A1")
+    return (a1["winner"], *a1["others"])
+
+
+def plateau(paper_frame: pd.DataFrame, networks: tuple[str, ...]) -> dict[str, bool]:
+    """Per network of the paper's run (a ranking frame): whether it ends on the passive plateau.
+
+    On the plateau: its best objective lies within the tie tolerance (``ranking.BEAT_TOL``) of the
+    passive strut's objective in its cell, i.e. the optimum gains nothing over Table 1's passive car.
+    """
+    out = {}
+    for cell in ranking.cells(paper_frame):
+        c = cell_counts(paper_frame, cell)
+        for r in c.networks[c.networks["network"].isin(networks)].itertuples():
+            out[r.network] = bool(abs(float(r.objective) - c.passive_f) <= ranking.BEAT_TOL)
+    return {n: out[n] for n in networks if n in out}
+
+
+def plateau_clause(paper_frame: pd.DataFrame, networks: tuple[str, ...]) -> str:
+    """How many of the ranked networks end on the passive plateau in our run, and under which constraints:
+    e.g. "in our model all six end on the passive plateau under Eq. 15"; "" without the run's data."""
+    on = plateau(paper_frame, networks)
+    if not on:
+        return ""
+    nets = paper_frame[(paper_frame["kind"] == "network") & paper_frame["network"].isin(list(on))]
+    cons = sorted(set(nets["constraints"]))
+    where = (
+        {"paper": " under Eq. 15", "none": " without constraints"}.get(cons[0], "") if len(cons) == 1 else ""
+    )
+    k, n = sum(on.values()), len(on)
+    ran = "" if n == len(networks) else f" of the {_word(n)} in the run"
+    if k == n:
+        return f"in our model all {_word(n)}{ran} end on the passive plateau{where}"
+    if k == 0:
+        return f"in our model none of the {_word(n)}{ran} ends on the passive plateau{where}"
+    names = ", ".join(m for m, v in on.items() if v)
+    return f"in our model {_word(k)} of the {_word(n)}{ran} ({names}) end on the passive plateau{where}"
+
+
 def _line(frame: pd.DataFrame, other: pd.DataFrame | None, layout: str, b: float, cons: str, cr: str) -> str:
-    sel = _cell(frame, layout, b, cons, cr)
-    nets = sel[sel["kind"] == "network"]
+    c = cell_counts(frame, ranking.Cell(layout, b, cons, cr, ""))
+    nets, best, f_d = c.networks, c.best, c.damper_f
     if nets.empty:
         return ""
-    damper = sel[sel["kind"] == "damper"]
-    f_d = float(damper["objective"].iloc[0]) if len(damper) else math.nan
-    feas = nets[nets["feasible"].astype(bool)].sort_values("rank")
-    best = feas.iloc[0] if len(feas) else None
-    n_p, n_d = int(nets["beats_passive"].sum()), int(nets["beats_damper"].sum())
+    n_p, n_d = c.beat_passive, c.beat_damper
     what = (
         f"best f = {float(best['objective']):.5g} ({best['network']}"
         + (f", = {best['builtin']}" if isinstance(best.get("builtin"), str) else "")
@@ -81,22 +128,35 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
 
 
 def reproduction_section(
-    search_dir: str | Path, crosscheck: str | Path | None = None, bound: str | Path | None = None
+    search_dir: str | Path,
+    crosscheck: str | Path | None = None,
+    bound: str | Path | None = None,
+    paper_run: results.Results | None = None,
 ) -> list[str]:
     """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``
-    (with the second route ``crosscheck`` and the positive-real ``bound`` results when given)."""
+    (with the second route ``crosscheck`` and the positive-real ``bound`` results when given; with the
+    paper's run ``paper_run``, the opening says where the ranked networks ended there)."""
     from suspbench.report.search import with_bound
 
     res = results.load_results(search_dir)
     frame = ranking.ranking_frame(with_bound(res, bound) if bound else res)
     other = ranking.ranking_frame(results.load_results(crosscheck)) if crosscheck else None
+    ranked = ranked_networks()
+    clause = ""
+    if paper_run is not None:
+        try:
+            clause = plateau_clause(ranking.ranking_frame(paper_run), ranked)
+        except ResultsError:  # results that are not an optimisation run: no statement about them
+            clause = ""
+    n_search = frame.loc[frame["kind"] == "network", "network"].nunique()
     lines = [
         "## The ranking question over the whole class (SEARCH.md)",
         "",
-        "Claims A1 and S4.x rank six hand-picked networks, and in our model all six end on the passive "
-        "plateau under Eq. 15. `configs/search.yaml` asks the question over every network with one L, one "
-        "C and at most three R (65 networks; SEARCH.md has the tables), on the paper's optimisation road, "
-        "and judges each against Table 1's passive strut and against the best passive strut (c_r tuned "
+        f"Claims A1 and S4.x rank {_word(len(ranked))} hand-picked networks"
+        + (f", and {clause}" if clause else "")
+        + ". `configs/search.yaml` asks the question over every network with one L, one "
+        f"C and at most three R ({n_search} networks; SEARCH.md has the tables), on the paper's optimisation "
+        "road, and judges each against Table 1's passive strut and against the best passive strut (c_r tuned "
         "under the same objective and constraints: Smith & Wang's fair comparison):",
         "",
     ]
