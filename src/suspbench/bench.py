@@ -16,7 +16,9 @@ pso           ``pso_40x100_s``: wall time of a 40-particle, 100-iteration PSO on
 optimum       ``pso_default_s``: wall time of the default optimisation (restarts and polish included) on
               bridge (a), series, ``constraints: none``; ``optimum_gap``: its objective minus the long DE
               reference (:mod:`suspbench.optimise.reference`; within 1e-4 is the accuracy target)
-sweep         ``paper_sweep_s``, ``sweep6_1_worker_s``, ``sweep6_2_workers_s``, ``speedup_2_workers``
+sweep         ``paper_sweep_s``; ``speedup_2_workers``: the median over ``speedup_2_workers_runs`` (3) runs
+              of the 1- over the 2-worker wall time of a 6-job matrix, ``speedup_2_workers_min`` and
+              ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times
 search        ``search_s``: configs/search.yaml (the structure search) from scratch on 2 workers
 structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5 elements, <= 2 reactive
 ============  =========================================================================================
@@ -143,8 +145,31 @@ def bench_optimum() -> dict[str, float]:
     return {"pso_default_s": res.wall_s, "optimum_gap": gap}
 
 
-def bench_sweep() -> dict[str, float]:
-    """configs/paper.yaml end to end (2 workers), and the 1- vs 2-worker speed-up on a 6-job matrix."""
+#: Runs of the 1- vs 2-worker speed-up; ``speedup_2_workers`` is their median (one run on a shared machine
+#: swings by +-0.2).
+SPEEDUP_RUNS = 3
+
+
+def speedup_summary(times: Sequence[tuple[float, float]]) -> dict[str, float]:
+    """The speed-up keys from ``(t_1_worker, t_2_workers)`` per run: the median ratio and its range.
+
+    ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` are the median wall times over the runs.
+    """
+    ratios = [t1 / t2 for t1, t2 in times]
+    return {
+        "sweep6_1_worker_s": float(np.median([t1 for t1, _ in times])),
+        "sweep6_2_workers_s": float(np.median([t2 for _, t2 in times])),
+        "speedup_2_workers": float(np.median(ratios)),
+        "speedup_2_workers_min": float(min(ratios)),
+        "speedup_2_workers_max": float(max(ratios)),
+        "speedup_2_workers_runs": float(len(ratios)),
+    }
+
+
+def bench_sweep(runs: int = SPEEDUP_RUNS) -> dict[str, float]:
+    """configs/paper.yaml end to end (2 workers), and the 1- vs 2-worker speed-up on a 6-job matrix,
+    measured ``runs`` times (the order of the 1- and 2-worker runs alternates, so that a drift in the
+    machine's load does not favour one); see :func:`speedup_summary`."""
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
     from suspbench.runner.run import run_jobs
@@ -155,19 +180,24 @@ def bench_sweep() -> dict[str, float]:
     # is about parallel scaling rather than worker start-up (~2 s to spawn and import)
     long_jobs = expand(load_config(cfg_path, ["optimise.pso.iterations=1000", "optimise.restarts=1"]))
     out = {}
+    times = []
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        run_jobs(long_jobs, os.path.join(tmp, "w2"), workers=2, quiet=True, progress=False)
-        t2 = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        run_jobs(long_jobs, os.path.join(tmp, "w1"), workers=1, quiet=True, progress=False)
-        t1 = time.perf_counter() - t0
-    out["sweep6_1_worker_s"] = t1
-    out["sweep6_2_workers_s"] = t2
-    out["speedup_2_workers"] = t1 / t2
+
+        def timed(workers: int, run: int) -> float:
+            t0 = time.perf_counter()
+            run_jobs(
+                long_jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False
+            )
+            return time.perf_counter() - t0
+
+        for run in range(runs):
+            order = (2, 1) if run % 2 == 0 else (1, 2)
+            t = {w: timed(w, run) for w in order}
+            times.append((t[1], t[2]))
+    out.update(speedup_summary(times))
     return out
 
 
