@@ -38,10 +38,29 @@ def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypa
     monkeypatch.setattr(run, "run_jobs", fake_run_jobs)
     monkeypatch.setattr(bench.time, "perf_counter", lambda: clock[0])
     monkeypatch.chdir(ROOT)
-    out = bench.bench_sweep()
+    notes = []
+    out = bench.bench_sweep(note=notes.append)
+    assert len(notes) == 7 and notes[1] == "speed-up run 1/3: 6 long jobs on 2 workers"
     assert calls == [2, 1, 1, 2, 2, 1]
     assert out["paper_sweep_s"] == 10.0
     assert out["speedup_2_workers"] == pytest.approx(2.0)
     assert (out["speedup_2_workers_min"], out["speedup_2_workers_max"]) == pytest.approx((100 / 60, 2.5))
     assert out["speedup_2_workers_runs"] == bench.SPEEDUP_RUNS == 3
     assert {"sweep6_1_worker_s", "sweep6_2_workers_s"} <= set(out)
+
+
+def test_bench_command_shows_progress_within_a_part(monkeypatch):
+    """``suspbench bench`` says which part runs and, within a long part, each step (on stderr)."""
+    from typer.testing import CliRunner
+
+    from suspbench.cli import app
+
+    def fake_sweep(note):
+        note("step one")
+        return {"speedup_2_workers": 1.9}
+
+    monkeypatch.setitem(bench.BENCHMARKS, "sweep", fake_sweep)
+    r = CliRunner().invoke(app, ["bench", "--only", "sweep", "--json"])
+    assert r.exit_code == 0, r.output
+    assert r.stderr.splitlines() == ["[1/1] sweep ...", "      step one ..."]
+    assert '"speedup_2_workers": 1.9' in r.stdout

@@ -166,10 +166,11 @@ def speedup_summary(times: Sequence[tuple[float, float]]) -> dict[str, float]:
     }
 
 
-def bench_sweep(runs: int = SPEEDUP_RUNS) -> dict[str, float]:
+def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = None) -> dict[str, float]:
     """configs/paper.yaml end to end (2 workers), and the 1- vs 2-worker speed-up on a 6-job matrix,
     measured ``runs`` times (the order of the 1- and 2-worker runs alternates, so that a drift in the
-    machine's load does not favour one); see :func:`speedup_summary`."""
+    machine's load does not favour one); see :func:`speedup_summary`. ``note(text)`` is told each step."""
+    say = note or (lambda text: None)
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
     from suspbench.runner.run import run_jobs
@@ -182,11 +183,13 @@ def bench_sweep(runs: int = SPEEDUP_RUNS) -> dict[str, float]:
     out = {}
     times = []
     with tempfile.TemporaryDirectory() as tmp:
+        say("configs/paper.yaml on 2 workers")
         t0 = time.perf_counter()
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
 
         def timed(workers: int, run: int) -> float:
+            say(f"speed-up run {run + 1}/{runs}: 6 long jobs on {workers} worker{'s' if workers > 1 else ''}")
             t0 = time.perf_counter()
             run_jobs(
                 long_jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False
@@ -240,15 +243,16 @@ TARGETS: dict[str, str] = {
 
 #: part -> function returning its measurements. A new benchmark is one entry here (and a row in the
 #: module docstring); ``--only`` and the ``--json`` keys follow.
-BENCHMARKS: dict[str, Callable[[], dict[str, float]]] = {
-    "spectral": lambda: _spectral_and_grid(),
-    "time": lambda: {"time_evals_per_s": bench_time()},
-    "solve_ivp": lambda: {"solve_ivp_evals_per_s": bench_solve_ivp()},
-    "pso": lambda: {"pso_40x100_s": bench_pso()},
-    "optimum": bench_optimum,
-    "sweep": bench_sweep,
-    "search": lambda: {"search_s": bench_search()},
-    "structures": bench_structures,
+#: Each is called with ``note``, a callable that reports progress within a long part (one line).
+BENCHMARKS: dict[str, Callable[[Callable[[str], None]], dict[str, float]]] = {
+    "spectral": lambda note: _spectral_and_grid(),
+    "time": lambda note: {"time_evals_per_s": bench_time()},
+    "solve_ivp": lambda note: {"solve_ivp_evals_per_s": bench_solve_ivp()},
+    "pso": lambda note: {"pso_40x100_s": bench_pso()},
+    "optimum": lambda note: bench_optimum(),
+    "sweep": lambda note: bench_sweep(note=note),
+    "search": lambda note: {"search_s": bench_search()},
+    "structures": lambda note: bench_structures(),
 }
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
 
@@ -286,11 +290,14 @@ def _spectral_and_grid() -> dict[str, float]:
 
 
 def run_benchmarks(
-    parts: Sequence[str] | None = None, progress: Callable[[str, int, int], None] | None = None
+    parts: Sequence[str] | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, float]:
     """Run the benchmark ``parts`` (default all, in :data:`PARTS` order).
 
-    ``progress(part, i, n)`` is called before part ``i`` of ``n``. Ratios of rates measured in the same
+    ``progress(part, i, n)`` is called before part ``i`` of ``n``; ``note(text)`` by a long part for each
+    of its steps. Ratios of rates measured in the same
     run are added: ``time_over_solve_ivp``, ``spectral_over_time``.
     """
     from suspbench.errors import UsageError
@@ -303,7 +310,7 @@ def run_benchmarks(
     for i, part in enumerate(todo):
         if progress is not None:
             progress(part, i, len(todo))
-        res.update(BENCHMARKS[part]())
+        res.update(BENCHMARKS[part](note or (lambda text: None)))
     if "time_evals_per_s" in res and "solve_ivp_evals_per_s" in res:
         res["time_over_solve_ivp"] = res["time_evals_per_s"] / res["solve_ivp_evals_per_s"]
     if "spectral_evals_per_s" in res and "time_evals_per_s" in res:

@@ -19,7 +19,10 @@ def bench(
     def progress(part: str, i: int, n: int) -> None:
         typer.echo(f"[{i + 1}/{n}] {part} ...", err=True)
 
-    res = run_benchmarks(only or None, progress=progress)
+    def note(text: str) -> None:
+        typer.echo(f"      {text} ...", err=True)
+
+    res = run_benchmarks(only or None, progress=progress, note=note)
     if as_json:
         print_json(res)
         return
