@@ -181,3 +181,18 @@ def test_free_strut_family_warns_and_spring_does_not():
         exp = build_experiment(_cfg({"positive_real": {"degree": 2, "static": "spring"}}))
     assert exp.car.struts[exp.car.tuned[0]].family.static_stiffness == PAPER_VEHICLE.kr
     assert "\n" not in FREE_STRUT_WARNING
+
+
+def test_plan_counts_the_family_and_the_nested_ladder():
+    from suspbench.report.plan import job_evaluations
+
+    one = _cfg({"positive_real": {"degree": 3, "static": "spring"}}, particles=10, iterations=4, restarts=2)
+    nested = _cfg(
+        {"positive_real": {"degree": 3, "static": "spring"}},
+        particles=10,
+        iterations=4,
+        restarts=2,
+        nested=True,
+    )
+    assert job_evaluations(one) == (2 * 10 * 5, 10)  # the family's coordinates are tuned: not 0
+    assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3

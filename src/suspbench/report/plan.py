@@ -114,10 +114,14 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     from suspbench.optimise.job import tuned_names
 
     opt = cfg.optimise
-    d = len(tuned_names(build_experiment(cfg).car, opt.active_bounds))
+    car = build_experiment(cfg).car
+    family = car.struts[car.tuned[0]].family
+    d = len(family.names) if family is not None else len(tuned_names(car, opt.active_bounds))
     if d == 0:
         return 0, 0
     runs = int(getattr(opt, "restarts", 1))  # independent restarts, each polished (a few hundred more)
+    if family is not None and opt.nested:  # the nested ladder solves every lower degree once more
+        runs *= family.degree - family.min_degree + 1
     if opt.method == "pso":
         return runs * opt.pso.particles * (opt.pso.iterations + 1), opt.pso.particles
     batch = opt.de.popsize * d
