@@ -395,7 +395,7 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
                     "degenerate": r.degenerate,
                     "at_bounds": r.at_bounds,
                     "c_r": math.nan,
-                    "gap_to_bound": best_f - f if np.isfinite(best_f) else math.nan,
+                    "gap_to_bound": best_f - f if (np.isfinite(best_f) and r.feasible) else math.nan,
                     "seeds": int(r.seeds),
                     "job_id": r.job_id,
                 }
@@ -476,6 +476,7 @@ def ranking_table(
         *[Column(_term_label(t), "pct") for t in terms],
         Column("degenerate", "text"),
         Column("at bounds", "text"),
+        Column("best network - bound"),
     ]
     rows = []
     order = frame[list(CELL_KEYS)].drop_duplicates()
@@ -510,12 +511,17 @@ def ranking_table(
                 *[r[f"impr_{t}_pct"] for t in terms],
                 short_degenerate(r["degenerate"]) if short else r["degenerate"],
                 r["at_bounds"],
+                r["gap_to_bound"] if r["kind"] == "pr_bound" else None,
             ]
             rows.append(row)
     return Table(title, cols, rows, list(notes or []))
 
 
 RANKING_NOTES = [
+    "best network - bound (PR bound rows): the cell's best feasible network's objective minus the bound's; "
+    ">= 0 when the bound holds (a network-level bound of degree >= 2 contains every network of the class); "
+    "the bound has no element bounds, so a gap is what the class's topologies or Eq. 16's element ranges "
+    "leave out (e.g. the parallel layout's degree-2 optimum wants a 3.5 H inductance, Eq. 16 allows 0.1 H)",
     "objective = Eq. 13, the sum of the RMS ratios to Table 1's passive car on the optimisation road "
     "(lower = better); rank = order within the cell, feasible first",
     "impr. % = (reference - candidate) / reference x 100, positive = better (the paper's sign); per term "

@@ -120,9 +120,15 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
         levels = "; ".join(
             f"{r.label}: {r.objective:.7g}{'' if r.feasible else ' (infeasible)'}" for r in g.itertuples()
         )
+        cls = g[(g["label"] == "PR bound, degree <= 2") & g["gap_to_bound"].notna()]
+        gap = (
+            f"; best network - the class's bound (network, degree <= 2): {cls['gap_to_bound'].iloc[0]:.2g}"
+            if len(cls)
+            else ""
+        )
         out.append(
             f"- {layout}, b = {b:g} kg, {'Eq. 15' if cons == 'paper' else 'no constraints'}, c_r "
-            f"{'tuned' if cr == 'tuned' else '= Table 1'}: best network of the search {best}; {levels}"
+            f"{'tuned' if cr == 'tuned' else '= Table 1'}: best network of the search {best}; {levels}{gap}"
         )
     return out
 
