@@ -36,11 +36,8 @@ def _random_member(fam, rng):
     return {k: (float(10 ** rng.uniform(-3, 0)) * b[k][1] if rng.random() > 0.15 else 0.0) for k in fam.names}
 
 
-@pytest.mark.parametrize("static", [0.0, 22e3])
-@pytest.mark.parametrize("level", ["network", "strut"])
+@pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])
 def test_embedding_keeps_the_admittance(level, static):
-    if static and level == "network":
-        pytest.skip("the static spring is a strut-level option")
     rng = np.random.default_rng(3)
     bad, tried = [], 0
     for n in range(2 if static else 1, 6):  # degrees the bound runs use (<= 4) and one more
