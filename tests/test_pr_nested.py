@@ -193,3 +193,16 @@ def test_plan_counts_the_family_and_the_nested_ladder():
     )
     assert job_evaluations(one) == (2 * 10 * 5, 10)  # the family's coordinates are tuned: not 0
     assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3
+
+
+def test_static_free_is_the_default_and_de_nests_too():
+    free = {"suspension": {"layout": {"positive_real": {"degree": 2, "static": "free"}}}, "evaluate": []}
+    unset = {"suspension": {"layout": {"positive_real": {"degree": 2}}}, "evaluate": []}
+    assert job_id(validate_config(free)) == job_id(validate_config(unset))
+    funs = []
+    for n in (1, 2):
+        spec = {"positive_real": {"degree": n, "static": "spring"}}
+        cfg = _cfg(spec, method="de", de={"popsize": 3, "maxiter": 3}, nested=True, polish=False)
+        _, res, _, _ = optimise(build_experiment(cfg), cfg)
+        funs.append(res.fun)
+    assert res.method == "de" and funs[1] <= funs[0] + 1e-7, funs

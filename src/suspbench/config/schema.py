@@ -325,6 +325,12 @@ class PositiveRealOptions(_Model):
     parametrisation: Literal["factors", "coefficients"] = "factors"
     static: Literal["free", "spring"] | None = None
 
+    @field_validator("static", mode="after")
+    @classmethod
+    def _free_is_the_default(cls, v: str | None) -> str | None:
+        """``free`` is the default: stored as unset, so that it hashes (job ids) as the default does."""
+        return None if v == "free" else v
+
 
 class PositiveRealSpec(_Model):
     """``{positive_real: {degree: n}}``: tune the admittance itself, over all PR functions of degree <= n.
