@@ -20,11 +20,16 @@ from tests import runner_fake_jobs as fake
 SLEEPY = "tests.runner_fake_jobs:sleepy_job"
 
 SCRIPT = """
+import signal
 import sys
 from tests.runner_fake_jobs import make_job
 from suspbench.runner import run_jobs
 
 def main():
+    # Ctrl-C in a terminal reaches a foreground process whose SIGINT is at its default. A suite started
+    # in the background by a non-interactive shell (`cmd &`) inherits SIGINT *ignored*, and an ignored
+    # signal stays ignored across exec: the run would never see the interrupt this test sends.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     out, sleeps = sys.argv[1], [float(x) for x in sys.argv[2].split(",")]
     jobs = [make_job(i, sleep_s=s) for i, s in enumerate(sleeps)]
     s = run_jobs(jobs, out, fn={fn!r}, workers=2, quiet=True)
