@@ -342,22 +342,17 @@ class PositiveRealSpec(_Model):
 
     positive_real: PositiveRealOptions
 
-    def family(self, level: str, static_stiffness: float = 0.0):
-        """The family; ``static_stiffness`` [N/m] is the car's rear spring when ``static: spring``
-        (the builder passes it; 1.0 stands in where only the shape matters, e.g. for names)."""
+    def family(self, level: str):
+        """The family. With ``static: spring`` its static stiffness is a placeholder of 1 N/m (the
+        shape, names and label do not depend on it); the builder puts in the car's rear spring k_r
+        (:func:`suspbench.config.build.build_experiment`)."""
         from suspbench.physics.positive_real import PositiveRealFamily
 
         o = self.positive_real
-        k = (static_stiffness or 1.0) if (level == "strut" and o.static == "spring") else 0.0
+        k = 1.0 if (level == "strut" and o.static == "spring") else 0.0
         return PositiveRealFamily(
             o.degree, level=level, parametrisation=o.parametrisation, static_stiffness=k
         )
-
-    @property
-    def label_suffix(self) -> str:
-        """``_spring`` for the strut family with the static spring kept (a different family, so a
-        different name in the tables), else empty."""
-        return "_spring" if self.positive_real.static == "spring" else ""
 
 
 def _by_type(v: Any) -> str | None:
@@ -607,7 +602,8 @@ class SuspensionConfig(_Model):
         ``positive_real_deg<n>`` for the PR family and ``positive_real_strut_deg<n>`` under a positive-real
         layout (which has no network of its own)."""
         if isinstance(self.layout, PositiveRealSpec):
-            return f"positive_real_strut_deg{self.layout.positive_real.degree}{self.layout.label_suffix}"
+            label = self.layout.family("strut").label  # positive_real_deg<n>[_spring]
+            return "positive_real_strut" + label.removeprefix("positive_real")
         if isinstance(self.network, PositiveRealSpec):
             return self.network.family("network").label
         if isinstance(self.network, str):

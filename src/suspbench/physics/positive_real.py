@@ -454,7 +454,7 @@ class PositiveRealFamily:
     @property
     def _pr(self) -> int:
         """Degree of the searched PR part (the whole Y, or Y - k/s with a static spring)."""
-        return self.degree - (1 if self.static_stiffness else 0)
+        return self.degree - self.min_degree
 
     @property
     def admittance_scale(self) -> float:

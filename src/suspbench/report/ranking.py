@@ -86,6 +86,11 @@ PR_LEVEL_LABELS = {
 }
 
 
+def bound_label(level: str, degree: int | str) -> str:
+    """The reference-row label of a positive-real bound: ``PR bound, degree <= 2`` ..."""
+    return f"{PR_LEVEL_LABELS[level]}, degree <= {degree}"
+
+
 def _pr_level(row: pd.Series, cfg: dict) -> tuple[str | None, int | None]:
     """(``network`` | ``strut``, degree bound n) of a positive-real family job, else (None, None)."""
     fam = row.get("family")
@@ -373,17 +378,17 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
         same &= refs_pr["other"] == cell.other
         net_level = (refs_pr["pr_level"] == "network") & (refs_pr["layout"] == cell.layout)
         net_level &= refs_pr["cr"] == cell.cr
-        prs = refs_pr[same & (net_level | refs_pr["pr_level"].isin(list(PR_LEVEL_LABELS)[1:]))]
+        prs = refs_pr[same & (net_level | (refs_pr["pr_level"] != "network"))]
         for r in prs.sort_values(["pr_level", "pr_degree"]).itertuples(index=False):
             f = float(r.objective)
             deg = "?" if r.pr_degree is None or pd.isna(r.pr_degree) else str(int(r.pr_degree))
-            what = PR_LEVEL_LABELS[r.pr_level]
+            label = bound_label(r.pr_level, deg)
             out.append(
                 {
                     **base,
                     "kind": "pr_bound",
                     "rank": None,
-                    "label": f"{what}, degree <= {deg}",
+                    "label": label,
                     "network": r.network,
                     "degree": r.degree,
                     "objective": f,

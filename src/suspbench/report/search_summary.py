@@ -120,7 +120,7 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
         levels = "; ".join(
             f"{r.label}: {r.objective:.7g}{'' if r.feasible else ' (infeasible)'}" for r in g.itertuples()
         )
-        cls = g[(g["label"] == "PR bound, degree <= 2") & g["gap_to_bound"].notna()]
+        cls = g[(g["label"] == ranking.bound_label("network", 2)) & g["gap_to_bound"].notna()]
         gap = (
             f"; best network - the class's bound (network, degree <= 2): {cls['gap_to_bound'].iloc[0]:.2g}"
             if len(cls)
