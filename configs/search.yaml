@@ -60,12 +60,17 @@ zip:
   # layout x constraints x (the network alone | with c_r tuned as well), each with its optimiser budget.
   # The series layout with c_r tuned and no constraints gets the paper's 40 x 100 swarm and 2 restarts:
   # there a 20 x 40 swarm stopped on the tuned-damper plateau (f = 4.63558) for 6-11 of 65 networks that
-  # DE takes to 4.6300 (SEARCH.md, second route); 40 x 100 x 2 reaches DE's optimum. The budget is not a
-  # cell of the ranking (report/ranking.py).
+  # DE takes to 4.6300 (SEARCH.md, second route); 40 x 100 x 2 reaches DE's optimum.
+  # The series layout with c_r tuned under Eq. 15 profiles c (`optimise.profile`, an inner 1-D search for
+  # every candidate) with 2 restarts: every Eq. 15 term equals passive at Table 1's damper, so the
+  # feasible set is a slab across c about 2 % wide (5 of 40,000 random points feasible), which a plain
+  # swarm never hit (no feasible point in 31 of 32 jobs where DE found one; 40 x 100 x 4 neither).
+  # The budget is not a cell of the ranking (report/ranking.py).
   - suspension.layout: [series, series, series, series, parallel, parallel, parallel, parallel]
     optimise.constraints: [paper, paper, none, none, paper, paper, none, none]
     optimise.bounds.c: [null, [0.1 kN*s/m, 10 kN*s/m], null, [0.1 kN*s/m, 10 kN*s/m],
                         null, [0.1 kN*s/m, 10 kN*s/m], null, [0.1 kN*s/m, 10 kN*s/m]]
     optimise.pso.particles: [20, 20, 20, 40, 20, 20, 20, 20]
     optimise.pso.iterations: [40, 40, 40, 100, 40, 40, 40, 40]
-    optimise.restarts: [1, 1, 1, 2, 1, 1, 1, 1]
+    optimise.restarts: [1, 2, 1, 2, 1, 1, 1, 1]
+    optimise.profile: [null, c, null, null, null, null, null, null]

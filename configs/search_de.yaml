@@ -9,8 +9,10 @@
 #
 # SEARCH.md's section "Second route" lines each network up with its PSO result and says where the two
 # disagree by more than 1e-3 (the size of the differences the ranking discusses).
-# Choices (ours): the parallel layout is left out (no network there beats the best passive strut by
-# PSO, by a margin of 0.26 or more in the objective); the c_r = Table 1 cells are left out (under Eq. 15
+# Choices (ours): the parallel layout without constraints is left out (no network there beats the best
+# passive strut by PSO, by a margin of 0.26 or more in the objective); under Eq. 15 it is in, because
+# there PSO found no feasible point for any network (a claim of infeasibility needs its second route);
+# the c_r = Table 1 cells are left out (under Eq. 15
 # their answer, "none beats passive", has the positive-real bound as its second route, configs/pr_bound.yaml;
 # without Eq. 15 every network loses to the tuned damper by 7.8 %). DE budget: popsize 10 per
 # dimension, 100 generations, tol 0, ~6,000 evaluations per job, and no polish: scipy's polish of a
@@ -51,4 +53,7 @@ structures:
 
 sweep:
   vehicle.b: [308 kg, 30 kg]
-  optimise.constraints: [paper, none]
+
+zip:
+  - suspension.layout: [series, series, parallel]
+    optimise.constraints: [paper, none, paper]

@@ -145,6 +145,7 @@ def test_job_id_known_answer(monkeypatch):
     dump.pop("name")
     assert dump["optimise"].pop("nested") is False  # options added later, at their old behaviour, are
     # left out of the hash (sweep.ID_NEUTRAL_DEFAULTS), so published job ids stay valid
+    assert dump["optimise"].pop("profile") is None
     payload = f"suspbench-physics-{suspbench.PHYSICS_VERSION}\n" + json.dumps(
         dump, sort_keys=True, separators=(",", ":"), ensure_ascii=False
     )

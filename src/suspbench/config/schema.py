@@ -874,6 +874,9 @@ class OptimiseConfig(_Model):
     #: positive-real families only: optimise degree n - 1 first (recursively) and seed degree n's first
     #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
     nested: bool = False
+    #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
+    #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
+    profile: str | None = None
     pso: PSOConfig = Field(default_factory=PSOConfig)
     de: DEConfig = Field(default_factory=DEConfig)
     bounds: Annotated[
@@ -965,6 +968,13 @@ class OptimiseConfig(_Model):
 
     @model_validator(mode="after")
     def _default_scaling(self) -> OptimiseConfig:
+        if self.profile is not None:
+            if not _ELEMENT_NAME.match(self.profile):
+                fail("a tuned element name such as c or R1", subpath="profile", value=self.profile)
+            if self.method != "pso":
+                fail(
+                    "optimise.method: pso (DE searches the full space)", subpath="profile", value=self.profile
+                )
         full = {name: "log" for name, b in self.bounds.items() if b is not None}
         full.update(self.scaling)
         object.__setattr__(self, "scaling", full)

@@ -59,6 +59,7 @@ def resolved_dict(cfg: Config) -> dict[str, Any]:
 #: out of the hashed config, so a job's id (and the resumable results) do not change when one is added
 ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
     ("optimise.nested", False),
+    ("optimise.profile", None),
     ("suspension.layout.positive_real.static", None),
     ("suspension.network.positive_real.static", None),
 )

@@ -330,4 +330,10 @@ class OptimiseResult:
                 f"; nested: run 1 seeded with the degree-{nested['degree']} optimum"
                 f" f = {nested['objective']:.8g}"
             )
+        prof = (self.settings or {}).get("profile")
+        if prof:
+            note += (
+                f"; {prof['coordinate']} profiled by an inner 1-D search"
+                f" ({prof['evaluations_per_candidate']} evaluations per candidate)"
+            )
         return note

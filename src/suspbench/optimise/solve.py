@@ -26,8 +26,10 @@ from typing import Any
 
 import numpy as np
 
+from suspbench.errors import ConfigError
 from suspbench.optimise.polish import polish
-from suspbench.optimise.result import BatchFun, OptimiseResult, deb_argbest, history_record
+from suspbench.optimise.profile import Profile
+from suspbench.optimise.result import BatchFun, OptimiseResult, deb_argbest, history_record, sanitise
 from suspbench.optimise.space import SearchSpace
 
 __all__ = ["restart_seeds", "solve"]
@@ -77,6 +79,47 @@ def _polish_pso(fun: BatchFun, space: SearchSpace, run: OptimiseResult, method: 
     return run
 
 
+def _profile(fun: BatchFun, space: SearchSpace, settings: Any, constraint_fn: BatchFun | None):
+    """The :class:`~suspbench.optimise.profile.Profile` of ``settings.profile`` (a name), or None."""
+    name = getattr(settings, "profile", None)
+    if name is None or (space.dim == 1 and tuple(space.names or ()) == (name,)):
+        return None  # nothing to profile, or the whole search is that coordinate (e.g. the tuned damper)
+    names = tuple(space.names or ())
+    if name not in names:
+        raise ConfigError("optimise.profile", name, f"one of the tuned coordinates ({', '.join(names)})")
+    if settings.method != "pso":
+        raise ConfigError(
+            "optimise.profile", name, "optimise.method: pso (DE stays in the full space: the second route)"
+        )
+    return Profile(fun, space, names.index(name), constraint_fn=constraint_fn)
+
+
+def _unprofile(prof: Profile, fun: BatchFun, space: SearchSpace, run: OptimiseResult) -> OptimiseResult:
+    """A run over the profiled space, put back into the full space: the inner optimum of its best point,
+    its evaluations counted as the inner search's (``prof.cost`` per candidate), its history likewise."""
+    x = prof.full(run.x)
+    extra = prof.constraint_fn(x[None, :]) if prof.constraint_fn is not None else None
+    obj, viol, _ = sanitise(fun(x[None, :]), 1, extra)
+    run.x, run.unit_x = x, space.to_unit(x)
+    run.fun, run.violation = float(obj[0]), float(viol[0])
+    run.feasible = bool(run.violation <= 0.0)
+    run.at_bounds = space.at_bounds(x)
+    run.evaluations = run.evaluations * prof.cost + 1
+    run.history = [{**h, "evaluations": h["evaluations"] * prof.cost} for h in run.history]
+    run.settings = {
+        **run.settings,
+        "profile": {
+            "coordinate": prof.name,
+            "coarse": prof.coarse,
+            "iterations": prof.iterations,
+            "evaluations_per_candidate": prof.cost,
+        },
+    }
+    # the counts of the inner search (the swarm saw only each line's best)
+    run.n_invalid, run.n_infeasible = prof.take_counts()
+    return run
+
+
 def solve(
     fun: BatchFun,
     space: SearchSpace,
@@ -112,6 +155,8 @@ def solve(
     from suspbench.optimise.pso import minimise
 
     t0 = time.perf_counter()
+    prof = _profile(fun, space, settings, constraint_fn)
+    run_fun, run_space = (prof, prof.reduced) if prof is not None else (fun, space)
     runs: list[OptimiseResult] = []
     for k, ss in enumerate(restart_seeds(settings.seed, settings.restarts)):
 
@@ -119,9 +164,13 @@ def solve(
             return callback({**rec, "restart": k}) if callback is not None else None
 
         kw = {"callback": cb if callback is not None else None, "constraint_fn": constraint_fn}
-        kw["x0"] = x0 if k == 0 else None
+        if prof is not None:  # the profiled function adds constraint_fn itself
+            kw["constraint_fn"] = None
+        kw["x0"] = None if k > 0 or x0 is None else x0 if prof is None else prof.reduce(x0)
         if settings.method == "pso":
-            run = minimise(fun, space, seed=ss, **kw, **settings.pso.model_dump())
+            run = minimise(run_fun, run_space, seed=ss, **kw, **settings.pso.model_dump())
+            if prof is not None:
+                run = _unprofile(prof, fun, space, run)
             if settings.polish:
                 run = _polish_pso(fun, space, run, settings.polish_method)
         else:

@@ -174,6 +174,20 @@ class SearchSpace:
         """Per-parameter width of the unit band that maps to exactly 0 (0 where not applicable)."""
         return self._zero_width
 
+    def subspace(self, keep: ArrayLike) -> SearchSpace:
+        """The space of the coordinates ``keep`` (indices, in that order), each with its own bounds,
+        scaling, decades and zero width (so their unit coordinates are the same as here)."""
+        keep = np.asarray(keep, dtype=int)
+        dec = np.where(np.isnan(self._decades), 4.0, self._decades)
+        return SearchSpace(
+            self._lower[keep],
+            self._upper[keep],
+            [self._scaling[i] for i in keep],
+            decades=dec[keep],
+            zero_width=np.where(self._kind == _LOG0, self._zero_width, 0.05)[keep],
+            names=None if self._names is None else [self._names[i] for i in keep],
+        )
+
     def __repr__(self) -> str:
         parts = []
         for i in range(self.dim):

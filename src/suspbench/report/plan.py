@@ -112,6 +112,7 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     """(objective evaluations at most, points per batch) of one job's resolved config."""
     from suspbench.config.build import build_experiment
     from suspbench.optimise.job import tuned_names
+    from suspbench.optimise.profile import DEFAULT_COST
 
     opt = cfg.optimise
     car = build_experiment(cfg).car
@@ -123,7 +124,8 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     if family is not None and opt.nested:  # the nested ladder solves every lower degree once more
         runs *= family.degree - family.min_degree + 1
     if opt.method == "pso":
-        return runs * opt.pso.particles * (opt.pso.iterations + 1), opt.pso.particles
+        per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
+        return runs * opt.pso.particles * (opt.pso.iterations + 1) * per, opt.pso.particles
     batch = opt.de.popsize * d
     return runs * batch * (opt.de.maxiter + 1), batch
 

@@ -59,7 +59,14 @@ def _is_seed(path: str) -> bool:
 
 
 #: optimiser budget settings: how hard a cell was searched, not what was searched (not a cell key)
-BUDGET_PATHS = ("optimise.pso.", "optimise.de.", "optimise.restarts", "optimise.polish", "optimise.nested")
+BUDGET_PATHS = (
+    "optimise.pso.",
+    "optimise.de.",
+    "optimise.restarts",
+    "optimise.polish",
+    "optimise.nested",
+    "optimise.profile",
+)
 
 
 def _is_budget(path: str) -> bool:
