@@ -15,9 +15,9 @@
 # the c_r = Table 1 cells are left out (under Eq. 15
 # their answer, "none beats passive", has the positive-real bound as its second route, configs/pr_bound.yaml;
 # without Eq. 15 every network loses to the tuned damper by 7.8 %). DE budget: popsize 10 per
-# dimension, 100 generations, tol 0, ~6,000 evaluations per job, and no polish: scipy's polish of a
-# constrained problem is trust-constr on single points (up to 40 s a job here), and the comparison is
-# at 1e-3, well above what 100 generations leave.
+# dimension, 100 generations, tol 0, ~6,000 evaluations per job (the series Eq. 15 cell: see the zip),
+# and no polish: scipy's polish of a constrained problem is trust-constr on single points (up to 40 s a
+# job here), and the comparison is at 1e-3, well above what 100 generations leave.
 name: search_de
 
 vehicle: paper
@@ -55,5 +55,10 @@ sweep:
   vehicle.b: [308 kg, 30 kg]
 
 zip:
+  # the series Eq. 15 cell at 20 x d per generation and 300 generations (~36,000 evaluations): at the
+  # budget below, DE stopped next to the passive plateau (f ~ 5.0) for most networks that the profiled
+  # PSO takes to f ~ 4.972 (measured: 82 of 112 networks lower by PSO by more than 1e-3)
   - suspension.layout: [series, series, parallel]
     optimise.constraints: [paper, none, paper]
+    optimise.de.popsize: [20, 10, 10]
+    optimise.de.maxiter: [300, 100, 100]

@@ -120,7 +120,11 @@ def test_committed_report_matches_committed_results(monkeypatch):
     monkeypatch.chdir(ROOT)
     assert (ROOT / "results" / "paper" / "jobs.parquet").exists(), "run make reproduce and commit results/"
     text = reproduction.build_report(
-        "results/paper", "results/paper_de", "results/search", "results/search_de", "results/pr_bound"
+        "results/paper",
+        "results/paper_de",
+        "results/search",
+        "results/search_de",
+        ["results/pr_bound", "results/pr_bound_seeds"],
     )
     assert text == (ROOT / "REPRODUCTION.md").read_text(encoding="utf-8")
     assert "## The ranking question over the whole class (SEARCH.md)" in text

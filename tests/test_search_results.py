@@ -95,7 +95,11 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
 
     committed = (ROOT / "SEARCH.md").read_text(encoding="utf-8")
     cross = "results/search_de" if (SEARCH_DE / "jobs.parquet").exists() else None
-    bound = "results/pr_bound" if (ROOT / "results" / "pr_bound" / "jobs.parquet").exists() else None
+    bound = [
+        f"results/{d}"
+        for d in ("pr_bound", "pr_bound_seeds")
+        if (ROOT / "results" / d / "jobs.parquet").exists()
+    ] or None
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:

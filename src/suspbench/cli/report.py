@@ -228,14 +228,17 @@ def reproduction_cmd(
         Path | None, typer.Option(help="The search's second route (configs/search_de.yaml).")
     ] = None,
     search_bound: Annotated[
-        Path | None, typer.Option(help="The positive-real bound (configs/pr_bound.yaml).")
+        list[Path] | None,
+        typer.Option(
+            help="The positive-real bound (configs/pr_bound.yaml); repeat it for runs with other seeds."
+        ),
     ] = None,
 ) -> None:
     """Write REPRODUCTION.md: paper tables vs ours, interpretations, and a verdict per claim."""
     from suspbench.report import reproduction
 
     check_output_file(out)
-    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck, search_bound)
+    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck, search_bound or None)
     out.write_text(text, encoding="utf-8")
     typer.echo(str(out))
 
@@ -256,11 +259,14 @@ def search_cmd(
         typer.Option(help="Results of the second route on the same networks (configs/search_de.yaml)."),
     ] = None,
     bound: Annotated[
-        Path | None,
-        typer.Option(help="Results of the positive-real bound (configs/pr_bound.yaml): reference rows."),
+        list[Path] | None,
+        typer.Option(
+            help="Results of the positive-real bound (configs/pr_bound.yaml): reference rows. Repeat it "
+            "for runs with other seeds (configs/pr_bound_seeds.yaml)."
+        ),
     ] = None,
 ) -> None:
     """Write SEARCH.md: the structure search's counts, top rows per cell and the paper's networks' ranks."""
     from suspbench.report import search
 
-    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck, bound)))
+    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck, bound or None)))

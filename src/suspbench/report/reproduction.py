@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import math
 import string
+from collections.abc import Sequence
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -356,7 +357,7 @@ def build_report(
     crosscheck: str | Path | None = None,
     search: str | Path | None = None,
     search_crosscheck: str | Path | None = None,
-    search_bound: str | Path | None = None,
+    search_bound: str | Path | Sequence[str | Path] | None = None,
 ) -> str:
     """The text of REPRODUCTION.md for a results directory (and an optional cross-check run).
 
@@ -379,7 +380,16 @@ def build_report(
         + (f" --crosscheck {crosscheck}" if crosscheck else "")
         + (f" --search {search}" if search else "")
         + (f" --search-crosscheck {search_crosscheck}" if search_crosscheck else "")
-        + (f" --search-bound {search_bound}" if search_bound else "")
+        + "".join(
+            f" --search-bound {b}"
+            for b in (
+                []
+                if not search_bound
+                else [search_bound]
+                if isinstance(search_bound, str | Path)
+                else search_bound
+            )
+        )
         + "` from the results and the paper's published "
         "tables; do not edit by hand. Regenerate it after a new run (`make reproduce`).",
         "",

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -191,14 +192,20 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
     ]
 
 
-def with_bound(res: results.Results, bound_dir: str | Path) -> results.Results:
+def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path]) -> results.Results:
     """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
     that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
 
     Only the bound's positive-real jobs are taken (network level: the cells of their layout; whole strut:
     every cell of their b and constraints); sweep columns the search does not have are dropped (the
-    bound's degree is read from its config).
+    bound's degree is read from its config). Several directories (e.g. the bound and its runs with
+    other seeds, ``configs/pr_bound_seeds.yaml``) are added one after the other; the ranking keeps the
+    best run of each bound and counts its seeds.
     """
+    if not isinstance(bound_dir, str | Path):
+        for d in bound_dir:
+            res = with_bound(res, d)
+        return res
     other = results.load_results(bound_dir)
     jobs = other.done
     jobs = jobs[jobs["family"].isin(list(ranking.PR_FAMILIES))] if "family" in jobs else jobs.iloc[0:0]
@@ -218,12 +225,72 @@ def with_bound(res: results.Results, bound_dir: str | Path) -> results.Results:
     )
 
 
+#: a bound counts as reached reliably when its runs from different seeds end within this of each other
+SEED_TOL = 1e-4
+
+
+def bound_seed_table(res: results.Results) -> Table | None:
+    """Per positive-real bound run from more than one seed: each seed's objective and the spread.
+
+    One row per (level, layout, b, constraints, degree); ``reached`` says whether every seed ended
+    within :data:`SEED_TOL` of the best (every seed feasible, or every seed infeasible). None when no
+    bound has more than one seed.
+    """
+    jobs = ranking.job_frame(res)
+    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    if jobs.empty:
+        return None
+    keys = ["pr_level", "layout", "b", "constraints", "pr_degree"]
+    rows = []
+    for key, g in jobs.groupby(keys, sort=True, dropna=False):
+        if g["seed"].nunique() < 2:
+            continue
+        g = g.sort_values("seed")
+        feas = g["feasible"].astype(bool)
+        f = g["objective"].astype(float)
+        spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
+        level, layout, b, cons, deg = key
+        rows.append(
+            [
+                ranking.bound_label(level, int(deg)),
+                layout if level == "network" else "whole strut",
+                float(b),
+                _cons(cons),
+                ", ".join(
+                    f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
+                    for sd, v, ok in zip(g["seed"], f, feas, strict=True)
+                ),
+                float(f[feas].min()) if feas.any() else math.nan,
+                spread,
+                "yes" if spread <= SEED_TOL else "no",
+            ]
+        )
+    if not rows:
+        return None
+    cols = [
+        Column("bound", "text"),
+        Column("layout", "text"),
+        Column("b kg"),
+        Column("constraints", "text"),
+        Column("objective per seed", "text"),
+        Column("best"),
+        Column("spread"),
+        Column(f"reached (spread <= {SEED_TOL:g})", "text"),
+    ]
+    notes = [
+        "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
+        "question is whether a user with another seed gets the same bound",
+        "spread = worst minus best seed (inf when some seeds are feasible and some not)",
+    ]
+    return Table("The positive-real bound from several seeds", cols, rows, notes)
+
+
 def build_search_report(
     results_dir: str | Path,
     top: int = TOP,
     figure: str | None = None,
     crosscheck: str | Path | None = None,
-    bound: str | Path | None = None,
+    bound: str | Path | Sequence[str | Path] | None = None,
 ) -> str:
     """The text of SEARCH.md for the results of ``configs/search.yaml`` (or any structure search).
 
@@ -246,9 +313,9 @@ def build_search_report(
             "## Second route: the same networks by differential evolution",
             "",
             "The counts above are PSO's. A count or a ranking is published only where a second optimiser "
-            "agrees: `configs/search_de.yaml` re-optimises the cells where networks beat the best passive "
-            "strut (series layout, c_r tuned with the network, both inertances, with and without Eq. 15) by "
-            "scipy's differential evolution (no local polish), on the same objective and evaluator.",
+            "agrees: `configs/search_de.yaml` re-optimises the cells below (those where networks beat the "
+            "best passive strut, and those where PSO found no feasible network) by scipy's differential "
+            "evolution (no local polish), on the same objective and evaluator.",
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label} "
@@ -302,6 +369,20 @@ def build_search_report(
                 t = ranking.ranking_table(ranking.cell_rows(frame, c), c.title, top=top, short=True)
                 out += [f"#### {c.title}", "", _md(t)]
     out += second
+    seeds_t = bound_seed_table(res) if bound is not None else None
+    if seeds_t is not None:
+        out += [
+            "## Is the positive-real bound reached from any seed?",
+            "",
+            "A bound is a bound only as far as the optimiser reaches it. The strut-level bound's jobs are "
+            "run again from other seeds (`configs/pr_bound_seeds.yaml`); the ranking's reference rows "
+            "above are the best seed of each.",
+            "",
+            _md(seeds_t),
+            "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
+            "`configs/pr_bound_seeds.yaml`), then `make search`.",
+            "",
+        ]
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
         out += ["## Where the paper's six networks rank", "", _md(paper_t)]
@@ -404,7 +485,7 @@ def write_search_report(
     top: int = TOP,
     figure: bool = True,
     crosscheck: str | Path | None = None,
-    bound: str | Path | None = None,
+    bound: str | Path | Sequence[str | Path] | None = None,
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
     results_dir, out = Path(results_dir), Path(out)

@@ -106,11 +106,13 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         (
             "the ranking is NOT settled (more than 10 % of its networks disagree) in: "
             + "; ".join(unsettled)
-            + ". There only the 'both' count is a result (a lower bound), and the order of networks is not"
+            + ". There only the 'both' count is a result (a lower bound), and the order of networks is "
+            "not one"
             if unsettled
             else "every cell settled: at most 10 % of its networks disagree"
         ),
-        f"PSO = configs/search.yaml (PSO + its polish); {label} = the second route on the same networks "
+        f"PSO = configs/search.yaml (PSO + its polish, c profiled where its optimality note says so); "
+        f"{label} = the second route on the same networks "
         "(scipy differential evolution, no polish), same objective and evaluator",
         "beat damper = feasible and below the best passive strut of its own route by more than "
         f"{ranking.BEAT_TOL:g}; 'both' counts networks that beat it by both routes",

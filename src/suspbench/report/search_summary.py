@@ -10,6 +10,7 @@ paper's improvements shrink to against the tuned damper.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import pandas as pd
@@ -136,7 +137,7 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
 def reproduction_section(
     search_dir: str | Path,
     crosscheck: str | Path | None = None,
-    bound: str | Path | None = None,
+    bound: str | Path | Sequence[str | Path] | None = None,
     paper_run: results.Results | None = None,
 ) -> list[str]:
     """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``
