@@ -77,8 +77,15 @@ def test_de_agrees_that_networks_beat_the_best_damper(frame):
     for constraints in ("paper", "none"):
         for b in (308.0, 30.0):
             sel = both[(both["b"] == b) & (both["constraints"] == constraints) & (both["kind"] == "network")]
-            assert len(sel) == 65
-            assert (sel["beats_damper"] & sel["beats_damper_2"]).sum() >= 1, (constraints, b)
+            series = sel[sel["layout"] == "series"]
+            assert len(series) == 65
+            assert (series["beats_damper"] & series["beats_damper_2"]).sum() >= 1, (constraints, b)
+            if (
+                constraints == "paper"
+            ):  # the parallel layout under Eq. 15: no feasible network by either route
+                par = sel[sel["layout"] == "parallel"]
+                assert len(par) == 65
+                assert not par["feasible"].astype(bool).any() and not par["feasible_2"].astype(bool).any()
 
 
 def _strip(text: str) -> str:
