@@ -39,6 +39,8 @@ reproduce: $(STAMP)
 search: $(STAMP)
 	$(BIN)/suspbench optimise configs/search.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_de.yaml --workers 2 --quiet
+	$(BIN)/suspbench optimise configs/search_recheck.yaml --workers 2 --quiet
+	$(BIN)/suspbench optimise configs/search_de_recheck.yaml --workers 2 --quiet
 	$(BIN)/suspbench report search results/search --crosscheck results/search_de --bound results/pr_bound --bound results/pr_bound_seeds --out SEARCH.md
 
 bound: $(STAMP)   # the positive-real bound (results/pr_bound and its other seeds, read by `make search`)
