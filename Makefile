@@ -34,14 +34,14 @@ bench: $(STAMP)
 reproduce: $(STAMP)
 	$(BIN)/suspbench optimise configs/paper.yaml --workers 2
 	$(BIN)/suspbench optimise configs/paper_de.yaml --workers 2 --quiet
-	$(BIN)/suspbench report reproduction results/paper --crosscheck results/paper_de --search results/search --search-crosscheck results/search_de --search-bound results/pr_bound --search-bound results/pr_bound_seeds --out REPRODUCTION.md
+	$(BIN)/suspbench report reproduction results/paper --crosscheck results/paper_de --search results/search --search-recheck results/search_recheck --search-crosscheck results/search_de --search-crosscheck results/search_de_recheck --search-bound results/pr_bound --search-bound results/pr_bound_seeds --out REPRODUCTION.md
 
 search: $(STAMP)
 	$(BIN)/suspbench optimise configs/search.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_de.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_recheck.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_de_recheck.yaml --workers 2 --quiet
-	$(BIN)/suspbench report search results/search --crosscheck results/search_de --bound results/pr_bound --bound results/pr_bound_seeds --out SEARCH.md
+	$(BIN)/suspbench report search results/search --recheck results/search_recheck --crosscheck results/search_de --crosscheck results/search_de_recheck --bound results/pr_bound --bound results/pr_bound_seeds --out SEARCH.md
 
 bound: $(STAMP)   # the positive-real bound (results/pr_bound and its other seeds, read by `make search`)
 	$(BIN)/suspbench optimise configs/pr_bound.yaml --workers 2 --quiet

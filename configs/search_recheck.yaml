@@ -1,17 +1,19 @@
 # A second look at the networks on which the two routes of the structure search disagree (issue 13), in
 # the cell where they disagree most: series layout, Eq. 15, c_r tuned with the network. Same problem as
-# configs/search.yaml there, from a new seed and at a larger budget; the jobs go into the same results
-# (results/search/) and the ranking keeps each network's best run (report/ranking.py), so this can only
-# lower an objective that is too high. The list: every network of that cell that the crosscheck counted
-# as a disagreement (both feasible with |f DE - f PSO| > 1e-3, or feasible by one route only) after the
-# first pass, i.e. in the results of configs/search.yaml and configs/search_de.yaml at commit 37b1d3f:
+# configs/search.yaml there, from a new seed and at a larger budget (results/search_recheck/). The report
+# merges it with results/search/ (`--recheck` / `--crosscheck`) and the ranking keeps each network's best
+# run (report/ranking.py), so this can only lower an objective that is too high. The list: every
+# network of that cell that the crosscheck counts as a disagreement (both feasible with
+# |f DE - f PSO| > 1e-3, or feasible by one route only) in the results of configs/search.yaml and
+# configs/search_de.yaml alone (the first pass; committed at 4d13472; tests/test_search_results.py
+# checks that the list below is still that one):
 #
-#   python -c "from suspbench.report import ranking, results; from suspbench.report.search_crosscheck \
-#     import crosscheck_frame; ..."      (the selection is written out below; 63 jobs)
+#   python -c "from suspbench.report.search_crosscheck import disagreeing; \
+#              print(disagreeing('results/search', 'results/search_de'))"      # 63 (b, network) pairs
 #
 #   make search        # runs configs/search.yaml, search_de.yaml, then these two rechecks, then SEARCH.md
 # PSO: 3 restarts of the profiled 20 x 40 swarm (the first pass: 2).
-name: search
+name: search_recheck
 
 vehicle: paper
 

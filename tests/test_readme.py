@@ -59,7 +59,16 @@ def scratch(tmp_path_factory):
             shutil.copytree(ROOT / sub, d / sub)
     (d / "src").mkdir()
     (d / "src" / "suspbench").symlink_to(ROOT / "src" / "suspbench")
-    for name in ("paper", "paper_de", "search", "search_de", "pr_bound", "pr_bound_seeds"):
+    for name in (
+        "paper",
+        "paper_de",
+        "search",
+        "search_de",
+        "search_recheck",
+        "search_de_recheck",
+        "pr_bound",
+        "pr_bound_seeds",
+    ):
         if (ROOT / "results" / name).is_dir():
             shutil.copytree(
                 ROOT / "results" / name, d / "results" / name, ignore=shutil.ignore_patterns("parts")

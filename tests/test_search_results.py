@@ -101,7 +101,12 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     from suspbench.report.search import build_search_report
 
     committed = (ROOT / "SEARCH.md").read_text(encoding="utf-8")
-    cross = "results/search_de" if (SEARCH_DE / "jobs.parquet").exists() else None
+    cross = [
+        f"results/{d}"
+        for d in ("search_de", "search_de_recheck")
+        if (ROOT / "results" / d / "jobs.parquet").exists()
+    ] or None
+    recheck = [d for d in ("results/search_recheck",) if (ROOT / d / "jobs.parquet").exists()]
     bound = [
         f"results/{d}"
         for d in ("pr_bound", "pr_bound_seeds")
@@ -111,7 +116,11 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     os.chdir(ROOT)
     try:
         text = build_search_report(
-            "results/search", figure="results/search/ranking.png", crosscheck=cross, bound=bound
+            "results/search",
+            figure="results/search/ranking.png",
+            crosscheck=cross,
+            bound=bound,
+            recheck=recheck,
         )
     finally:
         os.chdir(cwd)
@@ -181,3 +190,41 @@ def test_search_section_opening_follows_the_paper_run():
     assert lines[2].startswith(f"Claims A1 and S4.x rank six hand-picked networks, and {clause}. ")
     assert "(65 networks;" in lines[2]  # the search's own count
     assert S.reproduction_section(SEARCH)[2].startswith("Claims A1 and S4.x rank six hand-picked networks. ")
+
+
+@pytest.mark.skipif(not (SEARCH_DE / "jobs.parquet").exists(), reason="results/search_de not committed")
+def test_recheck_configs_list_the_first_pass_disagreements():
+    """configs/search_recheck.yaml and search_de_recheck.yaml re-run exactly the networks on which the
+    first pass's routes disagree (search_crosscheck.disagreeing), with the same problem as the first pass."""
+    import os
+
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand_jobs
+    from suspbench.report.search_crosscheck import disagreeing
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        wanted = disagreeing("results/search", "results/search_de")
+    finally:
+        os.chdir(cwd)
+    assert len(wanted) > 0
+    for name in ("search_recheck", "search_de_recheck"):
+        jobs = expand_jobs(load_config(ROOT / "configs" / f"{name}.yaml"))
+        got = [
+            (float(j["config"]["vehicle"]["b"]), j["config"]["suspension"]["network"]["name"]) for j in jobs
+        ]
+        assert got == wanted, name
+        opt = jobs[0]["config"]["optimise"]
+        assert opt["constraints"] == "paper" and "c" in opt["bounds"] and opt["seed"] == 1
+
+
+def test_merged_results_keep_every_row_and_the_first_path():
+    recheck = ROOT / "results" / "search_recheck"
+    if not (recheck / "jobs.parquet").exists():
+        pytest.skip("results/search_recheck not committed")
+    a, b = results.load_results(SEARCH), results.load_results(recheck)
+    m = results.load_merged([SEARCH, recheck])
+    assert m.path == a.path and len(m.jobs) == len(a.jobs) + len(b.jobs)
+    assert len(m.metrics) == len(a.metrics) + len(b.metrics)
+    assert set(b.jobs["job_id"]).isdisjoint(a.jobs["job_id"])  # new seed: new jobs, none replaced

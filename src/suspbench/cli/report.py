@@ -225,7 +225,12 @@ def reproduction_cmd(
         ),
     ] = None,
     search_crosscheck: Annotated[
-        Path | None, typer.Option(help="The search's second route (configs/search_de.yaml).")
+        list[Path] | None,
+        typer.Option(help="The search's second route (configs/search_de.yaml); repeatable (its recheck)."),
+    ] = None,
+    search_recheck: Annotated[
+        list[Path] | None,
+        typer.Option(help="More runs of the search (configs/search_recheck.yaml); repeatable."),
     ] = None,
     search_bound: Annotated[
         list[Path] | None,
@@ -238,7 +243,9 @@ def reproduction_cmd(
     from suspbench.report import reproduction
 
     check_output_file(out)
-    text = reproduction.build_report(results_dir, crosscheck, search, search_crosscheck, search_bound or None)
+    text = reproduction.build_report(
+        results_dir, crosscheck, search, search_crosscheck or None, search_bound or None, search_recheck or ()
+    )
     out.write_text(text, encoding="utf-8")
     typer.echo(str(out))
 
@@ -255,8 +262,18 @@ def search_cmd(
         bool, typer.Option(help="Also write <results_dir>/ranking.png and link it (needs the plot extra).")
     ] = True,
     crosscheck: Annotated[
-        Path | None,
-        typer.Option(help="Results of the second route on the same networks (configs/search_de.yaml)."),
+        list[Path] | None,
+        typer.Option(
+            help="Results of the second route on the same networks (configs/search_de.yaml); repeat it "
+            "for its recheck (configs/search_de_recheck.yaml)."
+        ),
+    ] = None,
+    recheck: Annotated[
+        list[Path] | None,
+        typer.Option(
+            help="More runs of the same search (configs/search_recheck.yaml): each network keeps its best "
+            "run. Repeatable."
+        ),
     ] = None,
     bound: Annotated[
         list[Path] | None,
@@ -269,4 +286,10 @@ def search_cmd(
     """Write SEARCH.md: the structure search's counts, top rows per cell and the paper's networks' ranks."""
     from suspbench.report import search
 
-    typer.echo(str(search.write_search_report(results_dir, out, top, figure, crosscheck, bound or None)))
+    typer.echo(
+        str(
+            search.write_search_report(
+                results_dir, out, top, figure, crosscheck or None, bound or None, recheck or ()
+            )
+        )
+    )

@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -100,6 +101,23 @@ def load_results(path: str | Path) -> Results:
             raise ResultsError(str(f), ",".join(missing), f"columns {', '.join(REQUIRED[name])}")
         frames[name] = df
     return Results(path=path, **frames)
+
+
+def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
+    """One :class:`Results` from several directories of the same study, e.g. a search and its recheck
+    (``configs/search_recheck.yaml``): their rows one after another, the first directory's path. A
+    single path is :func:`load_results`."""
+    if isinstance(paths, str | Path):
+        return load_results(paths)
+    parts = [load_results(p) for p in paths]
+    if not parts:
+        raise ResultsError("results", "[]", "at least one results directory")
+
+    def cat(name: str) -> pd.DataFrame:
+        frames = [getattr(r, name) for r in parts if len(getattr(r, name))]
+        return pd.concat(frames, ignore_index=True) if frames else getattr(parts[0], name)
+
+    return Results(parts[0].path, cat("jobs"), cat("metrics"), cat("parameters"), cat("history"))
 
 
 def latest_results(root: str | Path = "results") -> Path:

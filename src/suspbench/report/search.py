@@ -289,17 +289,20 @@ def build_search_report(
     results_dir: str | Path,
     top: int = TOP,
     figure: str | None = None,
-    crosscheck: str | Path | None = None,
+    crosscheck: str | Path | Sequence[str | Path] | None = None,
     bound: str | Path | Sequence[str | Path] | None = None,
+    recheck: Sequence[str | Path] = (),
 ) -> str:
     """The text of SEARCH.md for the results of ``configs/search.yaml`` (or any structure search).
 
     ``figure``: the path of the ranking figure (:func:`plot_ranking`) as SEARCH.md should link it;
-    ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``);
-    ``bound``: results of the positive-real bound (``configs/pr_bound.yaml``), shown as reference rows.
+    ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``, and
+    its rechecks); ``bound``: results of the positive-real bound (``configs/pr_bound.yaml``), shown as
+    reference rows; ``recheck``: more runs of the same search (``configs/search_recheck.yaml``), each
+    network keeping its best run.
     """
     label = str(results_dir)
-    res = results.load_results(results_dir)
+    res = results.load_merged([results_dir, *recheck])
     if bound is not None:
         res = with_bound(res, bound)
     frame = ranking.ranking_frame(res)
@@ -308,7 +311,7 @@ def build_search_report(
     if crosscheck is not None:
         from suspbench.report.search_crosscheck import crosscheck_table
 
-        table = crosscheck_table(frame, ranking.ranking_frame(results.load_results(crosscheck)))
+        table = crosscheck_table(frame, ranking.ranking_frame(results.load_merged(crosscheck)))
         second = [
             "## Second route: the same networks by differential evolution",
             "",
@@ -319,7 +322,11 @@ def build_search_report(
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label} "
-            f"--crosscheck {crosscheck} --out SEARCH.md`.",
+            + "".join(
+                f"--crosscheck {c} "
+                for c in ([crosscheck] if isinstance(crosscheck, str | Path) else crosscheck)
+            )
+            + "--out SEARCH.md`.",
             "",
         ]
     out = [
@@ -484,8 +491,9 @@ def write_search_report(
     out: str | Path,
     top: int = TOP,
     figure: bool = True,
-    crosscheck: str | Path | None = None,
+    crosscheck: str | Path | Sequence[str | Path] | None = None,
     bound: str | Path | Sequence[str | Path] | None = None,
+    recheck: Sequence[str | Path] = (),
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
     results_dir, out = Path(results_dir), Path(out)
@@ -493,9 +501,10 @@ def write_search_report(
         raise ResultsError("--out", str(out), "a file in an existing directory")
     link = None
     if figure:
-        png = plot_ranking(ranking.ranking_frame(results.load_results(results_dir)), results_dir / FIGURE)
+        frame = ranking.ranking_frame(results.load_merged([results_dir, *recheck]))
+        png = plot_ranking(frame, results_dir / FIGURE)
         link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    text = build_search_report(results_dir, top, link, crosscheck, bound)
+    text = build_search_report(results_dir, top, link, crosscheck, bound, recheck)
     try:
         out.write_text(text, encoding="utf-8")
     except OSError as err:

@@ -18,7 +18,7 @@ import pandas as pd
 from suspbench.report import ranking
 from suspbench.report.tables import Column, Table
 
-__all__ = ["AGREE_TOL", "crosscheck_frame", "crosscheck_table"]
+__all__ = ["AGREE_TOL", "crosscheck_frame", "crosscheck_table", "disagreeing"]
 
 #: Two routes agree on a network when their objectives differ by at most this (the size of the
 #: differences the ranking discusses, :data:`suspbench.report.ranking.BEAT_TOL`).
@@ -119,3 +119,28 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         f"disagree = both feasible with |f {label} - f PSO| > {AGREE_TOL:g}, or feasible by one route only",
     ]
     return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)
+
+
+def disagreeing(
+    first: str, second: str, layout: str = "series", constraints: str = "paper", cr: str = "tuned"
+):
+    """``[(b, network), ...]``: the networks of the cells (``layout``, ``constraints``, ``cr``) on which the
+    results directories ``first`` (PSO) and ``second`` (DE) disagree, as :func:`crosscheck_table` counts
+    them (both feasible with ``|f DE - f PSO| > AGREE_TOL``, or feasible by one route only); b descending,
+    then network. The list of ``configs/search_recheck.yaml``."""
+    from suspbench.report import results
+
+    both = crosscheck_frame(
+        ranking.ranking_frame(results.load_results(first)),
+        ranking.ranking_frame(results.load_results(second)),
+    )
+    sel = both[
+        (both["kind"] == "network")
+        & (both["layout"] == layout)
+        & (both["constraints"] == constraints)
+        & (both["cr"] == cr)
+    ]
+    feas = sel["feasible"].astype(bool) & sel["feasible_2"].astype(bool)
+    bad = sel[(feas & (sel["delta"].abs() > AGREE_TOL)) | (sel["feasible"] != sel["feasible_2"])]
+    bad = bad.sort_values(["b", "network"], ascending=[False, True])
+    return [(float(b), str(n)) for b, n in zip(bad["b"], bad["network"], strict=True)]

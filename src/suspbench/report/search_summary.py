@@ -139,15 +139,16 @@ def reproduction_section(
     crosscheck: str | Path | None = None,
     bound: str | Path | Sequence[str | Path] | None = None,
     paper_run: results.Results | None = None,
+    recheck: Sequence[str | Path] = (),
 ) -> list[str]:
     """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``
     (with the second route ``crosscheck`` and the positive-real ``bound`` results when given; with the
     paper's run ``paper_run``, the opening says where the ranked networks ended there)."""
     from suspbench.report.search import with_bound
 
-    res = results.load_results(search_dir)
+    res = results.load_merged([search_dir, *recheck])
     frame = ranking.ranking_frame(with_bound(res, bound) if bound else res)
-    other = ranking.ranking_frame(results.load_results(crosscheck)) if crosscheck else None
+    other = ranking.ranking_frame(results.load_merged(crosscheck)) if crosscheck else None
     ranked = ranked_networks()
     clause = ""
     if paper_run is not None:
