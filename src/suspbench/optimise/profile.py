@@ -113,9 +113,10 @@ class Profile:
         names = self.space.names
         return names[self.index] if names is not None else None
 
-    def _units(self, X_rest: NDArray[np.float64], u_k: NDArray[np.float64]) -> NDArray[np.float64]:
-        U = np.empty((X_rest.shape[0], self.space.dim))
-        U[:, self._keep] = self.reduced.to_unit(X_rest)
+    def _units(self, U_rest: NDArray[np.float64], u_k: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Full unit points from the other coordinates' unit values (n, d - 1) and u_k (n,)."""
+        U = np.empty((U_rest.shape[0], self.space.dim))
+        U[:, self._keep] = U_rest
         U[:, self.index] = u_k
         return U
 
@@ -125,11 +126,12 @@ class Profile:
         X_rest = np.atleast_2d(np.asarray(X_rest, dtype=float))
         n = X_rest.shape[0]
         rows = np.arange(n)
+        U_rest = self.reduced.to_unit(X_rest)  # once per search, not once per inner step
 
         def ev(u: NDArray) -> tuple[NDArray, NDArray]:
             """(objective, violation) at the unit coordinates ``u`` (m, n) of the profiled coordinate."""
             m = u.shape[0]
-            X = self.space.to_physical(self._units(np.tile(X_rest, (m, 1)), u.reshape(-1)))
+            X = self.space.to_physical(self._units(np.tile(U_rest, (m, 1)), u.reshape(-1)))
             extra = self.constraint_fn(X) if self.constraint_fn is not None else None
             obj, viol, invalid = sanitise(self.fun(X), m * n, extra)
             self.n_invalid += int(invalid.sum())
@@ -187,4 +189,4 @@ class Profile:
         """The full physical point (d,) of one reduced point (d - 1,): the inner optimum put back."""
         x_rest = np.asarray(x_rest, dtype=float)[None, :]
         _, _, u_k = self.search(x_rest)
-        return self.space.to_physical(self._units(x_rest, u_k))[0]
+        return self.space.to_physical(self._units(self.reduced.to_unit(x_rest), u_k))[0]

@@ -103,13 +103,25 @@ def load_results(path: str | Path) -> Results:
     return Results(path=path, **frames)
 
 
+def as_paths(value: str | Path | Sequence[str | Path] | None) -> list[str | Path]:
+    """One results directory or several as a list (``None`` or empty: ``[]``)."""
+    if not value:
+        return []
+    return [value] if isinstance(value, str | Path) else list(value)
+
+
+def cli_flags(name: str, value: str | Path | Sequence[str | Path] | None) -> str:
+    """`` --name v`` for a value or each of a list: the command line that regenerates a report."""
+    return "".join(f" --{name} {v}" for v in as_paths(value))
+
+
 def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
     """One :class:`Results` from several directories of the same study, e.g. a search and its recheck
     (``configs/search_recheck.yaml``): their rows one after another, the first directory's path. A
     single path is :func:`load_results`."""
     if isinstance(paths, str | Path):
         return load_results(paths)
-    parts = [load_results(p) for p in paths]
+    parts = [load_results(p) for p in as_paths(paths)]
     if not parts:
         raise ResultsError("results", "[]", "at least one results directory")
 

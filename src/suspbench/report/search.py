@@ -203,7 +203,7 @@ def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path
     best run of each bound and counts its seeds.
     """
     if not isinstance(bound_dir, str | Path):
-        for d in bound_dir:
+        for d in results.as_paths(bound_dir):
             res = with_bound(res, d)
         return res
     other = results.load_results(bound_dir)
@@ -321,12 +321,9 @@ def build_search_report(
             "evolution (no local polish), on the same objective and evaluator.",
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",
-            f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label} "
-            + "".join(
-                f"--crosscheck {c} "
-                for c in ([crosscheck] if isinstance(crosscheck, str | Path) else crosscheck)
-            )
-            + "--out SEARCH.md`.",
+            f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label}"
+            + results.cli_flags("crosscheck", crosscheck)
+            + " --out SEARCH.md`.",
             "",
         ]
     out = [

@@ -49,6 +49,13 @@ def _best(nets: pd.DataFrame, suffix: str) -> tuple[str, float]:
     return str(row["network"]), float(row["objective" + suffix])
 
 
+def _disagrees(nets: pd.DataFrame) -> pd.Series:
+    """Per network row of a :func:`crosscheck_frame`: both feasible with ``|delta| > AGREE_TOL``, or
+    feasible by one route only."""
+    feas = nets["feasible"].astype(bool) & nets["feasible_2"].astype(bool)
+    return (feas & (nets["delta"].abs() > AGREE_TOL)) | (nets["feasible"] != nets["feasible_2"])
+
+
 def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE") -> Table | None:
     """Per cell of ``other``: the counts by each route and by both, the best networks and the spread."""
     both = crosscheck_frame(frame, other)
@@ -98,7 +105,7 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
                 ),
                 float(np.median(dev)) if len(dev) else math.nan,
                 float(dev.max()) if len(dev) else math.nan,
-                int((dev > AGREE_TOL).sum() + (nets["feasible"] != nets["feasible_2"]).sum()),
+                int(_disagrees(nets).sum()),
             ]
         )
     unsettled = [r[0] for r in rows if r[-1] > 0.1 * r[1]]
@@ -140,7 +147,5 @@ def disagreeing(
         & (both["constraints"] == constraints)
         & (both["cr"] == cr)
     ]
-    feas = sel["feasible"].astype(bool) & sel["feasible_2"].astype(bool)
-    bad = sel[(feas & (sel["delta"].abs() > AGREE_TOL)) | (sel["feasible"] != sel["feasible_2"])]
-    bad = bad.sort_values(["b", "network"], ascending=[False, True])
+    bad = sel[_disagrees(sel)].sort_values(["b", "network"], ascending=[False, True])
     return [(float(b), str(n)) for b, n in zip(bad["b"], bad["network"], strict=True)]
