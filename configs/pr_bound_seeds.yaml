@@ -1,11 +1,11 @@
 # The strut-level positive-real bound from other seeds (issue 10: "with several seeds, the bound is reached
 # reliably"). The same jobs as the strut rows of configs/pr_bound.yaml (static spring kept, nested, degree
-# 1-4, with and without Eq. 15, PSO 40 x 100 with 8 restarts), run again from seeds 1 and 2; seed 0 is
+# 1-4, with and without Eq. 15, PSO 40 x 100 with 8 restarts), run again from seeds 1 to 4; seed 0 is
 # configs/pr_bound.yaml itself. Only the optimisation road is evaluated (evaluate: []): the question is
 # the optimum, not its time-domain response.
 #
 #   make bound                                            # configs/pr_bound.yaml, then this
-#   suspbench optimise configs/pr_bound_seeds.yaml        # 16 jobs -> results/pr_bound_seeds/
+#   suspbench optimise configs/pr_bound_seeds.yaml        # 32 jobs -> results/pr_bound_seeds/
 #   suspbench report search results/search --bound results/pr_bound --bound results/pr_bound_seeds
 #
 # SEARCH.md's section "Is the positive-real bound reached from any seed?" lines the seeds up; the
@@ -33,6 +33,6 @@ optimise:
 evaluate: []
 
 sweep:
-  optimise.seed: [1, 2]
+  optimise.seed: [1, 2, 3, 4]
   optimise.constraints: [paper, none]
   suspension.layout.positive_real.degree: [1, 2, 3, 4]

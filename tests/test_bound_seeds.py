@@ -39,6 +39,9 @@ def _with_seed(res: results.Results, seed: int, shift: dict[int, float], infeasi
     return replace(res, jobs=pd.concat([jobs, strut], ignore_index=True))
 
 
+RESTARTS, PER_SEED, SPREAD, AT_BEST, REACHED = 4, 5, 7, 8, 9  # columns of bound_seed_table
+
+
 def _rows(table):
     return {(r[0], r[3]): r for r in table.rows}
 
@@ -54,11 +57,14 @@ def test_verdict_follows_the_spread():
     t = bound_seed_table(res)
     rows = _rows(t)
     lab = ranking.bound_label("strut_spring", 2)
-    assert rows[(lab, "Eq. 15")][-1] == "yes"
-    assert rows[(lab, "Eq. 15")][-2] == pytest.approx(0.3 * SEED_TOL, rel=1e-6)
-    assert rows[(ranking.bound_label("strut_spring", 3), "none")][-1] == "no"
+    assert rows[(lab, "Eq. 15")][REACHED] == "yes"
+    assert rows[(lab, "Eq. 15")][SPREAD] == pytest.approx(0.3 * SEED_TOL, rel=1e-6)
+    assert rows[(lab, "Eq. 15")][AT_BEST] == "2 of 2"
+    three = rows[(ranking.bound_label("strut_spring", 3), "none")]
+    assert three[REACHED] == "no" and three[AT_BEST] == "1 of 2"  # seed 1 lies 3 SEED_TOL above seed 0
     four = rows[(ranking.bound_label("strut_spring", 4), "Eq. 15")]
-    assert four[-1] == "no" and np.isinf(four[-2])  # feasible from one seed only: never "reached"
+    assert four[REACHED] == "no" and np.isinf(four[SPREAD])  # feasible from one seed only: never "reached"
+    assert four[AT_BEST] == "1 of 2"  # the one feasible seed is the best; the infeasible one is not counted
     assert (
         all(r[1] == "whole strut" for r in t.rows) and len(t.rows) == 8
     )  # the 8 strut jobs, not the 20 network ones
@@ -67,13 +73,67 @@ def test_verdict_follows_the_spread():
 @pytest.mark.skipif(not (SEEDS / "jobs.parquet").exists(), reason="results/pr_bound_seeds not committed")
 def test_committed_seed_runs_are_the_strut_bound_jobs_of_other_seeds():
     """Each seed run is the strut job of results/pr_bound under another seed: same family, degree and
-    constraints, and the table covers all 8 strut bounds with three seeds each."""
+    constraints, and the table covers all 8 strut bounds with five seeds each."""
     from suspbench.report.search import with_bound
 
     res = with_bound(results.load_results(BOUND), [SEEDS])
     t = bound_seed_table(res)
     assert t is not None and len(t.rows) == 8
     for r in t.rows:
-        assert r[4].count(":") == 3, r  # seeds 0, 1, 2
-        spread_ok = r[-2] <= SEED_TOL
-        assert (r[-1] == "yes") == spread_ok
+        assert r[PER_SEED].count(":") == 5, r  # seeds 0 to 4
+        assert r[RESTARTS] == 8  # the bound's own budget
+        spread_ok = r[SPREAD] <= SEED_TOL
+        assert (r[REACHED] == "yes") == spread_ok
+        assert (r[AT_BEST] == "5 of 5") == spread_ok
+
+
+def test_each_budget_is_a_row_of_its_own():
+    """Runs at another number of restarts (configs/pr_bound_budget.yaml) are not mixed with the bound's
+    own budget: the same bound from two seeds at 24 restarts is a second row, judged on its own seeds."""
+    base = results.load_results(BOUND)
+    res = _with_seed(base, 1, {3: 5 * SEED_TOL})  # at 8 restarts seed 1 misses degree 3 ...
+    strut = base.jobs[base.jobs["family"] == "positive_real_strut"]
+    at24 = [strut.assign(job_id=strut["job_id"] + f"-r24s{sd}", seed=sd, restarts=24) for sd in (0, 1)]
+    jobs = pd.concat([res.jobs, *at24], ignore_index=True)  # ... at 24 both seeds end at seed 0's value
+    t = bound_seed_table(replace(res, jobs=jobs))
+    lab = ranking.bound_label("strut_spring", 3)
+    rows = [r for r in t.rows if r[0] == lab and r[3] == "none"]
+    by_budget = {r[RESTARTS]: r for r in rows}
+    assert sorted(by_budget) == [8, 24]
+    assert by_budget[8][REACHED] == "no" and by_budget[8][AT_BEST] == "1 of 2"
+    assert by_budget[24][REACHED] == "yes" and by_budget[24][AT_BEST] == "2 of 2"
+
+
+BOUND_RUNS = [BOUND, SEEDS, ROOT / "results" / "pr_bound_budget"]
+
+
+def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
+    """Each strut-bound run (every seed and budget: the published bound is the best of them), rebuilt
+    from its committed config and values: the exact evaluator gives the committed objective, Eq. 15 holds
+    term by term where it was imposed, and the frequency-grid evaluator (an independent route) agrees
+    within its discretisation error."""
+    import json
+
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.physics import exact, spectral
+
+    terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+    n = 0
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        res = results.load_results(d)
+        for r in res.done[res.done["family"] == "positive_real_strut"].itertuples():
+            cfg = Config.model_validate(json.loads(r.config_json))
+            exp = build_experiment(cfg)
+            p = res.parameters[res.parameters["job_id"] == r.job_id]
+            car = exp.car.with_values({str(x.element): float(x.value) for x in p.itertuples()})
+            ex, ref = exact.rms(car, exp.road), exact.rms(exp.passive, exp.road)
+            ratios = np.array([float(ex[t][0] / ref[t][0]) for t in terms])
+            grid = spectral.rms_ratio(car, exp.passive, exp.road)
+            ratios_grid = np.array([float(grid[t][0]) for t in terms])
+            assert abs(ratios.sum() - r.objective) < 1e-9, (d.name, r.job_id)
+            if cfg.optimise.constraints == "paper":
+                assert np.all(ratios <= 1 + 2e-9), (d.name, r.job_id, ratios - 1)
+            assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
+            n += 1
+    assert n >= 8

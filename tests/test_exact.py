@@ -279,3 +279,36 @@ def test_dispatch_and_config_option():
     assert g["body_acc"][0] != e["body_acc"][0]
     with pytest.raises(UserError, match="road.model"):
         validate_config({"evaluator": "exact", "road": {"model": "iso8608"}})
+
+
+def test_fallback_names_scipys_near_singular_warning_once(monkeypatch):
+    """scipy warns (in its own terms) when two modes have lambda_i + lambda_j ~ 0 and it perturbs the
+    Lyapunov equation; the fallback says it once, in the model's terms, and keeps the value; any other
+    warning passes through unchanged."""
+    import warnings
+
+    from scipy import linalg
+
+    car = CARS["series_a"]()
+    sym, _ = exact.symmetric_parts(car)
+    r = road()
+    alpha, beta = r.ou_parameters()
+    mix = np.array([[np.sqrt(0.5)]])
+    plain = exact.lyapunov_variance(sym, 0, alpha, beta, mix, r.delay)
+    real = linalg.solve_continuous_lyapunov
+
+    def noisy(a, q):
+        warnings.warn('Input "a" has an eigenvalue pair whose sum is very close to zero.', RuntimeWarning)
+        warnings.warn("something else", UserWarning)
+        return real(a, q)
+
+    monkeypatch.setattr(linalg, "solve_continuous_lyapunov", noisy)
+    monkeypatch.setattr(exact, "_NEAR_SINGULAR_SEEN", [])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        first = exact.lyapunov_variance(sym, 0, alpha, beta, mix, r.delay)
+        exact.lyapunov_variance(sym, 0, alpha, beta, mix, r.delay)
+    texts = [str(w.message) for w in caught]
+    assert sum(t == exact.NEAR_SINGULAR for t in texts) == 1  # once, not per candidate
+    assert texts.count("something else") == 2 and not any("Input" in t for t in texts)
+    np.testing.assert_array_equal(first, plain)

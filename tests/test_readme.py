@@ -66,8 +66,11 @@ def scratch(tmp_path_factory):
         "search_de",
         "search_recheck",
         "search_de_recheck",
+        "search_recheck2",
+        "search_de_recheck2",
         "pr_bound",
         "pr_bound_seeds",
+        "pr_bound_budget",
     ):
         if (ROOT / "results" / name).is_dir():
             shutil.copytree(

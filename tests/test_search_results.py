@@ -103,13 +103,17 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     committed = (ROOT / "SEARCH.md").read_text(encoding="utf-8")
     cross = [
         f"results/{d}"
-        for d in ("search_de", "search_de_recheck")
+        for d in ("search_de", "search_de_recheck", "search_de_recheck2")
         if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
-    recheck = [d for d in ("results/search_recheck",) if (ROOT / d / "jobs.parquet").exists()]
+    recheck = [
+        d
+        for d in ("results/search_recheck", "results/search_recheck2")
+        if (ROOT / d / "jobs.parquet").exists()
+    ]
     bound = [
         f"results/{d}"
-        for d in ("pr_bound", "pr_bound_seeds")
+        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget")
         if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
     cwd = os.getcwd()
@@ -193,30 +197,48 @@ def test_search_section_opening_follows_the_paper_run():
 
 
 @pytest.mark.skipif(not (SEARCH_DE / "jobs.parquet").exists(), reason="results/search_de not committed")
-def test_recheck_configs_list_the_first_pass_disagreements():
+@pytest.mark.parametrize(
+    "names, pso, de, seed",
+    [
+        (("search_recheck", "search_de_recheck"), "results/search", "results/search_de", 1),
+        (
+            ("search_recheck2", "search_de_recheck2"),
+            ["results/search", "results/search_recheck"],
+            ["results/search_de", "results/search_de_recheck"],
+            2,
+        ),
+    ],
+    ids=["first recheck", "second recheck"],
+)
+def test_recheck_configs_list_the_disagreements_they_recheck(names, pso, de, seed):
     """configs/search_recheck.yaml and search_de_recheck.yaml re-run exactly the networks on which the
-    first pass's routes disagree (search_crosscheck.disagreeing), with the same problem as the first pass."""
+    first pass's routes disagree (search_crosscheck.disagreeing), search_recheck2.yaml and
+    search_de_recheck2.yaml those on which they still disagree with the first recheck merged in; each
+    round with the first pass's problem from a seed of its own."""
     import os
 
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand_jobs
     from suspbench.report.search_crosscheck import disagreeing
 
+    needed = [pso, de] if isinstance(pso, str) else [*pso, *de]
+    if not all((ROOT / d / "jobs.parquet").exists() for d in needed):
+        pytest.skip("the results this round rechecks are not committed")
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
-        wanted = disagreeing("results/search", "results/search_de")
+        wanted = disagreeing(pso, de)
     finally:
         os.chdir(cwd)
     assert len(wanted) > 0
-    for name in ("search_recheck", "search_de_recheck"):
+    for name in names:
         jobs = expand_jobs(load_config(ROOT / "configs" / f"{name}.yaml"))
         got = [
             (float(j["config"]["vehicle"]["b"]), j["config"]["suspension"]["network"]["name"]) for j in jobs
         ]
         assert got == wanted, name
         opt = jobs[0]["config"]["optimise"]
-        assert opt["constraints"] == "paper" and "c" in opt["bounds"] and opt["seed"] == 1
+        assert opt["constraints"] == "paper" and "c" in opt["bounds"] and opt["seed"] == seed
 
 
 def test_merged_results_keep_every_row_and_the_first_path():
@@ -228,3 +250,40 @@ def test_merged_results_keep_every_row_and_the_first_path():
     assert m.path == a.path and len(m.jobs) == len(a.jobs) + len(b.jobs)
     assert len(m.metrics) == len(a.metrics) + len(b.metrics)
     assert set(b.jobs["job_id"]).isdisjoint(a.jobs["job_id"])  # new seed: new jobs, none replaced
+
+
+PSO_RUNS = [SEARCH, *(ROOT / "results" / d for d in ("search_recheck", "search_recheck2"))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("b", [308.0, 30.0])
+def test_every_network_counted_as_beating_the_damper_under_eq15_is_a_checked_point(b):
+    """SEARCH.md's count "beat damper PSO" in the series / Eq. 15 / c_r-tuned cells (merged with the
+    rechecks), network by network: the committed point, re-evaluated by the exact evaluator, gives the
+    committed objective, holds Eq. 15 term by term and lies below the best passive strut; the frequency-grid
+    evaluator agrees. A count that rests on one optimiser is thereby a set of checked points (each an
+    upper bound on its network's optimum), not a claim that the optimiser found the optimum."""
+    merged = results.load_merged([p for p in PSO_RUNS if (p / "jobs.parquet").exists()])
+    frame = ranking.ranking_frame(merged)
+    nets, damper = _cell(frame, "series", b, "paper", "tuned")
+    f_damper = float(damper["objective"].iloc[0])
+    counted = nets[nets["beats_damper"].astype(bool)]
+    assert len(counted) >= 60  # SEARCH.md: 63 of 65 at both inertances
+    vehicle = replace(PAPER_VEHICLE, b=b)
+    passive, road = passive_car(vehicle), _road()
+    ref = exact.rms(passive, road)
+    jobs = merged.jobs.drop_duplicates("job_id").set_index("job_id")
+    params = merged.parameters.drop_duplicates(["job_id", "element"])
+    for row in counted.itertuples():
+        p = params[params["job_id"] == row.job_id]
+        values = {str(r.element): float(r.value) for r in p.itertuples()}
+        car = build_car(vehicle, "series", parse_netlist(jobs.loc[row.job_id, "network_netlist"]), values)
+        ex = exact.rms(car, road)
+        ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
+        grid = spectral.rms_ratio(car, passive, road)
+        ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
+        assert abs(ratios.sum() - float(row.objective)) < 1e-9, row.network
+        assert np.all(ratios <= 1 + 2e-9), (row.network, ratios - 1)
+        assert ratios.sum() < f_damper - ranking.BEAT_TOL, row.network
+        assert np.max(np.abs(ratios_grid - ratios)) < 1e-4, row.network
+        assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL, row.network

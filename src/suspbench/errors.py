@@ -73,4 +73,22 @@ class UsageError(SuspbenchError):
 #: The name the config layer has always used; every library error is one.
 UserError = SuspbenchError
 
-__all__ = ["ConfigError", "NetlistError", "ResultsError", "SuspbenchError", "UsageError", "UserError"]
+
+def one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
+    """A Python warning as one clean line on stderr, ``warning: <message>`` (no source line): the
+    ``warnings.showwarning`` of the CLI and of the runner's worker processes."""
+    import sys
+
+    text = " ".join(str(message).split())
+    print(f"warning: {text}", file=sys.stderr if file is None else file, flush=True)
+
+
+__all__ = [
+    "ConfigError",
+    "NetlistError",
+    "ResultsError",
+    "SuspbenchError",
+    "UsageError",
+    "UserError",
+    "one_line_warning",
+]

@@ -55,13 +55,9 @@ def _root(
     """Batch experiments on vehicle mechatronic inertial suspensions with RLC networks."""
     import warnings
 
-    warnings.showwarning = _one_line_warning
+    from suspbench.errors import one_line_warning
 
-
-def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
-    """A Python warning as one clean line on stderr: ``warning: <message>`` (no source line)."""
-    text = " ".join(str(message).split())
-    typer.echo(f"warning: {text}", err=True)
+    warnings.showwarning = one_line_warning
 
 
 # ------------------------------------------------------------------------------------ shared options

@@ -279,7 +279,7 @@ def search_cmd(
         list[Path] | None,
         typer.Option(
             help="Results of the positive-real bound (configs/pr_bound.yaml): reference rows. Repeat it "
-            "for runs with other seeds (configs/pr_bound_seeds.yaml)."
+            "for runs with other seeds or budgets (configs/pr_bound_seeds.yaml, pr_bound_budget.yaml)."
         ),
     ] = None,
 ) -> None:

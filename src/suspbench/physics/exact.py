@@ -39,6 +39,7 @@ lower degree than the batch's (an element at 0) gets D and R multiplied by (s + 
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -53,6 +54,17 @@ RATIONAL_MODELS: tuple[str, ...] = ("filtered", "eq17")
 #: of the result is re-solved by the Schur / Bartels-Stewart fallback (rounding is amplified by about
 #: this factor; on the paper's model it is below 25).
 AMPLIFICATION_LIMIT = 1e6
+
+#: The warning of the fallback when scipy's Lyapunov solver meets two modes with lambda_i + lambda_j ~ 0
+#: (a pole next to the origin, e.g. a positive-real strut admittance with a near-integrator) and solves a
+#: perturbed equation. The value is kept (it is one candidate's; optima are re-evaluated by the frequency
+#: grid, tests/test_bound_seeds.py); the warning says what it means here.
+NEAR_SINGULAR = (
+    "exact evaluator: a candidate's state matrix has two modes with lambda_i + lambda_j ~ 0 (a pole next "
+    "to the origin); its Lyapunov fallback solved a slightly perturbed equation, so that candidate's "
+    "variance is approximate (shown once per process)"
+)
+_NEAR_SINGULAR_SEEN: list[bool] = []
 
 #: Relative size below which a trailing (low-order) coefficient of a strut polynomial is an exact zero.
 ZERO_TOL = 1e-12
@@ -437,7 +449,16 @@ def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: n
     # a diagonal similarity (balancing) first: stiff strut poles make the raw system badly scaled
     M, (sc, _) = linalg.matrix_balance(M, permute=False, separate=True)
     Q = Q / sc[:, None] / sc[None, :]
-    S = linalg.solve_continuous_lyapunov(M, -Q)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        S = linalg.solve_continuous_lyapunov(M, -Q)
+    for w in caught:  # scipy's note on a near-singular Sylvester operator, in the terms of this model
+        if "eigenvalue pair" in str(w.message):
+            if not _NEAR_SINGULAR_SEEN:  # once per process (catch_warnings resets the registry)
+                _NEAR_SINGULAR_SEEN.append(True)
+                warnings.warn(NEAR_SINGULAR, RuntimeWarning, stacklevel=2)
+        else:
+            warnings.warn(w.message, w.category, stacklevel=2)
     CF = np.concatenate([DF, C, np.zeros_like(C)], axis=1) * sc
     CR = np.concatenate([DR, np.zeros_like(C), C], axis=1) * sc
     lag = linalg.expm(M * tau) @ S

@@ -161,6 +161,7 @@ def job_frame(res: Results) -> pd.DataFrame:
                 "terms": json.dumps(terms, sort_keys=True),
                 "weight_sum": float(sum(terms.values())) if terms else math.nan,
                 "seed": r.get("seed"),
+                "restarts": int(r["restarts"]) if pd.notna(r.get("restarts", np.nan)) else None,
                 "objective": float(r["objective"]) if pd.notna(r.get("objective")) else math.nan,
                 "feasible": bool(r["feasible"]) if pd.notna(r.get("feasible")) else False,
                 "network_id": r.get("network_id") if isinstance(r.get("network_id"), str) else None,

@@ -232,15 +232,16 @@ SEED_TOL = 1e-4
 def bound_seed_table(res: results.Results) -> Table | None:
     """Per positive-real bound run from more than one seed: each seed's objective and the spread.
 
-    One row per (level, layout, b, constraints, degree); ``reached`` says whether every seed ended
-    within :data:`SEED_TOL` of the best (every seed feasible, or every seed infeasible). None when no
-    bound has more than one seed.
+    One row per (level, layout, b, constraints, degree, restarts per job: the budget); ``seeds at
+    best`` counts the seeds that ended within :data:`SEED_TOL` of the best (feasible ones, when any is:
+    an estimate of how often one seed reaches the bound at this budget); ``reached`` says whether every
+    seed did (every seed feasible, or every seed infeasible). None when no bound has more than one seed.
     """
     jobs = ranking.job_frame(res)
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
     if jobs.empty:
         return None
-    keys = ["pr_level", "layout", "b", "constraints", "pr_degree"]
+    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "restarts"]
     rows = []
     for key, g in jobs.groupby(keys, sort=True, dropna=False):
         if g["seed"].nunique() < 2:
@@ -249,19 +250,23 @@ def bound_seed_table(res: results.Results) -> Table | None:
         feas = g["feasible"].astype(bool)
         f = g["objective"].astype(float)
         spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
-        level, layout, b, cons, deg = key
+        pool = f[feas] if feas.any() else f
+        at_best = int((pool <= pool.min() + SEED_TOL).sum())
+        level, layout, b, cons, deg, restarts = key
         rows.append(
             [
                 ranking.bound_label(level, int(deg)),
                 layout if level == "network" else "whole strut",
                 float(b),
                 _cons(cons),
+                int(restarts) if pd.notna(restarts) else None,
                 ", ".join(
                     f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
                     for sd, v, ok in zip(g["seed"], f, feas, strict=True)
                 ),
                 float(f[feas].min()) if feas.any() else math.nan,
                 spread,
+                f"{at_best} of {len(g)}",
                 "yes" if spread <= SEED_TOL else "no",
             ]
         )
@@ -272,14 +277,17 @@ def bound_seed_table(res: results.Results) -> Table | None:
         Column("layout", "text"),
         Column("b kg"),
         Column("constraints", "text"),
+        Column("restarts", "int"),
         Column("objective per seed", "text"),
         Column("best"),
         Column("spread"),
+        Column(f"seeds at best (<= {SEED_TOL:g})", "text"),
         Column(f"reached (spread <= {SEED_TOL:g})", "text"),
     ]
     notes = [
         "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
-        "question is whether a user with another seed gets the same bound",
+        "question is whether a user with another seed gets the same bound; restarts = independent "
+        "swarms per job (the budget; a row per budget)",
         "spread = worst minus best seed (inf when some seeds are feasible and some not)",
     ]
     return Table("The positive-real bound from several seeds", cols, rows, notes)
@@ -318,10 +326,20 @@ def build_search_report(
             "The counts above are PSO's. A count or a ranking is published only where a second optimiser "
             "agrees: `configs/search_de.yaml` re-optimises the cells below (those where networks beat the "
             "best passive strut, and those where PSO found no feasible network) by scipy's differential "
-            "evolution (no local polish), on the same objective and evaluator.",
+            "evolution (no local polish), on the same objective and evaluator."
+            + (
+                " Where the two routes disagreed, both ran again on those networks from new seeds at "
+                "larger budgets (the rechecks: "
+                + ", ".join(f"`{p}`" for p in [*results.as_paths(recheck), *results.as_paths(crosscheck)[1:]])
+                + "; the configs of the same names list the networks and say why); each network keeps "
+                "the best run of each route."
+                if recheck
+                else ""
+            ),
             "",
             _md(table) if table is not None else "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search_de.yaml`, then `suspbench report search {label}"
+            + results.cli_flags("recheck", recheck)
             + results.cli_flags("crosscheck", crosscheck)
             + " --out SEARCH.md`.",
             "",
@@ -379,12 +397,13 @@ def build_search_report(
             "## Is the positive-real bound reached from any seed?",
             "",
             "A bound is a bound only as far as the optimiser reaches it. The strut-level bound's jobs are "
-            "run again from other seeds (`configs/pr_bound_seeds.yaml`); the ranking's reference rows "
-            "above are the best seed of each.",
+            "run again from other seeds (`configs/pr_bound_seeds.yaml`), and those the seeds do not agree "
+            "on at three times the restarts (`configs/pr_bound_budget.yaml`); the ranking's reference "
+            "rows above are the best run of each.",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
-            "`configs/pr_bound_seeds.yaml`), then `make search`.",
+            "`configs/pr_bound_seeds.yaml` and `configs/pr_bound_budget.yaml`), then `make search`.",
             "",
         ]
     paper_t = paper_networks_table(frame)

@@ -128,18 +128,19 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
     return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)
 
 
-def disagreeing(
-    first: str, second: str, layout: str = "series", constraints: str = "paper", cr: str = "tuned"
-):
+def disagreeing(first, second, layout: str = "series", constraints: str = "paper", cr: str = "tuned"):
     """``[(b, network), ...]``: the networks of the cells (``layout``, ``constraints``, ``cr``) on which the
-    results directories ``first`` (PSO) and ``second`` (DE) disagree, as :func:`crosscheck_table` counts
-    them (both feasible with ``|f DE - f PSO| > AGREE_TOL``, or feasible by one route only); b descending,
-    then network. The list of ``configs/search_recheck.yaml``."""
+    results ``first`` (PSO) and ``second`` (DE) disagree, as :func:`crosscheck_table` counts them (both
+    feasible with ``|f DE - f PSO| > AGREE_TOL``, or feasible by one route only); b descending, then
+    network. ``first`` and ``second`` are a results directory or a list of them, merged as the report
+    merges a search and its rechecks (:func:`suspbench.report.results.load_merged`; each network keeps its
+    best run). The list of ``configs/search_recheck.yaml`` (first pass) and of
+    ``configs/search_recheck2.yaml`` (first pass and first recheck merged)."""
     from suspbench.report import results
 
     both = crosscheck_frame(
-        ranking.ranking_frame(results.load_results(first)),
-        ranking.ranking_frame(results.load_results(second)),
+        ranking.ranking_frame(results.load_merged(first)),
+        ranking.ranking_frame(results.load_merged(second)),
     )
     sel = both[
         (both["kind"] == "network")

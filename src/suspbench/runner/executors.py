@@ -170,7 +170,13 @@ def _watch_parent(parent_pid: int) -> None:
 
 
 def _init_worker(parent_pid: int) -> None:
-    """Initializer of pool workers: pin threads, leave Ctrl-C to the parent, exit with the parent."""
+    """Initializer of pool workers: pin threads, leave Ctrl-C to the parent, exit with the parent, and
+    print warnings as the CLI does (one line each)."""
+    import warnings
+
+    from suspbench.errors import one_line_warning
+
+    warnings.showwarning = one_line_warning
     os.environ.update(THREAD_ENV)  # for subprocesses of the job; numpy already saw it at spawn time
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="parent-watch").start()
