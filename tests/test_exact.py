@@ -298,8 +298,10 @@ def test_fallback_names_scipys_near_singular_warning_once(monkeypatch):
     real = linalg.solve_continuous_lyapunov
 
     def noisy(a, q):
-        warnings.warn('Input "a" has an eigenvalue pair whose sum is very close to zero.', RuntimeWarning)
-        warnings.warn("something else", UserWarning)
+        warnings.warn(
+            'Input "a" has an eigenvalue pair whose sum is very close to zero.', RuntimeWarning, stacklevel=2
+        )
+        warnings.warn("something else", UserWarning, stacklevel=2)
         return real(a, q)
 
     monkeypatch.setattr(linalg, "solve_continuous_lyapunov", noisy)

@@ -210,6 +210,20 @@ def test_sweep_column_types(tmp_path):
     assert jt.column("sweep.mixed").to_pylist() == ["x", "3", "[1, 2]"]
 
 
+def test_sweep_values_come_from_the_current_jobs(tmp_path):
+    """A part computed when the config swept fewer axes (same id, hence same config) gets the current
+    config's value of a newly swept axis, not a gap."""
+    old = fake.make_job(0)
+    old["swept"] = {"seed": 0}
+    _write_jobs(tmp_path, [old])
+    now = [dict(old, swept={"seed": 0, "constraints": "none"}), fake.make_job(1)]
+    now[1]["swept"] = {"seed": 0, "constraints": "paper"}
+    _write_jobs(tmp_path, now[1:])
+    jt = store.assemble(tmp_path, now)["jobs"]
+    assert jt.column("sweep.constraints").to_pylist() == ["none", "paper"]
+    assert store.assemble(tmp_path)["jobs"].column("sweep.constraints").to_pylist() == [None, "paper"]
+
+
 def test_assemble_restricted_to_jobs(tmp_path):
     jobs = [fake.make_job(i) for i in range(3)]
     _write_jobs(tmp_path, jobs)

@@ -612,13 +612,16 @@ def build_tables(
     """The four tables from parts (pure; nothing is written).
 
     With ``jobs``, only parts of those jobs are used and the sweep columns (and their types) come from all
-    of the jobs' ``swept`` dicts, so a partial run has the same columns as a complete one. Rows are sorted
+    of the jobs' ``swept`` dicts, so a partial run has the same columns as a complete one; each row's swept
+    values are those of its job in ``jobs`` (a part computed under an earlier config whose sweep had
+    other axes keeps its id, hence its config, and gets this config's sweep values). Rows are sorted
     by job id, then by each table's natural keys (metric names in canonical order); never by completion.
     """
+    current: dict[str, Mapping[str, Any]] = {}
     if jobs is not None:
         jobs = list(jobs)
-        wanted = {j["job_id"] for j in jobs}
-        parts = {k: v for k, v in parts.items() if k in wanted}
+        current = {j["job_id"]: j.get("swept") or {} for j in jobs}
+        parts = {k: v for k, v in parts.items() if k in current}
         sweep = sweep_columns(j.get("swept") or {} for j in jobs)
     else:
         sweep = sweep_columns(p.get("swept") or {} for _, p in sorted(parts.items()))
@@ -629,7 +632,8 @@ def build_tables(
     rows: dict[str, list[dict[str, Any]]] = {t: [] for t in TABLES}
     fixed = {c.name: c for c in SCHEMA["jobs"]}
     for part in ordered:
-        head, prov, swept = part["job"], part.get("provenance") or {}, part.get("swept") or {}
+        head, prov = part["job"], part.get("provenance") or {}
+        swept = current.get(part["job_id"], part.get("swept") or {})
         row: dict[str, Any] = {"job_id": part["job_id"]}
         for col in sweep:
             row[col.name] = _sweep_value(swept.get(col.name[len("sweep.") :]), col.type)
