@@ -11,6 +11,8 @@ best damper") is the count both routes agree on.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -128,7 +130,13 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
     return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)
 
 
-def disagreeing(first, second, layout: str = "series", constraints: str = "paper", cr: str = "tuned"):
+def disagreeing(
+    first: str | Path | Sequence[str | Path],
+    second: str | Path | Sequence[str | Path],
+    layout: str = "series",
+    constraints: str = "paper",
+    cr: str = "tuned",
+) -> list[tuple[float, str]]:
     """``[(b, network), ...]``: the networks of the cells (``layout``, ``constraints``, ``cr``) on which the
     results ``first`` (PSO) and ``second`` (DE) disagree, as :func:`crosscheck_table` counts them (both
     feasible with ``|f DE - f PSO| > AGREE_TOL``, or feasible by one route only); b descending, then
