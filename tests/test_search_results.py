@@ -287,3 +287,49 @@ def test_every_network_counted_as_beating_the_damper_under_eq15_is_a_checked_poi
         assert ratios.sum() < f_damper - ranking.BEAT_TOL, row.network
         assert np.max(np.abs(ratios_grid - ratios)) < 1e-4, row.network
         assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL, row.network
+
+
+def test_crosscheck_counts_and_splits_disagreements():
+    """Known answer on a made-up cell of four networks and the damper: one agrees, PSO is lower on one,
+    DE on one, one is feasible by PSO only; a cell with 3 of 4 disagreeing is not settled."""
+    import pandas as pd
+
+    from suspbench.report.search_crosscheck import crosscheck_table
+
+    def frame(objs, feas):
+        rows = [
+            dict(
+                layout="series",
+                b=30.0,
+                constraints="paper",
+                cr="tuned",
+                other="",
+                kind="network",
+                network=f"n{i}",
+                objective=f,
+                feasible=ok,
+                beats_passive=ok and f < 4.999,
+                beats_damper=ok and f < 4.999,
+            )
+            for i, (f, ok) in enumerate(zip(objs, feas, strict=True))
+        ]
+        rows.append(
+            dict(
+                rows[0],
+                kind="damper",
+                network="damper",
+                objective=5.0,
+                feasible=True,
+                beats_passive=False,
+                beats_damper=False,
+            )
+        )
+        return pd.DataFrame(rows)
+
+    pso = frame([4.97, 4.970, 4.975, 4.98], [True, True, True, True])
+    de = frame([4.97, 4.975, 4.970, 4.99], [True, True, True, False])
+    t = crosscheck_table(pso, de)
+    (row,) = t.rows
+    assert row[1] == 4 and row[-2] == 3 and row[-1] == "1 / 1 / 1"
+    assert "NOT settled" in t.notes[0]
+    assert row[2] == 4 and row[3] == 3 and row[4] == 3  # beat damper: PSO, DE, both

@@ -77,6 +77,7 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         Column(f"median |f {label} - f PSO|"),
         Column(f"max |f {label} - f PSO|"),
         Column(f"disagree > {AGREE_TOL:g}", "int"),
+        Column(f"of which lower: PSO / {label} / one feasible", "text"),
     ]
     rows = []
     for cell in ranking.cells(both.assign(kind="network")):
@@ -89,6 +90,12 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         dev = nets["delta"][feas].abs()
         name1, f1 = _best(nets, "")
         name2, f2 = _best(nets, "_2")
+        dis = nets[_disagrees(nets)]
+        dis_feas = dis["feasible"].astype(bool) & dis["feasible_2"].astype(bool)
+        split = (
+            f"{int((dis_feas & (dis['delta'] > 0)).sum())} / {int((dis_feas & (dis['delta'] < 0)).sum())}"
+            f" / {int((~dis_feas).sum())}"
+        )
         rows.append(
             [
                 cell.title,
@@ -107,10 +114,11 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
                 ),
                 float(np.median(dev)) if len(dev) else math.nan,
                 float(dev.max()) if len(dev) else math.nan,
-                int(_disagrees(nets).sum()),
+                len(dis),
+                split,
             ]
         )
-    unsettled = [r[0] for r in rows if r[-1] > 0.1 * r[1]]
+    unsettled = [r[0] for r in rows if r[-2] > 0.1 * r[1]]
     notes = [
         (
             "the ranking is NOT settled (more than 10 % of its networks disagree) in: "
@@ -125,7 +133,8 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         "(scipy differential evolution, no polish), same objective and evaluator",
         "beat damper = feasible and below the best passive strut of its own route by more than "
         f"{ranking.BEAT_TOL:g}; 'both' counts networks that beat it by both routes",
-        f"disagree = both feasible with |f {label} - f PSO| > {AGREE_TOL:g}, or feasible by one route only",
+        f"disagree = both feasible with |f {label} - f PSO| > {AGREE_TOL:g}, or feasible by one route only; "
+        "'lower' says which route found the lower objective (the other missed that optimum)",
     ]
     return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)
 
