@@ -46,28 +46,35 @@ def _road():
     return RoadSpec("filtered", ISO_CLASSES["C"], u, delay=resolve_delay("wheelbase", v.l1, v.l2, v.track, u))
 
 
+def _check_eq15_point(res, job_id: str, b: float, objective: float, f_damper: float) -> dict[str, float]:
+    """Re-evaluate a committed series-layout job at its values by both evaluators: the committed
+    objective, Eq. 15 term by term, below the best passive strut ``f_damper``, and the frequency grid
+    agreeing. Returns the values."""
+    job = res.jobs[res.jobs["job_id"] == job_id].iloc[0]
+    p = res.parameters[res.parameters["job_id"] == job_id].drop_duplicates("element")
+    values = {str(r.element): float(r.value) for r in p.itertuples()}
+    vehicle = replace(PAPER_VEHICLE, b=b)
+    car = build_car(vehicle, "series", parse_netlist(job["network_netlist"]), values)
+    passive, road = passive_car(vehicle), _road()
+    ex, ref = exact.rms(car, road), exact.rms(passive, road)
+    ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
+    grid = spectral.rms_ratio(car, passive, road)
+    ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
+    assert abs(ratios.sum() - objective) < 1e-9, job_id  # the committed objective, re-evaluated
+    assert np.all(ratios <= 1 + 2e-9), (job_id, ratios - 1)  # Eq. 15 term by term (FEAS_TOL 1e-9 + rounding)
+    assert ratios.sum() < f_damper - ranking.BEAT_TOL, job_id  # better than the best passive strut
+    assert np.max(np.abs(ratios_grid - ratios)) < 1e-4, job_id  # an independent evaluator agrees
+    assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL, job_id
+    return values
+
+
 @pytest.mark.parametrize("b", [308.0, 30.0])
 def test_eq15_winner_beats_the_best_damper_by_both_evaluators(frame, b):
     nets, damper = _cell(frame, "series", b, "paper", "tuned")
     best, f_damper = nets.iloc[0], float(damper["objective"].iloc[0])
     res = results.load_results(SEARCH)
-    job = res.jobs[res.jobs["job_id"] == best["job_id"]].iloc[0]
-    p = res.parameters[res.parameters["job_id"] == best["job_id"]]
-    values = {str(r.element): float(r.value) for r in p.itertuples()}
+    values = _check_eq15_point(res, best["job_id"], b, float(best["objective"]), f_damper)
     assert "c" in values  # c_r was tuned with the network
-    vehicle = replace(PAPER_VEHICLE, b=b)
-    car = build_car(vehicle, "series", parse_netlist(job["network_netlist"]), values)
-    passive = passive_car(vehicle)
-    road = _road()
-    ex, ref = exact.rms(car, road), exact.rms(passive, road)
-    ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
-    grid = spectral.rms_ratio(car, passive, road)
-    ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
-    assert abs(ratios.sum() - float(best["objective"])) < 1e-9  # the committed objective, re-evaluated
-    assert np.all(ratios <= 1 + 2e-9), ratios - 1  # Eq. 15 holds term by term (FEAS_TOL = 1e-9, + rounding)
-    assert ratios.sum() < f_damper - ranking.BEAT_TOL  # better than the best passive strut
-    assert np.max(np.abs(ratios_grid - ratios)) < 1e-4  # an independent evaluator agrees
-    assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL
 
 
 @pytest.mark.skipif(not (SEARCH_DE / "jobs.parquet").exists(), reason="results/search_de not committed")
@@ -269,24 +276,8 @@ def test_every_network_counted_as_beating_the_damper_under_eq15_is_a_checked_poi
     f_damper = float(damper["objective"].iloc[0])
     counted = nets[nets["beats_damper"].astype(bool)]
     assert len(counted) >= 60  # SEARCH.md: 63 of 65 at both inertances
-    vehicle = replace(PAPER_VEHICLE, b=b)
-    passive, road = passive_car(vehicle), _road()
-    ref = exact.rms(passive, road)
-    jobs = merged.jobs.drop_duplicates("job_id").set_index("job_id")
-    params = merged.parameters.drop_duplicates(["job_id", "element"])
     for row in counted.itertuples():
-        p = params[params["job_id"] == row.job_id]
-        values = {str(r.element): float(r.value) for r in p.itertuples()}
-        car = build_car(vehicle, "series", parse_netlist(jobs.loc[row.job_id, "network_netlist"]), values)
-        ex = exact.rms(car, road)
-        ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
-        grid = spectral.rms_ratio(car, passive, road)
-        ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
-        assert abs(ratios.sum() - float(row.objective)) < 1e-9, row.network
-        assert np.all(ratios <= 1 + 2e-9), (row.network, ratios - 1)
-        assert ratios.sum() < f_damper - ranking.BEAT_TOL, row.network
-        assert np.max(np.abs(ratios_grid - ratios)) < 1e-4, row.network
-        assert ratios_grid.sum() < f_damper - ranking.BEAT_TOL, row.network
+        _check_eq15_point(merged, row.job_id, b, float(row.objective), f_damper)
 
 
 def test_crosscheck_counts_and_splits_disagreements():
