@@ -43,7 +43,8 @@ search: $(STAMP)
 	$(BIN)/suspbench optimise configs/search_de_recheck.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_recheck2.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/search_de_recheck2.yaml --workers 2 --quiet
-	$(BIN)/suspbench report search results/search --recheck results/search_recheck --recheck results/search_recheck2 --crosscheck results/search_de --crosscheck results/search_de_recheck --crosscheck results/search_de_recheck2 --bound results/pr_bound --bound results/pr_bound_seeds --bound results/pr_bound_budget --out SEARCH.md
+	$(BIN)/suspbench optimise configs/search_multistart.yaml --workers 2 --quiet
+	$(BIN)/suspbench report search results/search --recheck results/search_recheck --recheck results/search_recheck2 --crosscheck results/search_de --crosscheck results/search_de_recheck --crosscheck results/search_de_recheck2 --third results/search_multistart --bound results/pr_bound --bound results/pr_bound_seeds --bound results/pr_bound_budget --out SEARCH.md
 
 bound: $(STAMP)   # the positive-real bound (results/pr_bound and its other seeds, read by `make search`)
 	$(BIN)/suspbench optimise configs/pr_bound.yaml --workers 2 --quiet

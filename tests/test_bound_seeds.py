@@ -81,7 +81,7 @@ def test_committed_seed_runs_are_the_strut_bound_jobs_of_other_seeds():
     assert t is not None and len(t.rows) == 8
     for r in t.rows:
         assert r[PER_SEED].count(":") == 5, r  # seeds 0 to 4
-        assert r[RESTARTS] == 8  # the bound's own budget
+        assert r[RESTARTS] == "PSO: 8 restarts"  # the bound's own budget
         spread_ok = r[SPREAD] <= SEED_TOL
         assert (r[REACHED] == "yes") == spread_ok
         assert (r[AT_BEST] == "5 of 5") == spread_ok
@@ -99,9 +99,11 @@ def test_each_budget_is_a_row_of_its_own():
     lab = ranking.bound_label("strut_spring", 3)
     rows = [r for r in t.rows if r[0] == lab and r[3] == "none"]
     by_budget = {r[RESTARTS]: r for r in rows}
-    assert sorted(by_budget) == [8, 24]
-    assert by_budget[8][REACHED] == "no" and by_budget[8][AT_BEST] == "1 of 2"
-    assert by_budget[24][REACHED] == "yes" and by_budget[24][AT_BEST] == "2 of 2"
+    assert sorted(by_budget) == ["PSO: 24 restarts", "PSO: 8 restarts"]
+    assert by_budget["PSO: 8 restarts"][REACHED] == "no" and by_budget["PSO: 8 restarts"][AT_BEST] == "1 of 2"
+    assert (
+        by_budget["PSO: 24 restarts"][REACHED] == "yes" and by_budget["PSO: 24 restarts"][AT_BEST] == "2 of 2"
+    )
 
 
 BOUND_RUNS = [BOUND, SEEDS, ROOT / "results" / "pr_bound_budget"]
@@ -137,3 +139,31 @@ def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
             assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
             n += 1
     assert n >= 8
+
+
+def test_a_multistart_run_is_a_row_of_its_own():
+    """The second route's runs of a bound (configs/pr_bound_multistart.yaml) are judged apart from PSO's,
+    under a label that names the method and its budget."""
+    import json
+
+    base = results.load_results(BOUND)
+    strut = base.jobs[base.jobs["family"] == "positive_real_strut"]
+
+    def as_multistart(cfg_json: str) -> str:
+        cfg = json.loads(cfg_json)
+        cfg["optimise"].update(method="multistart", restarts=1, multistart={"samples": 2048, "starts": 16})
+        return json.dumps(cfg)
+
+    ms = [
+        strut.assign(
+            job_id=strut["job_id"] + f"-ms{sd}",
+            seed=sd,
+            restarts=1,
+            config_json=strut["config_json"].map(as_multistart),
+        )
+        for sd in (0, 1)
+    ]
+    t = bound_seed_table(replace(base, jobs=pd.concat([base.jobs, *ms], ignore_index=True)))
+    labels = {r[RESTARTS] for r in t.rows}
+    assert labels == {"multistart: 2048 points, 16 searches"}  # seed 0 of PSO alone is not a table row
+    assert all(r[PER_SEED].count(":") == 2 for r in t.rows)

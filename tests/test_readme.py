@@ -68,6 +68,7 @@ def scratch(tmp_path_factory):
         "search_de_recheck",
         "search_recheck2",
         "search_de_recheck2",
+        "search_multistart",
         "pr_bound",
         "pr_bound_seeds",
         "pr_bound_budget",

@@ -123,6 +123,9 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
         for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget")
         if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
+    third = (
+        ["results/search_multistart"] if (ROOT / "results/search_multistart/jobs.parquet").exists() else None
+    )
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
@@ -132,6 +135,7 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
             crosscheck=cross,
             bound=bound,
             recheck=recheck,
+            third=third if cross else None,
         )
     finally:
         os.chdir(cwd)
@@ -214,8 +218,14 @@ def test_search_section_opening_follows_the_paper_run():
             ["results/search_de", "results/search_de_recheck"],
             2,
         ),
+        (
+            ("search_multistart",),
+            ["results/search", "results/search_recheck", "results/search_recheck2"],
+            ["results/search_de", "results/search_de_recheck", "results/search_de_recheck2"],
+            0,
+        ),
     ],
-    ids=["first recheck", "second recheck"],
+    ids=["first recheck", "second recheck", "third route"],
 )
 def test_recheck_configs_list_the_disagreements_they_recheck(names, pso, de, seed):
     """configs/search_recheck.yaml and search_de_recheck.yaml re-run exactly the networks on which the
@@ -324,3 +334,41 @@ def test_crosscheck_counts_and_splits_disagreements():
     assert row[1] == 4 and row[-2] == 3 and row[-1] == "1 / 1 / 1"
     assert "NOT settled" in t.notes[0]
     assert row[2] == 4 and row[3] == 3 and row[4] == 3  # beat damper: PSO, DE, both
+
+
+THIRD = ROOT / "results" / "search_multistart"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not (THIRD / "jobs.parquet").exists(), reason="results/search_multistart not committed")
+def test_every_value_the_third_route_confirms_is_a_checked_point():
+    """SEARCH.md's third-route table: each disagreement it counts as resolved ("confirms PSO / DE") is a
+    third-route point within AGREE_TOL of the lower route's value; that point, re-evaluated by both
+    evaluators at its committed values, gives its objective, holds Eq. 15 term by term and beats the
+    best passive strut. The verdicts are recomputed here from the three routes' committed results."""
+    from suspbench.report.search_crosscheck import AGREE_TOL, third_verdicts
+
+    merged = {
+        k: results.load_merged([ROOT / "results" / d for d in dirs])
+        for k, dirs in (
+            ("pso", ("search", "search_recheck", "search_recheck2")),
+            ("de", ("search_de", "search_de_recheck", "search_de_recheck2")),
+        )
+    }
+    frames = {k: ranking.ranking_frame(v) for k, v in merged.items()}
+    third = results.load_results(THIRD)
+    tframe = ranking.ranking_frame(third)
+    ver = third_verdicts(crosscheck_frame(frames["pso"], frames["de"]), tframe)
+    assert len(ver) == len(third.jobs)  # every third-route job is one of the disagreements
+    resolved = ver[ver["resolved"]]
+    assert len(resolved) >= 1
+    for row in resolved.itertuples():
+        lower = min(x for x in (row.objective, row.objective_2) if np.isfinite(x))
+        assert abs(row.objective_3 - lower) <= AGREE_TOL
+        t = tframe[
+            (tframe["network"] == row.network) & (tframe["b"] == row.b) & (tframe["kind"] == "network")
+        ]
+        nets, damper = _cell(frames["pso"], "series", row.b, "paper", "tuned")
+        _check_eq15_point(
+            third, t["job_id"].iloc[0], row.b, float(row.objective_3), float(damper["objective"].iloc[0])
+        )

@@ -282,6 +282,13 @@ def search_cmd(
             "for runs with other seeds or budgets (configs/pr_bound_seeds.yaml, pr_bound_budget.yaml)."
         ),
     ] = None,
+    third: Annotated[
+        list[Path] | None,
+        typer.Option(
+            help="A third route on the networks where the search and --crosscheck disagree "
+            "(configs/search_multistart.yaml); needs --crosscheck. Repeatable."
+        ),
+    ] = None,
 ) -> None:
     """Write SEARCH.md: the structure search's counts, top rows per cell and the paper's networks' ranks."""
     from suspbench.report import search
@@ -289,7 +296,7 @@ def search_cmd(
     typer.echo(
         str(
             search.write_search_report(
-                results_dir, out, top, figure, crosscheck or None, bound or None, recheck or ()
+                results_dir, out, top, figure, crosscheck or None, bound or None, recheck or (), third or None
             )
         )
     )

@@ -779,6 +779,23 @@ class DEConfig(_Model):
     tol: _quantity("dimensionless", what="the relative tolerance") = 0.01
 
 
+class MultistartConfig(_Model):
+    """Multistart local search (``optimise.method: multistart``, :mod:`suspbench.optimise.multistart`):
+    a scrambled Sobol design of ``samples`` points, then a local search (the polish) from each of the
+    ``starts`` best design points that lie ``spacing`` (a fraction of the unit cube's diagonal) apart."""
+
+    samples: _integer(1) = 1024
+    starts: _integer(1) = 16
+    spacing: _quantity("dimensionless", what="the least distance between starts (0 <= spacing < 1)") = 0.1
+
+    @field_validator("spacing")
+    @classmethod
+    def _spacing(cls, v: float) -> float:
+        if not 0.0 <= v < 1.0:
+            fail("a fraction of the unit cube's diagonal, 0 <= spacing < 1", value=v)
+        return v
+
+
 #: Paper Eq. 16: LM = 0, UM = [10 mF, 100 mH, 5000 ohm, 5000 ohm, 5000 ohm].
 PAPER_BOUNDS: dict[str, tuple[float, float]] = {
     "C1": (0.0, 10e-3),
@@ -864,7 +881,7 @@ class OptimiseConfig(_Model):
     treats a lower bound of 0 is the search space's business (:mod:`suspbench.optimise.space`).
     """
 
-    method: Literal["pso", "de"] = "pso"
+    method: Literal["pso", "de", "multistart"] = "pso"
     seed: _integer(0) = 0
     #: independent runs from SeedSequence(seed).spawn(restarts), the best kept (suspbench.optimise.solve)
     restarts: _integer(1) = 8
@@ -879,6 +896,7 @@ class OptimiseConfig(_Model):
     profile: str | None = None
     pso: PSOConfig = Field(default_factory=PSOConfig)
     de: DEConfig = Field(default_factory=DEConfig)
+    multistart: MultistartConfig = Field(default_factory=MultistartConfig)
     bounds: Annotated[
         dict[str, tuple[float, float] | None],
         WithJsonSchema(

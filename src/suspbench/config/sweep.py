@@ -60,6 +60,7 @@ def resolved_dict(cfg: Config) -> dict[str, Any]:
 ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
     ("optimise.nested", False),
     ("optimise.profile", None),
+    ("optimise.multistart", {"samples": 1024, "starts": 16, "spacing": 0.1}),
     ("suspension.layout.positive_real.static", None),
     ("suspension.network.positive_real.static", None),
 )

@@ -288,7 +288,13 @@ def run_job_with_progress(job: dict) -> dict:
     from tqdm import tqdm
 
     cfg = job["config"]["optimise"]
-    total = cfg["pso"]["iterations"] if cfg["method"] == "pso" else cfg["de"]["maxiter"]
+    if cfg["method"] == "multistart":  # a row per design batch and per local search
+        from suspbench.config.schema import MultistartConfig
+
+        ms = MultistartConfig(**cfg.get("multistart", {}))
+        total = -(-ms.samples // 128) + ms.starts
+    else:
+        total = cfg["pso"]["iterations"] if cfg["method"] == "pso" else cfg["de"]["maxiter"]
     total *= int(cfg.get("restarts", 1))
     with tqdm(total=total, desc="iterations", unit="it", disable=not sys.stderr.isatty(), leave=False) as bar:
 

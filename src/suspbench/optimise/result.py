@@ -212,6 +212,21 @@ def optimality_note(
     return f"restarts disagree by {spread:.2g} ({count}): increase the budget"
 
 
+def local_search_note(local_funs: ArrayLike, best: float, tol: float = AGREEMENT_TOL) -> str:
+    """How many of a multistart run's local searches ended within ``tol`` of its best (NaN: infeasible).
+
+    Examples
+    --------
+    >>> local_search_note([4.97038, 4.97038, 4.97424, 5.0, float("nan")], 4.97038)
+    'MULTISTART: 2 of 5 local searches within 1e-04 of the best (1 ended infeasible)'
+    """
+    f = np.asarray(local_funs, dtype=float)
+    agree = int(np.sum(np.abs(f - best) <= tol)) if math.isfinite(best) else 0
+    infeasible = int(np.sum(np.isnan(f)))
+    tail = f" ({infeasible} ended infeasible)" if infeasible else ""
+    return f"MULTISTART: {agree} of {f.size} local searches within {tol:.0e} of the best{tail}"
+
+
 @dataclass
 class OptimiseResult:
     """Outcome of one optimisation (PSO or DE, with or without polish and restarts).
@@ -233,7 +248,7 @@ class OptimiseResult:
         (:func:`history_record`).
     message : why the (winning) run stopped: ``"iterations"`` | ``"stall"`` | ``"callback"`` (PSO) or
         scipy's message (DE) (also available as ``stop_reason``).
-    method : ``"pso"`` or ``"de"``.
+    method : ``"pso"``, ``"de"`` or ``"multistart"``.
     wall_s : wall-clock time of the whole optimisation.
     at_bounds : parameters of ``x`` at a bound (:meth:`SearchSpace.at_bounds`).
     unit_x : ``x`` in unit-cube coordinates.
@@ -324,6 +339,11 @@ class OptimiseResult:
         note = optimality_note(
             self.method, self.polish is not None, self.restart_funs, self.restart_violations
         )
+        local = (self.settings or {}).get("local_funs")
+        if self.method == "multistart" and local is not None:  # its local searches are the evidence
+            note = local_search_note(local, self.fun if self.feasible else math.nan) + (
+                f"; {note}" if len(self.restart_funs) > 1 else ""
+            )
         nested = (self.settings or {}).get("nested_from")
         if nested:
             note += (

@@ -1,4 +1,4 @@
-"""The configured optimisation: restarts of PSO or DE, each polished, the best kept.
+"""The configured optimisation: restarts of PSO, DE or multistart, each polished, the best kept.
 
 :func:`solve` takes the settings model (:class:`~suspbench.config.schema.OptimiseConfig`) and returns one
 :class:`~suspbench.optimise.result.OptimiseResult` with the evidence of optimality attached:
@@ -8,7 +8,8 @@
   the same seed gives the same result however many workers the runner uses: the restarts of a job run
   one after the other inside it);
 * each run polished when ``optimise.polish`` is true: PSO by :func:`suspbench.optimise.polish.polish`,
-  DE by scipy's own polish (the cross-check shares the objective, not the local search);
+  DE by scipy's own polish (the cross-check shares the objective, not the local search); a multistart
+  run (:mod:`suspbench.optimise.multistart`) is local searches already, and nothing is added to it;
 * the best run under Deb's rules is the result; ``restart_funs`` / ``restart_violations`` keep every
   run's final point, from which ``objective_spread``, ``agreement`` and the one-line ``optimality`` note
   are derived;
@@ -152,6 +153,7 @@ def solve(
         the combined ``history`` and ``evaluations`` of all runs.
     """
     from suspbench.optimise.de import minimise_de
+    from suspbench.optimise.multistart import minimise_multistart
     from suspbench.optimise.pso import minimise
 
     t0 = time.perf_counter()
@@ -173,6 +175,9 @@ def solve(
                 run = _unprofile(prof, fun, space, run)
             if settings.polish:
                 run = _polish_pso(fun, space, run, settings.polish_method)
+        elif settings.method == "multistart":  # its local searches are the polish: nothing added
+            ms = settings.multistart.model_dump()
+            run = minimise_multistart(fun, space, seed=ss, polish_method=settings.polish_method, **kw, **ms)
         else:
             run = minimise_de(fun, space, seed=ss, polish=settings.polish, **kw, **settings.de.model_dump())
         runs.append(run)
@@ -225,7 +230,7 @@ def solve(
             "seed": int(settings.seed),
             "restarts": int(settings.restarts),
             "polish": bool(settings.polish),
-            "polish_method": settings.polish_method if settings.method == "pso" else "scipy",
+            "polish_method": settings.polish_method if settings.method != "de" else "scipy",
             "restart_seed": f"SeedSequence({int(settings.seed)}).spawn({int(settings.restarts)})[{b}]",
         },
         restarts=len(runs),

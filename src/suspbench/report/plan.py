@@ -40,6 +40,10 @@ WARN_SECONDS = 3600.0
 WARN_BATCH = 10_000
 #: ... or evaluates more points than this in all (about 5 h at 5000 evaluations/s on one core).
 WARN_EVALUATIONS = 10**8
+#: Evaluations of one local search of a multistart run, about (the polish: SLSQP with batched finite
+#: differences, its discrete moves and boundary walk; measured 300-4,300 under Eq. 15, from design points
+#: that are still infeasible).
+LOCAL_SEARCH_EVALUATIONS = 4000
 #: The probe that measures the evaluation rate when no earlier run of the config has done so.
 PROBE_BATCH_MAX = 200
 
@@ -126,6 +130,9 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     if opt.method == "pso":
         per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
         return runs * opt.pso.particles * (opt.pso.iterations + 1) * per, opt.pso.particles
+    if opt.method == "multistart":  # the design, then the local searches, which dominate: their
+        ms = opt.multistart  # batches are finite-difference gradients of 2d + 1 points (the probe's)
+        return runs * (ms.samples + ms.starts * LOCAL_SEARCH_EVALUATIONS), 2 * d + 1
     batch = opt.de.popsize * d
     return runs * batch * (opt.de.maxiter + 1), batch
 

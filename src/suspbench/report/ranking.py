@@ -161,6 +161,8 @@ def job_frame(res: Results) -> pd.DataFrame:
                 "terms": json.dumps(terms, sort_keys=True),
                 "weight_sum": float(sum(terms.values())) if terms else math.nan,
                 "seed": r.get("seed"),
+                "method": str(opt.get("method", "pso")),
+                "multistart": opt.get("multistart") if opt.get("method") == "multistart" else None,
                 "restarts": int(r["restarts"]) if pd.notna(r.get("restarts", np.nan)) else None,
                 "objective": float(r["objective"]) if pd.notna(r.get("objective")) else math.nan,
                 "feasible": bool(r["feasible"]) if pd.notna(r.get("feasible")) else False,
@@ -215,6 +217,14 @@ class Cell:
         cr = "c_r tuned with the network" if self.cr == "tuned" else "c_r = Table 1"
         extra = f", {self.other}" if self.other else ""
         return f"{self.layout} layout, b = {self.b:g} kg, {cons}, {cr}{extra}"
+
+    @property
+    def short(self) -> str:
+        """The title in a table cell's width: "series, 30 kg, Eq. 15, c_r tuned"."""
+        cons = "Eq. 15" if self.constraints == "paper" else "none"
+        cr = "c_r tuned" if self.cr == "tuned" else "c_r Table 1"
+        extra = f", {self.other}" if self.other else ""
+        return f"{self.layout}, {self.b:g} kg, {cons}, {cr}{extra}"
 
 
 def cells(frame: pd.DataFrame) -> list[Cell]:

@@ -14,6 +14,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -229,6 +230,17 @@ def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path
 SEED_TOL = 1e-4
 
 
+def _budget(job: pd.Series, method: str, restarts: Any) -> str:
+    """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches"."""
+    n = int(restarts) if pd.notna(restarts) else 1
+    if method == "multistart":
+        ms = job.get("multistart") or {}
+        return f"multistart: {ms.get('samples', '?')} points, {ms.get('starts', '?')} searches" + (
+            f", {n} restarts" if n > 1 else ""
+        )
+    return f"{method.upper()}: {n} restarts"
+
+
 def bound_seed_table(res: results.Results) -> Table | None:
     """Per positive-real bound run from more than one seed: each seed's objective and the spread.
 
@@ -241,7 +253,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
     if jobs.empty:
         return None
-    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "restarts"]
+    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "method", "restarts"]
     rows = []
     for key, g in jobs.groupby(keys, sort=True, dropna=False):
         if g["seed"].nunique() < 2:
@@ -252,14 +264,14 @@ def bound_seed_table(res: results.Results) -> Table | None:
         spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
         pool = f[feas] if feas.any() else f
         at_best = int((pool <= pool.min() + SEED_TOL).sum())
-        level, layout, b, cons, deg, restarts = key
+        level, layout, b, cons, deg, method, restarts = key
         rows.append(
             [
                 ranking.bound_label(level, int(deg)),
                 layout if level == "network" else "whole strut",
                 float(b),
                 _cons(cons),
-                int(restarts) if pd.notna(restarts) else None,
+                _budget(g.iloc[0], method, restarts),
                 ", ".join(
                     f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
                     for sd, v, ok in zip(g["seed"], f, feas, strict=True)
@@ -277,7 +289,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
         Column("layout", "text"),
         Column("b kg"),
         Column("constraints", "text"),
-        Column("restarts", "int"),
+        Column("optimiser: budget per job", "text"),
         Column("objective per seed", "text"),
         Column("best"),
         Column("spread"),
@@ -287,10 +299,39 @@ def bound_seed_table(res: results.Results) -> Table | None:
     notes = [
         "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
         "question is whether a user with another seed gets the same bound; restarts = independent "
-        "swarms per job (the budget; a row per budget)",
+        "swarms per job; a row per optimiser and budget (multistart: suspbench.optimise.multistart, a "
+        "second route with no swarm)",
         "spread = worst minus best seed (inf when some seeds are feasible and some not)",
     ]
     return Table("The positive-real bound from several seeds", cols, rows, notes)
+
+
+def _third_section(frame, crosscheck, third, label: str, recheck: Sequence[str | Path]) -> list[str]:
+    """SEARCH.md's third-route section (:func:`suspbench.report.search_crosscheck.third_route_table`)."""
+    from suspbench.report.search_crosscheck import third_route_table
+
+    table = third_route_table(
+        frame,
+        ranking.ranking_frame(results.load_merged(crosscheck)),
+        ranking.ranking_frame(results.load_merged(third)),
+    )
+    return [
+        "## Third route: multistart local search where the two disagree",
+        "",
+        "Where PSO and DE still disagree after the rechecks, the two optimisers settled on different local "
+        "optima (the optima sit at element bounds, and each route picks a corner). A third optimiser with "
+        "neither a swarm nor a population, `configs/search_multistart.yaml` (a scrambled Sobol design of "
+        "the whole box, then local searches from its best, well-spaced points), says which of the two "
+        "values is the optimum it also reaches. A value confirmed by it has two independent routes.",
+        "",
+        _md(table) if table is not None else "The third route ran none of the disagreeing networks.\n",
+        f"Command: `suspbench optimise configs/search_multistart.yaml`, then `suspbench report search {label}"
+        + results.cli_flags("recheck", recheck)
+        + results.cli_flags("crosscheck", crosscheck)
+        + results.cli_flags("third", third)
+        + " --out SEARCH.md`.",
+        "",
+    ]
 
 
 def build_search_report(
@@ -300,6 +341,7 @@ def build_search_report(
     crosscheck: str | Path | Sequence[str | Path] | None = None,
     bound: str | Path | Sequence[str | Path] | None = None,
     recheck: Sequence[str | Path] = (),
+    third: str | Path | Sequence[str | Path] | None = None,
 ) -> str:
     """The text of SEARCH.md for the results of ``configs/search.yaml`` (or any structure search).
 
@@ -307,7 +349,8 @@ def build_search_report(
     ``crosscheck``: results of the second route on the same networks (``configs/search_de.yaml``, and
     its rechecks); ``bound``: results of the positive-real bound (``configs/pr_bound.yaml``), shown as
     reference rows; ``recheck``: more runs of the same search (``configs/search_recheck.yaml``), each
-    network keeping its best run.
+    network keeping its best run; ``third``: a third route on the networks where the first two disagree
+    (``configs/search_multistart.yaml``), needs ``crosscheck``.
     """
     label = str(results_dir)
     res = results.load_merged([results_dir, *recheck])
@@ -344,6 +387,8 @@ def build_search_report(
             + " --out SEARCH.md`.",
             "",
         ]
+        if third is not None:
+            second += _third_section(frame, crosscheck, third, label, recheck)
     out = [
         "# Structure search",
         "",
@@ -510,17 +555,20 @@ def write_search_report(
     crosscheck: str | Path | Sequence[str | Path] | None = None,
     bound: str | Path | Sequence[str | Path] | None = None,
     recheck: Sequence[str | Path] = (),
+    third: str | Path | Sequence[str | Path] | None = None,
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
     results_dir, out = Path(results_dir), Path(out)
     if not out.parent.is_dir():
         raise ResultsError("--out", str(out), "a file in an existing directory")
+    if third is not None and crosscheck is None:
+        raise ResultsError("--third", " ".join(map(str, results.as_paths(third))), "given with --crosscheck")
     link = None
     if figure:
         frame = ranking.ranking_frame(results.load_merged([results_dir, *recheck]))
         png = plot_ranking(frame, results_dir / FIGURE)
         link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    text = build_search_report(results_dir, top, link, crosscheck, bound, recheck)
+    text = build_search_report(results_dir, top, link, crosscheck, bound, recheck, third)
     try:
         out.write_text(text, encoding="utf-8")
     except OSError as err:

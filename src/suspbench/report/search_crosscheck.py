@@ -17,14 +17,28 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from suspbench.optimise.result import AGREEMENT_TOL
 from suspbench.report import ranking
 from suspbench.report.tables import Column, Table
 
-__all__ = ["AGREE_TOL", "crosscheck_frame", "crosscheck_table", "disagreeing"]
+__all__ = [
+    "AGREE_TOL",
+    "CONFIRM_TOL",
+    "crosscheck_frame",
+    "crosscheck_table",
+    "disagreeing",
+    "third_route_table",
+    "third_verdicts",
+    "unresolved",
+]
 
 #: Two routes agree on a network when their objectives differ by at most this (the size of the
 #: differences the ranking discusses, :data:`suspbench.report.ranking.BEAT_TOL`).
 AGREE_TOL = ranking.BEAT_TOL
+#: A third route confirms a value when it reaches it to within this: the same optimum, by the rule that
+#: counts restarts as agreeing (:data:`suspbench.optimise.result.AGREEMENT_TOL`). Tighter than
+#: :data:`AGREE_TOL`, because the disagreements it settles are themselves only 1e-3 to 3e-3 wide.
+CONFIRM_TOL = AGREEMENT_TOL
 
 _KEYS = [*ranking.CELL_KEYS, "network"]
 
@@ -167,3 +181,141 @@ def disagreeing(
     ]
     bad = sel[_disagrees(sel)].sort_values(["b", "network"], ascending=[False, True])
     return [(float(b), str(n)) for b, n in zip(bad["b"], bad["network"], strict=True)]
+
+
+def third_verdicts(both: pd.DataFrame, third: pd.DataFrame) -> pd.DataFrame:
+    """The disagreements of a :func:`crosscheck_frame` ``both`` (PSO first, DE second), each judged by a
+    third route's ranking frame ``third`` (``configs/search_multistart.yaml``).
+
+    Returns one row per disagreement that the third route ran: the cell keys, ``network``, ``objective``
+    (PSO), ``objective_2`` (DE), ``objective_3`` (third; NaN if infeasible), ``lower`` (``"PSO"``, ``"DE"``
+    or ``"one feasible"``: which route has the lower feasible objective) and ``verdict``:
+
+    * ``"confirms PSO"`` / ``"confirms DE"``: the third route is within :data:`CONFIRM_TOL` of the lower
+      of the two (the same optimum, by the restarts' agreement rule); that value now has two independent
+      routes, and the disagreement is resolved;
+    * ``"lower than both"``: the third route is lower than both by more than :data:`CONFIRM_TOL` (a new
+      optimum with one route: unresolved);
+    * ``"agrees with the higher"``, ``"between the two"``, ``"above both"``, ``"infeasible"``: unresolved.
+
+    Examples
+    --------
+    >>> keys = {"layout": "series", "b": 30.0, "constraints": "paper", "cr": "tuned", "other": ""}
+    >>> both = pd.DataFrame([{**keys, "network": n, "kind": "network", "objective": a, "feasible": True,
+    ...                       "objective_2": b, "feasible_2": True, "delta": b - a}
+    ...                      for n, a, b in (("n1", 4.970, 4.973), ("n2", 4.975, 4.972), ("n3", 4.99, 4.99))])
+    >>> third = pd.DataFrame([{**keys, "network": n, "kind": "network", "objective": f, "feasible": True}
+    ...                       for n, f in (("n1", 4.97001), ("n2", 4.975), ("n3", 4.99))])
+    >>> third_verdicts(both, third)[["network", "lower", "verdict"]].values.tolist()
+    [['n1', 'PSO', 'confirms PSO'], ['n2', 'DE', 'agrees with the higher']]
+    """
+    nets = both[both["kind"] == "network"]
+    dis = nets[_disagrees(nets)]
+    t = third[third["kind"] == "network"][[*_KEYS, "objective", "feasible"]]
+    t = t.rename(columns={"objective": "objective_3", "feasible": "feasible_3"})
+    out = dis.merge(t, on=_KEYS)
+    f1 = out["objective"].where(out["feasible"].astype(bool))
+    f2 = out["objective_2"].where(out["feasible_2"].astype(bool))
+    f3 = out["objective_3"].where(out["feasible_3"].astype(bool))
+    lower = np.fmin(f1, f2)
+    higher = np.fmax(f1, f2)
+    out["objective_3"] = f3
+    out["lower"] = np.where(f1.isna() | f2.isna(), "one feasible", np.where(f1 < f2, "PSO", "DE"))
+    lower_route = np.where(f2.isna() | (f1 < f2), "PSO", "DE")
+    verdict = np.select(
+        [
+            f3.isna(),
+            (f3 - lower).abs() <= CONFIRM_TOL,
+            f3 < lower - CONFIRM_TOL,
+            (f3 - higher).abs() <= CONFIRM_TOL,
+            f3 < higher,
+        ],
+        [
+            "infeasible",
+            "confirms " + pd.Series(lower_route, index=out.index),
+            "lower than both",
+            "agrees with the higher",
+            "between the two",
+        ],
+        default="above both",
+    )
+    out["verdict"] = verdict
+    out["resolved"] = out["verdict"].str.startswith("confirms")
+    return out.sort_values([*ranking.CELL_KEYS, "objective"]).reset_index(drop=True)
+
+
+def unresolved(
+    first: str | Path | Sequence[str | Path],
+    second: str | Path | Sequence[str | Path],
+    third: str | Path | Sequence[str | Path],
+    layout: str = "series",
+    constraints: str = "paper",
+    cr: str = "tuned",
+) -> list[tuple[float, str]]:
+    """``[(b, network), ...]``: the disagreements of :func:`disagreeing` (``first`` PSO, ``second`` DE)
+    that the third route's results ``third`` (merged; each network keeps its best run) do not resolve
+    (:func:`third_verdicts`), including those it has not run; b descending, then network. The list of
+    ``configs/search_multistart2.yaml``."""
+    from suspbench.report import results
+
+    both = crosscheck_frame(
+        ranking.ranking_frame(results.load_merged(first)),
+        ranking.ranking_frame(results.load_merged(second)),
+    )
+    ver = third_verdicts(both, ranking.ranking_frame(results.load_merged(third)))
+    done = {
+        (float(b), str(n)) for b, n, ok in zip(ver["b"], ver["network"], ver["resolved"], strict=True) if ok
+    }
+    wanted = disagreeing(first, second, layout, constraints, cr)
+    return [p for p in wanted if p not in done]
+
+
+def third_route_table(
+    frame: pd.DataFrame, other: pd.DataFrame, third: pd.DataFrame, label: str = "multistart"
+) -> Table | None:
+    """Per disagreement of PSO (``frame``) and DE (``other``): the third route's objective and verdict
+    (:func:`third_verdicts`), with a note per cell on whether it is settled once the resolved ones count."""
+    both = crosscheck_frame(frame, other)
+    if both.empty:
+        return None
+    ver = third_verdicts(both, third)
+    if ver.empty:
+        return None
+    cols = [
+        Column("cell", "text"),
+        Column("network", "text"),
+        Column("f PSO"),
+        Column("f DE"),
+        Column(f"f {label}"),
+        Column("lower of PSO / DE", "text"),
+        Column("verdict", "text"),
+    ]
+    rows, notes = [], []
+    nets = both[both["kind"] == "network"]
+    for cell in ranking.cells(nets):
+        sel = ranking.cell_rows(nets, cell)
+        n_dis = int(_disagrees(sel).sum())
+        v = ranking.cell_rows(ver, cell)
+        if v.empty:
+            continue
+        for r in v.itertuples():
+            rows.append(
+                [cell.short, r.network, r.objective, r.objective_2, r.objective_3, r.lower, r.verdict]
+            )
+        n_res = int(v["resolved"].sum())
+        left = n_dis - n_res
+        state = "settled" if left <= 0.1 * len(sel) else "NOT settled"
+        n_low = int((v["verdict"] == "lower than both").sum())
+        notes.append(
+            f"{cell.title}: {n_dis} disagreements of {len(sel)} networks, {n_res} resolved by the third "
+            f"route, {left} left: {state} (at most 10 % may be left); the third route was lower than both "
+            f"in {n_low} of the {len(v)} it ran"
+        )
+    notes += [
+        f"{label} = a third route with no swarm and no population (suspbench.optimise.multistart: a "
+        "scrambled Sobol design, then local searches from its best points), same objective and evaluator",
+        f"confirms X = within {CONFIRM_TOL:g} of the lower of the two routes, which was route X's: that "
+        "value then has two independent routes (resolved); 'lower than both' = a new optimum with one "
+        "route; 'agrees with the higher', 'between the two', 'above both', 'infeasible': unresolved",
+    ]
+    return Table(f"Third route: {label} on the networks where PSO and DE disagree", cols, rows, notes)
