@@ -106,7 +106,7 @@ def test_each_budget_is_a_row_of_its_own():
     )
 
 
-BOUND_RUNS = [BOUND, SEEDS, ROOT / "results" / "pr_bound_budget"]
+BOUND_RUNS = [BOUND, SEEDS, *(ROOT / "results" / d for d in ("pr_bound_budget", "pr_bound_multistart"))]
 
 
 def test_every_committed_strut_bound_reevaluates_by_both_evaluators():

@@ -36,6 +36,7 @@ API = {
     "suspbench.physics.metrics": ("change_pct",),
     "suspbench.optimise.pso": ("minimise",),
     "suspbench.optimise.de": ("minimise_de",),
+    "suspbench.optimise.multistart": ("minimise_multistart",),
     "suspbench.optimise.polish": ("polish",),
     "suspbench.optimise.result": ("OptimiseResult", "deb_better"),
 }

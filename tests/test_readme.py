@@ -69,9 +69,11 @@ def scratch(tmp_path_factory):
         "search_recheck2",
         "search_de_recheck2",
         "search_multistart",
+        "search_multistart2",
         "pr_bound",
         "pr_bound_seeds",
         "pr_bound_budget",
+        "pr_bound_multistart",
     ):
         if (ROOT / "results" / name).is_dir():
             shutil.copytree(

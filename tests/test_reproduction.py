@@ -124,7 +124,12 @@ def test_committed_report_matches_committed_results(monkeypatch):
         "results/paper_de",
         "results/search",
         ["results/search_de", "results/search_de_recheck", "results/search_de_recheck2"],
-        ["results/pr_bound", "results/pr_bound_seeds", "results/pr_bound_budget"],
+        [
+            "results/pr_bound",
+            "results/pr_bound_seeds",
+            "results/pr_bound_budget",
+            "results/pr_bound_multistart",
+        ],
         ["results/search_recheck", "results/search_recheck2"],
     )
     assert text == (ROOT / "REPRODUCTION.md").read_text(encoding="utf-8")

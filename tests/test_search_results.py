@@ -120,12 +120,14 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     ]
     bound = [
         f"results/{d}"
-        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget")
+        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget", "pr_bound_multistart")
         if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
-    third = (
-        ["results/search_multistart"] if (ROOT / "results/search_multistart/jobs.parquet").exists() else None
-    )
+    third = [
+        f"results/{d}"
+        for d in ("search_multistart", "search_multistart2")
+        if (ROOT / "results" / d / "jobs.parquet").exists()
+    ] or None
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
@@ -332,11 +334,12 @@ def test_crosscheck_counts_and_splits_disagreements():
     t = crosscheck_table(pso, de)
     (row,) = t.rows
     assert row[1] == 4 and row[-2] == 3 and row[-1] == "1 / 1 / 1"
-    assert "NOT settled" in t.notes[0]
+    assert "do NOT settle" in t.notes[0]
     assert row[2] == 4 and row[3] == 3 and row[4] == 3  # beat damper: PSO, DE, both
 
 
 THIRD = ROOT / "results" / "search_multistart"
+THIRD_RUNS = [THIRD, ROOT / "results" / "search_multistart2"]
 
 
 @pytest.mark.slow
@@ -356,10 +359,12 @@ def test_every_value_the_third_route_confirms_is_a_checked_point():
         )
     }
     frames = {k: ranking.ranking_frame(v) for k, v in merged.items()}
-    third = results.load_results(THIRD)
-    tframe = ranking.ranking_frame(third)
+    third = results.load_merged([p for p in THIRD_RUNS if (p / "jobs.parquet").exists()])
+    tframe = ranking.ranking_frame(third)  # each network keeps its best run of the rounds
     ver = third_verdicts(crosscheck_frame(frames["pso"], frames["de"]), tframe)
-    assert len(ver) == len(third.jobs)  # every third-route job is one of the disagreements
+    nets3 = tframe[tframe["kind"] == "network"]
+    ran = {(float(b), n) for b, n in zip(nets3["b"], nets3["network"], strict=True)}
+    assert len(ver) == len(ran) > 0  # every network the third route ran is one of the disagreements
     resolved = ver[ver["resolved"]]
     assert len(resolved) >= 1
     for row in resolved.itertuples():
@@ -372,3 +377,30 @@ def test_every_value_the_third_route_confirms_is_a_checked_point():
         _check_eq15_point(
             third, t["job_id"].iloc[0], row.b, float(row.objective_3), float(damper["objective"].iloc[0])
         )
+
+
+@pytest.mark.skipif(not (THIRD / "jobs.parquet").exists(), reason="results/search_multistart not committed")
+def test_second_third_route_round_lists_what_the_first_left_unresolved():
+    """configs/search_multistart2.yaml re-runs the third route, from a new seed at a larger budget, on
+    exactly the disagreements that the first round did not resolve (search_crosscheck.unresolved)."""
+    import os
+
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand_jobs
+    from suspbench.report.search_crosscheck import unresolved
+
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        wanted = unresolved(
+            ["results/search", "results/search_recheck", "results/search_recheck2"],
+            ["results/search_de", "results/search_de_recheck", "results/search_de_recheck2"],
+            ["results/search_multistart"],
+        )
+    finally:
+        os.chdir(cwd)
+    jobs = expand_jobs(load_config(ROOT / "configs" / "search_multistart2.yaml"))
+    got = [(float(j["config"]["vehicle"]["b"]), j["config"]["suspension"]["network"]["name"]) for j in jobs]
+    assert got == wanted and len(wanted) > 0
+    opt = jobs[0]["config"]["optimise"]
+    assert opt["method"] == "multistart" and opt["seed"] == 1 and opt["multistart"]["starts"] == 32

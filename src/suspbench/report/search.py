@@ -322,7 +322,11 @@ def _third_section(frame, crosscheck, third, label: str, recheck: Sequence[str |
         "optima (the optima sit at element bounds, and each route picks a corner). A third optimiser with "
         "neither a swarm nor a population, `configs/search_multistart.yaml` (a scrambled Sobol design of "
         "the whole box, then local searches from its best, well-spaced points), says which of the two "
-        "values is the optimum it also reaches. A value confirmed by it has two independent routes.",
+        "values is the optimum it also reaches. A value confirmed by it has two independent routes. "
+        "Where a first round (1024 design points, 16 local searches) leaves a disagreement unresolved, "
+        "a second round from a new seed at a larger budget (4096 points, 32 searches, "
+        "`configs/search_multistart2.yaml`) runs it again; each network keeps its best third-route run. "
+        "The notes under the table give each cell's verdict with all three routes.",
         "",
         _md(table) if table is not None else "The third route ran none of the disagreeing networks.\n",
         f"Command: `suspbench optimise configs/search_multistart.yaml`, then `suspbench report search {label}"
@@ -443,12 +447,15 @@ def build_search_report(
             "",
             "A bound is a bound only as far as the optimiser reaches it. The strut-level bound's jobs are "
             "run again from other seeds (`configs/pr_bound_seeds.yaml`), and those the seeds do not agree "
-            "on at three times the restarts (`configs/pr_bound_budget.yaml`); the ranking's reference "
-            "rows above are the best run of each.",
+            "on at three times the restarts (`configs/pr_bound_budget.yaml`); the one that PSO still does "
+            "not reach from every seed is run by a second route with no swarm, multistart local search "
+            "(`configs/pr_bound_multistart.yaml`). The ranking's reference rows above are the best run of "
+            "each.",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
-            "`configs/pr_bound_seeds.yaml` and `configs/pr_bound_budget.yaml`), then `make search`.",
+            "`configs/pr_bound_seeds.yaml`, `configs/pr_bound_budget.yaml` and "
+            "`configs/pr_bound_multistart.yaml`), then `make search`.",
             "",
         ]
     paper_t = paper_networks_table(frame)

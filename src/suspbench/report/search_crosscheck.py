@@ -135,10 +135,11 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
     unsettled = [r[0] for r in rows if r[-2] > 0.1 * r[1]]
     notes = [
         (
-            "the ranking is NOT settled (more than 10 % of its networks disagree) in: "
+            "these two routes alone do NOT settle the ranking (more than 10 % of its networks disagree) "
+            "in: "
             + "; ".join(unsettled)
-            + ". There only the 'both' count is a result (a lower bound), and the order of networks is "
-            "not one"
+            + ". There, by these two routes, only the 'both' count is a result (a lower bound), and the "
+            "order of networks is not one (a third route, where one is given, is judged below)"
             if unsettled
             else "every cell settled: at most 10 % of its networks disagree"
         ),
