@@ -298,7 +298,7 @@ BAD = [
     ("optimise: {pso: {particles: 1.5}}", "optimise.pso.particles", "an integer"),
     ("optimise: {seed: -1}", "optimise.seed", "an integer >= 0"),
     ("optimise: {bounds: {R1: [5000, 0]}}", "optimise.bounds.R1", "lower < upper"),
-    ("optimise: {method: ga}", "optimise.method", "'pso' or 'de'"),
+    ("optimise: {method: ga}", "optimise.method", "'pso', 'de' or 'multistart'"),
     ("evaluate: [{name: x}]", "evaluate.0", "'road' and/or 'pulse'"),
     ("evaluate: [{name: x, road: {}}, {name: x, pulse: {}}]", "evaluate.1.name", "unique"),
     ("name: 'a b'", "name", "matching"),

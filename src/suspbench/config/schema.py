@@ -991,7 +991,9 @@ class OptimiseConfig(_Model):
                 fail("a tuned element name such as c or R1", subpath="profile", value=self.profile)
             if self.method != "pso":
                 fail(
-                    "optimise.method: pso (DE searches the full space)", subpath="profile", value=self.profile
+                    "optimise.method: pso (DE and multistart search the full space)",
+                    subpath="profile",
+                    value=self.profile,
                 )
         full = {name: "log" for name, b in self.bounds.items() if b is not None}
         full.update(self.scaling)

@@ -90,7 +90,9 @@ def _profile(fun: BatchFun, space: SearchSpace, settings: Any, constraint_fn: Ba
         raise ConfigError("optimise.profile", name, f"one of the tuned coordinates ({', '.join(names)})")
     if settings.method != "pso":
         raise ConfigError(
-            "optimise.profile", name, "optimise.method: pso (DE stays in the full space: the second route)"
+            "optimise.profile",
+            name,
+            "optimise.method: pso (DE and multistart stay in the full space: other routes)",
         )
     return Profile(fun, space, names.index(name), constraint_fn=constraint_fn)
 

@@ -211,20 +211,25 @@ class Cell:
     cr: str
     other: str
 
+    def _label(self, short: bool) -> str:
+        paper, tuned = self.constraints == "paper", self.cr == "tuned"
+        if short:
+            cons, cr = ("Eq. 15" if paper else "none"), ("c_r tuned" if tuned else "c_r Table 1")
+            head = f"{self.layout}, {self.b:g} kg"
+        else:
+            cons = "Eq. 15 constraints" if paper else "no constraints"
+            cr = "c_r tuned with the network" if tuned else "c_r = Table 1"
+            head = f"{self.layout} layout, b = {self.b:g} kg"
+        return f"{head}, {cons}, {cr}" + (f", {self.other}" if self.other else "")
+
     @property
     def title(self) -> str:
-        cons = "Eq. 15 constraints" if self.constraints == "paper" else "no constraints"
-        cr = "c_r tuned with the network" if self.cr == "tuned" else "c_r = Table 1"
-        extra = f", {self.other}" if self.other else ""
-        return f"{self.layout} layout, b = {self.b:g} kg, {cons}, {cr}{extra}"
+        return self._label(short=False)
 
     @property
     def short(self) -> str:
         """The title in a table cell's width: "series, 30 kg, Eq. 15, c_r tuned"."""
-        cons = "Eq. 15" if self.constraints == "paper" else "none"
-        cr = "c_r tuned" if self.cr == "tuned" else "c_r Table 1"
-        extra = f", {self.other}" if self.other else ""
-        return f"{self.layout}, {self.b:g} kg, {cons}, {cr}{extra}"
+        return self._label(short=True)
 
 
 def cells(frame: pd.DataFrame) -> list[Cell]:

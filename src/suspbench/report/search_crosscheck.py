@@ -154,6 +154,17 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
     return Table(f"Second route: PSO against {label}, network by network", cols, rows, notes)
 
 
+def _merged_frame(first, second) -> pd.DataFrame:
+    """:func:`crosscheck_frame` of two results directories or lists of them (each merged, as the report
+    merges a search and its rechecks: :func:`suspbench.report.results.load_merged`)."""
+    from suspbench.report import results
+
+    return crosscheck_frame(
+        ranking.ranking_frame(results.load_merged(first)),
+        ranking.ranking_frame(results.load_merged(second)),
+    )
+
+
 def disagreeing(
     first: str | Path | Sequence[str | Path],
     second: str | Path | Sequence[str | Path],
@@ -168,12 +179,10 @@ def disagreeing(
     merges a search and its rechecks (:func:`suspbench.report.results.load_merged`; each network keeps its
     best run). The list of ``configs/search_recheck.yaml`` (first pass) and of
     ``configs/search_recheck2.yaml`` (first pass and first recheck merged)."""
-    from suspbench.report import results
+    return _disagreeing_in(_merged_frame(first, second), layout, constraints, cr)
 
-    both = crosscheck_frame(
-        ranking.ranking_frame(results.load_merged(first)),
-        ranking.ranking_frame(results.load_merged(second)),
-    )
+
+def _disagreeing_in(both: pd.DataFrame, layout: str, constraints: str, cr: str) -> list[tuple[float, str]]:
     sel = both[
         (both["kind"] == "network")
         & (both["layout"] == layout)
@@ -257,18 +266,14 @@ def unresolved(
     that the third route's results ``third`` (merged; each network keeps its best run) do not resolve
     (:func:`third_verdicts`), including those it has not run; b descending, then network. The list of
     ``configs/search_multistart2.yaml``."""
+    both = _merged_frame(first, second)
     from suspbench.report import results
 
-    both = crosscheck_frame(
-        ranking.ranking_frame(results.load_merged(first)),
-        ranking.ranking_frame(results.load_merged(second)),
-    )
     ver = third_verdicts(both, ranking.ranking_frame(results.load_merged(third)))
     done = {
         (float(b), str(n)) for b, n, ok in zip(ver["b"], ver["network"], ver["resolved"], strict=True) if ok
     }
-    wanted = disagreeing(first, second, layout, constraints, cr)
-    return [p for p in wanted if p not in done]
+    return [p for p in _disagreeing_in(both, layout, constraints, cr) if p not in done]
 
 
 def third_route_table(
@@ -285,9 +290,9 @@ def third_route_table(
     cols = [
         Column("cell", "text"),
         Column("network", "text"),
-        Column("f PSO"),
-        Column("f DE"),
-        Column(f"f {label}"),
+        Column("f PSO", digits=7),  # 7 significant digits: a confirmation is to 1e-4
+        Column("f DE", digits=7),
+        Column(f"f {label}", digits=7),
         Column("lower of PSO / DE", "text"),
         Column("verdict", "text"),
     ]
