@@ -149,21 +149,31 @@ def test_a_multistart_run_is_a_row_of_its_own():
     base = results.load_results(BOUND)
     strut = base.jobs[base.jobs["family"] == "positive_real_strut"]
 
-    def as_multistart(cfg_json: str) -> str:
+    def as_multistart(cfg_json: str, nested: bool, starts: int) -> str:
         cfg = json.loads(cfg_json)
-        cfg["optimise"].update(method="multistart", restarts=1, multistart={"samples": 2048, "starts": 16})
+        ms = {"samples": 2048, "starts": starts}
+        cfg["optimise"].update(method="multistart", restarts=1, multistart=ms, nested=nested)
         return json.dumps(cfg)
 
     ms = [
         strut.assign(
-            job_id=strut["job_id"] + f"-ms{sd}",
+            job_id=strut["job_id"] + f"-ms{sd}-{nested}",
             seed=sd,
             restarts=1,
-            config_json=strut["config_json"].map(as_multistart),
+            config_json=strut["config_json"].map(lambda c, n=nested, k=starts: as_multistart(c, n, k)),
         )
         for sd in (0, 1)
+        for nested, starts in ((True, 16), (False, 64))
     ]
     t = bound_seed_table(replace(base, jobs=pd.concat([base.jobs, *ms], ignore_index=True)))
-    labels = {r[RESTARTS] for r in t.rows}
-    assert labels == {"multistart: 2048 points, 16 searches"}  # seed 0 of PSO alone is not a table row
+    labels = [r[RESTARTS] for r in t.rows]
+    # seed 0 of PSO alone is not a table row; each multistart budget is one, the ladder's first
+    assert set(labels) == {
+        "multistart: 2048 points, 16 searches",
+        "multistart: 2048 points, 64 searches (top degree only)",
+    }
+    assert labels[:2] == [
+        "multistart: 2048 points, 16 searches",
+        "multistart: 2048 points, 64 searches (top degree only)",
+    ]
     assert all(r[PER_SEED].count(":") == 2 for r in t.rows)

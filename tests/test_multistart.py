@@ -192,8 +192,8 @@ def test_plan_counts_the_design_and_the_local_searches():
 @pytest.mark.parametrize("case", ["bridge_a/series/none", "bridge_a/parallel/none", "bridge_a/series/paper"])
 def test_reaches_the_long_de_reference_on_the_real_objective(case):
     """A second optimiser's committed value (3 restarts of a 30 x d x 300 DE with polish, issue 9) is
-    reached by a small multistart run: 256 design points and 4 local searches (measured: within 4e-13,
-    1,100-3,100 evaluations)."""
+    reached by a small multistart run: 256 design points and 4 local searches (seed 0, measured: within
+    2.2e-10, 800-3,100 evaluations; over seeds 0-9, 28 of 30 runs within 1e-4, README)."""
     from suspbench.optimise.reference import load_reference, run_case
 
     ref = load_reference()["cases"][case]

@@ -66,6 +66,8 @@ BUDGET_PATHS = (
     "optimise.polish",
     "optimise.nested",
     "optimise.profile",
+    "optimise.method",
+    "optimise.multistart",
 )
 
 
@@ -163,6 +165,7 @@ def job_frame(res: Results) -> pd.DataFrame:
                 "seed": r.get("seed"),
                 "method": str(opt.get("method", "pso")),
                 "multistart": opt.get("multistart") if opt.get("method") == "multistart" else None,
+                "nested": bool(opt.get("nested", False)),
                 "restarts": int(r["restarts"]) if pd.notna(r.get("restarts", np.nan)) else None,
                 "objective": float(r["objective"]) if pd.notna(r.get("objective")) else math.nan,
                 "feasible": bool(r["feasible"]) if pd.notna(r.get("feasible")) else False,

@@ -14,7 +14,6 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -230,15 +229,20 @@ def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path
 SEED_TOL = 1e-4
 
 
-def _budget(job: pd.Series, method: str, restarts: Any) -> str:
-    """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches"."""
-    n = int(restarts) if pd.notna(restarts) else 1
+def _budget(job: pd.Series) -> str:
+    """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches";
+    "(top degree only)" when the run is not nested (the nested ladder is the bound's default)."""
+    method = str(job.get("method") or "pso")
+    restarts = job.get("restarts")
+    n = int(restarts) if restarts is not None and pd.notna(restarts) else 1
     if method == "multistart":
         ms = job.get("multistart") or {}
-        return f"multistart: {ms.get('samples', '?')} points, {ms.get('starts', '?')} searches" + (
+        text = f"multistart: {ms.get('samples', '?')} points, {ms.get('starts', '?')} searches" + (
             f", {n} restarts" if n > 1 else ""
         )
-    return f"{method.upper()}: {n} restarts"
+    else:
+        text = f"{method.upper()}: {n} restarts"
+    return text + ("" if job.get("nested", True) else " (top degree only)")
 
 
 def bound_seed_table(res: results.Results) -> Table | None:
@@ -253,7 +257,13 @@ def bound_seed_table(res: results.Results) -> Table | None:
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
     if jobs.empty:
         return None
-    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "method", "restarts"]
+    order = {"pso": 0, "de": 1, "multistart": 2}  # rows: PSO by restarts, then the other routes
+    jobs = jobs.assign(
+        budget=[_budget(r) for _, r in jobs.iterrows()],
+        _m=jobs["method"].map(lambda m: order.get(m, 3)),
+        _r=jobs["restarts"].fillna(1).astype(int),
+    )
+    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
     rows = []
     for key, g in jobs.groupby(keys, sort=True, dropna=False):
         if g["seed"].nunique() < 2:
@@ -264,14 +274,14 @@ def bound_seed_table(res: results.Results) -> Table | None:
         spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
         pool = f[feas] if feas.any() else f
         at_best = int((pool <= pool.min() + SEED_TOL).sum())
-        level, layout, b, cons, deg, method, restarts = key
+        level, layout, b, cons, deg, _, _, budget = key
         rows.append(
             [
                 ranking.bound_label(level, int(deg)),
                 layout if level == "network" else "whole strut",
                 float(b),
                 _cons(cons),
-                _budget(g.iloc[0], method, restarts),
+                budget,
                 ", ".join(
                     f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
                     for sd, v, ok in zip(g["seed"], f, feas, strict=True)
