@@ -2,11 +2,11 @@
 # reliably"). The strut row of configs/pr_bound.yaml that PSO does not reach from every seed even at 24
 # restarts, degree 4 under Eq. 15 (static spring kept, nested: each degree's run starts from the optimum of
 # the degree below), optimised by multistart local search instead of PSO (suspbench.optimise.multistart: a
-# scrambled Sobol design, then local searches from its best, well-spaced points), from seeds 0 to 2, at
-# two budgets (below).
+# scrambled Sobol design of 2048 points, then local searches from its 16 best, well-spaced points), from
+# seeds 0 to 2.
 #
 #   make bound                                            # configs/pr_bound*.yaml, this one last
-#   suspbench optimise configs/pr_bound_multistart.yaml   # 6 jobs -> results/pr_bound_multistart/
+#   suspbench optimise configs/pr_bound_multistart.yaml   # 3 jobs -> results/pr_bound_multistart/
 #   suspbench report search results/search --bound results/pr_bound --bound results/pr_bound_seeds \
 #       --bound results/pr_bound_budget --bound results/pr_bound_multistart
 #
@@ -35,8 +35,3 @@ evaluate: []
 
 sweep:
   optimise.seed: [0, 1, 2]
-
-zip:   # two budgets: the nested ladder at 2048 points / 16 searches (10 to 15 of 16 local searches end
-       # infeasible under Eq. 15), and degree 4 alone at 4096 points / 64 searches
-  - optimise.nested: [true, false]
-    optimise.multistart: [{samples: 2048, starts: 16, spacing: 0.1}, {samples: 4096, starts: 64, spacing: 0.1}]

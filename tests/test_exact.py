@@ -314,3 +314,53 @@ def test_fallback_names_scipys_near_singular_warning_once(monkeypatch):
     assert sum(t == exact.NEAR_SINGULAR for t in texts) == 1  # once, not per candidate
     assert texts.count("something else") == 2 and not any("Input" in t for t in texts)
     np.testing.assert_array_equal(first, plain)
+
+
+#: A degree-4 positive-real strut (static spring) at which a multistart run reported f = 0 (job
+#: b5284b8786b0 of a 64-search pr_bound_multistart run, not committed): alone it is a violent strut (body_acc
+#: RMS 634 m/s^2);
+#: in a batch with other candidates its symmetric part is flagged for the Lyapunov fallback, which returns
+#: negative variances (-5.2e6), and rms() clips them to an RMS of exactly 0.
+_ZERO_CANDIDATE = {
+    "g": 483.24304851865423, "num1_s2": 0.0035733669361200796, "num1_s1": 1.3951002565192862e-07,
+    "num1_s0": 3.0221888043419086e-07, "num2_s1": 0.002390653036794768, "num2_s0": 6.140284894044005e-05,
+    "den1_s2": 5.912573090320475e-08, "den1_s1": 5.585253644702927e-08, "den1_s0": 4.0777954280832295e-07,
+    "den2_s1": 5.1707215691420845e-08, "den2_s0": 1.956939235762482e-08,
+}  # fmt: skip
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known bug (session 20 note): a batch-dependent Lyapunov fallback returns negative variances, "
+    "clipped to RMS 0; fixing it may change committed optima (PHYSICS_VERSION bump and regeneration)",
+)
+def test_a_candidates_rms_does_not_depend_on_its_batch():
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+
+    cfg = validate_config(
+        {
+            "vehicle": "paper",
+            "suspension": {"layout": {"positive_real": {"degree": 4, "static": "spring"}}},
+            "road": {
+                "model": "filtered",
+                "class": "C",
+                "speed": "20 km/h",
+                "coherence": 0,
+                "rear_delay": "wheelbase",
+            },
+            "optimise": {"constraints": "paper"},
+            "evaluate": [],
+        }
+    )
+    exp = build_experiment(cfg)
+    family = exp.car.struts[exp.car.tuned[0]].family
+    space = family.search_space()
+    x = np.array([_ZERO_CANDIDATE[n] for n in family.names])
+    U = np.vstack([space.to_unit(x), np.random.default_rng(0).random((12, len(x)))])
+    X = space.to_physical(U)
+    batch = exact.rms(exp.car, exp.road, {n: X[:, i] for i, n in enumerate(family.names)})
+    alone = exact.rms(exp.car, exp.road, {n: X[:1, i] for i, n in enumerate(family.names)})
+    for name in ("body_acc", "sws_rr", "dtl_rr"):
+        a, b = float(alone[name][0]), float(batch[name][0])
+        assert np.isnan(b) or abs(b - a) <= 1e-6 * abs(a), (name, a, b)  # the same value, or marked invalid
