@@ -337,18 +337,13 @@ _ZERO_CANDIDATE = {
 def test_a_candidates_rms_does_not_depend_on_its_batch():
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
 
     cfg = validate_config(
         {
             "vehicle": "paper",
             "suspension": {"layout": {"positive_real": {"degree": 4, "static": "spring"}}},
-            "road": {
-                "model": "filtered",
-                "class": "C",
-                "speed": "20 km/h",
-                "coherence": 0,
-                "rear_delay": "wheelbase",
-            },
+            "road": dict(OPTIMISATION_ROAD),
             "optimise": {"constraints": "paper"},
             "evaluate": [],
         }

@@ -290,9 +290,10 @@ def run_job_with_progress(job: dict) -> dict:
     cfg = job["config"]["optimise"]
     if cfg["method"] == "multistart":  # a row per design batch and per local search
         from suspbench.config.schema import MultistartConfig
+        from suspbench.optimise.multistart import DESIGN_BATCH
 
         ms = MultistartConfig(**cfg.get("multistart", {}))
-        total = -(-ms.samples // 128) + ms.starts
+        total = -(-ms.samples // DESIGN_BATCH) + ms.starts
     else:
         total = cfg["pso"]["iterations"] if cfg["method"] == "pso" else cfg["de"]["maxiter"]
     total *= int(cfg.get("restarts", 1))

@@ -47,7 +47,10 @@ from suspbench.optimise.polish import polish
 from suspbench.optimise.result import BatchFun, OptimiseResult, Seed, deb_better, history_record, sanitise
 from suspbench.optimise.space import SearchSpace
 
-__all__ = ["minimise_multistart", "pick_starts"]
+__all__ = ["DESIGN_BATCH", "minimise_multistart", "pick_starts"]
+
+#: Design points per evaluation call (and per history row) by default.
+DESIGN_BATCH = 128
 
 
 def pick_starts(
@@ -86,7 +89,7 @@ def minimise_multistart(
     samples: int = 1024,
     starts: int = 16,
     spacing: float = 0.1,
-    batch: int = 128,
+    batch: int = DESIGN_BATCH,
     polish_method: str = "slsqp",
     constraint_fn: BatchFun | None = None,
     callback: Callable[[dict[str, Any]], bool | None] | None = None,

@@ -44,6 +44,14 @@ DE_SETTINGS: dict[str, Any] = {
     "de": {"popsize": 30, "maxiter": 300, "tol": 0.0},
 }
 FILE = "optimum_reference.yaml"
+#: The paper's optimisation road (Section 3), as a config section: the road of every reference case.
+OPTIMISATION_ROAD: dict[str, Any] = {
+    "model": "filtered",
+    "class": "C",
+    "speed": "20 km/h",
+    "coherence": 0,
+    "rear_delay": "wheelbase",
+}
 
 
 def case_config(case: str, optimise: dict[str, Any] | None = None):
@@ -55,13 +63,7 @@ def case_config(case: str, optimise: dict[str, Any] | None = None):
         {
             "name": "optimum_reference",
             "suspension": {"layout": layout, "network": "bridge_a"},
-            "road": {
-                "model": "filtered",
-                "class": "C",
-                "speed": "20 km/h",
-                "coherence": 0,
-                "rear_delay": "wheelbase",
-            },  # fmt: skip
+            "road": dict(OPTIMISATION_ROAD),
             "optimise": {"constraints": constraints, **(optimise or {})},
         }
     )

@@ -316,15 +316,11 @@ def bound_seed_table(res: results.Results) -> Table | None:
     return Table("The positive-real bound from several seeds", cols, rows, notes)
 
 
-def _third_section(frame, crosscheck, third, label: str, recheck: Sequence[str | Path]) -> list[str]:
+def _third_section(frame, other, crosscheck, third, label: str, recheck: Sequence[str | Path]) -> list[str]:
     """SEARCH.md's third-route section (:func:`suspbench.report.search_crosscheck.third_route_table`)."""
     from suspbench.report.search_crosscheck import third_route_table
 
-    table = third_route_table(
-        frame,
-        ranking.ranking_frame(results.load_merged(crosscheck)),
-        ranking.ranking_frame(results.load_merged(third)),
-    )
+    table = third_route_table(frame, other, ranking.ranking_frame(results.load_merged(third)))
     return [
         "## Third route: multistart local search where the two disagree",
         "",
@@ -376,7 +372,8 @@ def build_search_report(
     if crosscheck is not None:
         from suspbench.report.search_crosscheck import crosscheck_table
 
-        table = crosscheck_table(frame, ranking.ranking_frame(results.load_merged(crosscheck)))
+        other = ranking.ranking_frame(results.load_merged(crosscheck))
+        table = crosscheck_table(frame, other)
         second = [
             "## Second route: the same networks by differential evolution",
             "",
@@ -402,7 +399,7 @@ def build_search_report(
             "",
         ]
         if third is not None:
-            second += _third_section(frame, crosscheck, third, label, recheck)
+            second += _third_section(frame, other, crosscheck, third, label, recheck)
     out = [
         "# Structure search",
         "",
