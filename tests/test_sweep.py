@@ -147,6 +147,7 @@ def test_job_id_known_answer(monkeypatch):
     # left out of the hash (sweep.ID_NEUTRAL_DEFAULTS), so published job ids stay valid
     assert dump["optimise"].pop("profile") is None
     assert dump["optimise"].pop("multistart") == {"samples": 1024, "starts": 16, "spacing": 0.1}
+    assert dump["optimise"].pop("nested_searches") == []
     payload = f"suspbench-physics-{suspbench.PHYSICS_VERSION}\n" + json.dumps(
         dump, sort_keys=True, separators=(",", ":"), ensure_ascii=False
     )

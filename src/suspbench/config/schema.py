@@ -651,7 +651,7 @@ RoadClass = Annotated[
     ),
 ]
 RearDelay = Literal["wheelbase", "track", "none"]
-Evaluator = Literal["auto", "exact", "grid"]
+Evaluator = Literal["auto", "exact", "exact-checked", "grid"]
 
 Gd0 = _quantity("psd_displacement", optional=True, what="Gd(n0) at n0 = 0.1 cycles/m, overriding the class")
 Coherence = _quantity("dimensionless", low=0.0, high=1.0, what="a left/right coherence in [0, 1]")
@@ -891,6 +891,11 @@ class OptimiseConfig(_Model):
     #: positive-real families only: optimise degree n - 1 first (recursively) and seed degree n's first
     #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
     nested: bool = False
+    #: nested runs only: also start a local search (the polish) from the lower-degree optimum plus a
+    #: small parallel branch of each kind, ``pole_at_infinity`` (an inerter-like eps s) and/or
+    #: ``pole_at_zero`` (a spring-like eps / s), at three sizes (suspbench.optimise.job.NESTED_FRACTIONS);
+    #: the best of these and of the restarts is the result
+    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero"]] = Field(default_factory=list)
     #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
     #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
     profile: str | None = None
@@ -995,6 +1000,14 @@ class OptimiseConfig(_Model):
                     subpath="profile",
                     value=self.profile,
                 )
+        if self.nested_searches and not self.nested:
+            fail(
+                "optimise.nested: true (the searches start from the lower-degree optimum)",
+                subpath="nested_searches",
+                value=self.nested_searches,
+            )
+        if len(set(self.nested_searches)) != len(self.nested_searches):
+            fail("each kind at most once", subpath="nested_searches", value=self.nested_searches)
         full = {name: "log" for name, b in self.bounds.items() if b is not None}
         full.update(self.scaling)
         object.__setattr__(self, "scaling", full)
@@ -1143,7 +1156,8 @@ class Config(_Model):
             }
         ),
     ] = None
-    #: stationary-RMS evaluator: auto (exact for filtered/eq17, grid for iso8608) | exact | grid (README)
+    #: stationary-RMS evaluator: auto (exact for filtered/eq17, grid for iso8608) | exact | exact-checked
+    #: (exact, with members it cannot vouch for re-evaluated on a dense grid) | grid (README)
     evaluator: Evaluator = "auto"
 
     _source: dict[str, Any] | None = PrivateAttr(default=None)
@@ -1179,7 +1193,7 @@ class Config(_Model):
 
     @model_validator(mode="after")
     def _exact_needs_rational_road(self) -> Config:
-        if self.evaluator == "exact":
+        if self.evaluator in ("exact", "exact-checked"):
             roads = [("road.model", self.road.model)] + [
                 (f"evaluate.{i}.road.model", c.road.model)
                 for i, c in enumerate(self.evaluate)
@@ -1188,7 +1202,8 @@ class Config(_Model):
             for where, model in roads:
                 if model == "iso8608":
                     fail(
-                        "a rational road (filtered, eq17) for evaluator 'exact', or evaluator auto/grid",
+                        f"a rational road (filtered, eq17) for evaluator {self.evaluator!r}, "
+                        "or evaluator auto/grid",
                         subpath=where,
                         value=model,
                     )

@@ -59,6 +59,7 @@ def resolved_dict(cfg: Config) -> dict[str, Any]:
 #: out of the hashed config, so a job's id (and the resumable results) do not change when one is added
 ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
     ("optimise.nested", False),
+    ("optimise.nested_searches", []),
     ("optimise.profile", None),
     ("optimise.multistart", {"samples": 1024, "starts": 16, "spacing": 0.1}),
     ("suspension.layout.positive_real.static", None),

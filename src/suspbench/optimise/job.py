@@ -86,7 +86,47 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     res = solve(objective, space, opt, callback=progress, x0=x0)
     if lower is not None:
         res.settings["nested_from"] = {"degree": family.degree - 1, "objective": lower["objective"]}
+        if opt.nested_searches:
+            _nested_searches(objective, space, family, lower["values"], opt, res)
     return names, res, objective, passive_rms
+
+
+#: Sizes of the branch added by ``optimise.nested_searches``: a fraction of |Y_pr(j w0)| at w0 (1 Hz).
+NESTED_FRACTIONS = (1e-3, 1e-2, 1e-1)
+
+
+def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
+    """Local searches from the lower-degree optimum plus a small branch (``optimise.nested_searches``,
+    :meth:`PositiveRealFamily.raise_degree`), one per kind and :data:`NESTED_FRACTIONS` size; the best
+    replaces ``res``'s point when it is better under Deb's rules. ``res.settings["nested_searches"]``
+    keeps every search's end point (the optimality note counts them)."""
+    from suspbench.optimise.polish import polish
+    from suspbench.optimise.result import deb_better
+
+    rows = []
+    for kind in opt.nested_searches:
+        for frac in NESTED_FRACTIONS:
+            try:
+                x = np.array([family.raise_degree(lower_values, kind, frac)[n] for n in space.names])
+            except ValueError:  # an open or shorted lower optimum: there is no branch to add to it
+                continue
+            u = space.to_unit(x)
+            p = polish(objective, space, u, constrained=opt.constraints == "paper", method=opt.polish_method)
+            res.evaluations += p.evaluations
+            rows.append(
+                {"kind": kind, "fraction": frac, "objective": float(p.fun), "violation": float(p.violation)}
+            )
+            if bool(deb_better(p.fun, p.violation, res.fun, res.violation)):
+                res.x, res.unit_x, res.fun, res.violation = (
+                    space.to_physical(p.unit_x),
+                    p.unit_x,
+                    p.fun,
+                    p.violation,
+                )
+                res.feasible = bool(p.violation <= 0.0)
+                res.at_bounds = space.at_bounds(res.x)
+                rows[-1]["best"] = True
+    res.settings["nested_searches"] = rows
 
 
 def _lower_degree_optimum(cfg) -> dict:

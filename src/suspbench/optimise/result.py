@@ -350,6 +350,16 @@ class OptimiseResult:
                 f"; nested: run 1 seeded with the degree-{nested['degree']} optimum"
                 f" f = {nested['objective']:.8g}"
             )
+        searches = (self.settings or {}).get("nested_searches")
+        if searches:
+            near = sum(
+                r["violation"] <= 0.0 and abs(r["objective"] - self.fun) <= AGREEMENT_TOL for r in searches
+            )
+            won = any(r.get("best") for r in searches)
+            note += (
+                f"; nested searches: {near} of {len(searches)} local searches from the lower optimum plus a"
+                f" branch within {AGREEMENT_TOL:.0e} of the best" + (" (one gave the result)" if won else "")
+            )
         prof = (self.settings or {}).get("profile")
         if prof:
             note += (

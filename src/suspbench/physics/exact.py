@@ -484,6 +484,11 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
     ``method``: ``auto`` (symmetric split for a left/right-symmetric car, else the 7-DOF model),
     ``split`` or ``full``.
     """
+    return _variances_flagged(car, road, params, polys, method)[0]
+
+
+def _variances_flagged(car, road, params=None, polys=None, method: str = "auto"):
+    """:func:`variances`, plus (B,) bool: the members whose modal sum fell back to the Lyapunov solve."""
     if not supports(road):
         raise ValueError(
             f"the exact evaluator needs a rational road ({', '.join(RATIONAL_MODELS)}), got {road.model!r}"
@@ -494,6 +499,7 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
     if method == "auto":
         method = "split" if car.symmetric else "full"
     out: dict[str, np.ndarray] = {}
+    fell_back = None
     if method == "split":
         sym, anti = symmetric_parts(car, params, polys)
         bsz = sym.A.shape[0]
@@ -502,7 +508,8 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
                 var = np.zeros((bsz, len(part.outputs)))
                 var[part.bad] = np.nan
             else:
-                var, _ = part_variance(part, alpha, beta, np.array([[np.sqrt(w)]]), tau)
+                var, fb = part_variance(part, alpha, beta, np.array([[np.sqrt(w)]]), tau)
+                fell_back = fb if fell_back is None else fell_back | fb
             for j, name in enumerate(part.outputs):
                 out[name] = out.get(name, 0.0) + var[:, j]
         for name in ("roll_acc", "body_acc", "pitch_acc"):
@@ -515,11 +522,13 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
         # left/right channels with correlation rho: u = mix @ (independent unit tracks)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
         mix = np.array([[s, d], [s, -d]])
-        var, _ = part_variance(part, alpha, beta, mix, tau)
+        var, fell_back = part_variance(part, alpha, beta, mix, tau)
         out = {name: var[:, j] for j, name in enumerate(part.outputs)}
     else:
         raise ValueError(f"method {method!r}: expected auto, split or full")
-    return {name: out[name] for name in METRICS}
+    bsz = len(out[METRICS[0]])
+    fell_back = np.zeros(bsz, dtype=bool) if fell_back is None else fell_back
+    return {name: out[name] for name in METRICS}, fell_back
 
 
 def rms(car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto"):
@@ -574,9 +583,135 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
     return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
 
 
+# ------------------------------------------------------------------------- the checked evaluator
+#: Frequencies (Hz) at which :func:`realisation_error` compares a strut's realisation with its admittance:
+#: the band that carries the RMS (below it the relative error of any strut with a fast pole grows as 1/f,
+#: on a part of k(s) that no RMS sees).
+CHECK_FREQUENCIES_HZ = np.geomspace(1e-2, 1e3, 6)
+#: Largest relative error of a realisation that ``exact-checked`` trusts. Measured on degree-4 PR struts
+#: (SEARCH.md): the objective's error is about 400 times the realisation's (1.3e-5 -> 4.9e-3, 1.2e-6 ->
+#: 1.0e-4, 7.4e-11 -> below 1e-6), so this keeps it below about 1e-6.
+REALISATION_TOL = 1e-9
+#: The dense frequency grid (Hz: from, to, points) on which ``exact-checked`` re-evaluates a member the
+#: exact route cannot be trusted for: converged to 1e-6 against 200,000 points up to 1e8 Hz on the
+#: members that failed the check (tests/test_exact_checked.py).
+DENSE_GRID_HZ = (1e-4, 1e5, 20000)
+
+
+def realisation_error(polys: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """Largest relative error (B,) of the state-space realisations of the struts ``polys`` (corner ->
+    (num, den), :func:`suspbench.physics.spectral.strut_polys`) against k(s) = s num(s) / den(s) at
+    :data:`CHECK_FREQUENCIES_HZ`; 0 for an unrealisable member (it is flagged otherwise).
+
+    The controllable-form realisation divides k(s)'s polynomials; for a strut whose poles span many
+    decades (a PR strut with a pole near 1e7 rad/s) the division cancels, and the realisation (and
+    then the modal sum) loses digits that an optimiser can find and exploit.
+
+    Examples
+    --------
+    A damper c = 1500 N s/m: realised to rounding; in series with a spring k = 3e7 N/m (a pole at
+    2e4 rad/s), k(s) = 3e7 - 6e11 / (s + 2e4) cancels at low frequency, and loses a few digits.
+
+    >>> polys = {c: (np.array([[1500.0, 0.0]]), np.array([[1.0]])) for c in CORNERS}
+    >>> float(realisation_error(polys)[0]) < 1e-15
+    True
+    >>> polys = {c: (np.array([[3.0e7]]), np.array([[1.0, 2.0e4]])) for c in CORNERS}
+    >>> 1e-12 < float(realisation_error(polys)[0]) < REALISATION_TOL
+    True
+    """
+    s = 2j * np.pi * CHECK_FREQUENCIES_HZ
+    err = None
+    seen: set[int] = set()
+    for c in CORNERS:
+        num, den = polys[c]
+        if id(num) in seen:
+            continue
+        seen.add(id(num))
+        real = realise_strut(num, den)
+        with np.errstate(all="ignore"):
+            direct = s[None, :] * _polyval_rows(num, s) / _polyval_rows(den, s)
+            e = np.max(np.abs(real(s) / direct - 1.0), axis=1)
+        e = np.where(real.bad | ~np.all(np.isfinite(direct), axis=1), 0.0, e)
+        e = np.where(np.isnan(e), np.inf, e)
+        err = (
+            e if err is None else np.maximum(err, np.broadcast_to(e, np.broadcast_shapes(e.shape, err.shape)))
+        )
+    return err
+
+
+def _polyval_rows(c: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Each row's polynomial (highest power first) at s: (B, F)."""
+    c = np.atleast_2d(np.asarray(c, dtype=float))
+    out = np.zeros((c.shape[0], s.shape[0]), dtype=complex)
+    for k in range(c.shape[1]):
+        out = out * s[None, :] + c[:, k : k + 1]
+    return out
+
+
+def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
+    """The members ``idx`` of a batched parameter mapping (None stays None: the car's own values)."""
+    if params is None:
+        return None
+    return {
+        k: (np.asarray(v, dtype=float).reshape(-1)[idx] if np.size(v) > 1 else v) for k, v in params.items()
+    }
+
+
+def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=None):
+    """The ``exact-checked`` evaluator: :func:`rms`, without its two known failure modes. Returns
+    (rms dict as :func:`rms`, suspect (B,) bool: the members not given :func:`rms`'s own value).
+
+    1. A member whose strut realisation misses its admittance by more than :data:`REALISATION_TOL`
+       (:func:`realisation_error`: poles spanning many decades) is integrated by
+       :func:`suspbench.physics.spectral.rms` on the dense grid :data:`DENSE_GRID_HZ`, which solves each
+       frequency directly and shares nothing with the realisation.
+    2. A member whose modal sum fell back to the Schur / Lyapunov solve is solved again alone: in a
+       batch, a member with a zero coefficient is padded with cancelled modes to the batch's order,
+       which can make its modal sum ill-conditioned when alone it is not. If the fallback still gives
+       a negative variance (a near-singular system; :func:`rms` clips it to an RMS of 0), the member's
+       RMS is NaN (invalid), never 0.
+
+    Every other member gets :func:`rms`'s values bit for bit, and no member's result depends on the
+    rest of its batch.
+
+    Examples
+    --------
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> out, suspect = checked_rms(car, road)
+    >>> bool(out["body_acc"][0] == rms(car, road)["body_acc"][0]), bool(suspect[0])
+    (True, False)
+    """
+    from suspbench.physics import spectral
+
+    polys = polys if polys is not None else spectral.strut_polys(car, params)
+    var, fell_back = _variances_flagged(car, road, params, polys)
+    var = {name: np.array(v, dtype=float) for name, v in var.items()}
+    bsz = len(fell_back)
+    unrealised = np.broadcast_to(realisation_error(polys) > REALISATION_TOL, (bsz,))
+    if bsz > 1:
+        for i in np.flatnonzero(fell_back & ~unrealised):
+            alone = variances(car, road, _subset(params, np.array([i])))
+            for name in var:
+                var[name][i] = alone[name][0]
+    negative = np.zeros(bsz, dtype=bool)
+    for v in var.values():
+        negative |= v < 0.0
+    out = {name: np.where(negative, np.nan, np.sqrt(np.maximum(v, 0.0))) for name, v in var.items()}
+    if np.any(unrealised):
+        idx = np.flatnonzero(unrealised)
+        lo, hi, n = DENSE_GRID_HZ
+        dense = spectral.rms(car, road, _subset(params, idx), grid=spectral.log_grid(lo, hi, int(n)))
+        for name in out:
+            out[name][idx] = dense[name]
+    return out, unrealised | negative
+
+
 # ---------------------------------------------------------------------------------- dispatch
-#: ``evaluator`` options: ``auto`` (exact for rational roads, the grid for ``iso8608``), ``exact``, ``grid``.
-EVALUATORS: tuple[str, ...] = ("auto", "exact", "grid")
+#: ``evaluator`` options: ``auto`` (exact for rational roads, the grid for ``iso8608``), ``exact``,
+#: ``exact-checked`` (:func:`checked_rms`) and ``grid``.
+EVALUATORS: tuple[str, ...] = ("auto", "exact", "exact-checked", "grid")
 
 
 def use_exact(road, evaluator: str = "auto") -> bool:
@@ -587,9 +722,10 @@ def use_exact(road, evaluator: str = "auto") -> bool:
         return False
     if supports(road):
         return True
-    if evaluator == "exact":
+    if evaluator in ("exact", "exact-checked"):
         raise ValueError(
-            f"evaluator 'exact' needs a rational road ({', '.join(RATIONAL_MODELS)}), got {road.model!r}"
+            f"evaluator {evaluator!r} needs a rational road ({', '.join(RATIONAL_MODELS)}), "
+            f"got {road.model!r}"
         )
     return False
 
@@ -601,9 +737,10 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ----------
     car, road, params, polys
         As in :func:`rms`.
-    evaluator : {"auto", "exact", "grid"}
+    evaluator : {"auto", "exact", "exact-checked", "grid"}
         ``auto``: :func:`rms` for a rational road (``filtered``, ``eq17``) and the frequency grid
-        (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact`` on ``iso8608`` is an error.
+        (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact-checked``: :func:`checked_rms`;
+        ``exact`` or ``exact-checked`` on ``iso8608`` is an error.
 
     Returns
     -------
@@ -632,6 +769,8 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ValueError: evaluator 'exact' needs a rational road (filtered, eq17), got 'iso8608'
     """
     if use_exact(road, evaluator):
+        if evaluator == "exact-checked":
+            return checked_rms(car, road, params, polys)[0]
         return rms(car, road, params, polys)
     from suspbench.physics import spectral
 

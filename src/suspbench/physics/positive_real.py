@@ -396,6 +396,39 @@ def _factor_shape(degree: int) -> list[int]:
     return [2] * (degree // 2) + [1] * (degree % 2)
 
 
+#: The branches :meth:`PositiveRealFamily.raise_degree` can add to a lower-degree member.
+RAISE_KINDS = ("pole_at_infinity", "pole_at_zero")
+RaiseKind = Literal["pole_at_infinity", "pole_at_zero"]
+
+
+def _factorise(p: np.ndarray, shapes: list[int], w0: float) -> tuple[list[np.ndarray], float]:
+    """A Hurwitz polynomial p(s) (highest first, degree <= sum(shapes)) as factors in s' = s / w0 of
+    the degrees ``shapes`` (a factor may have lower degree: leading zeros), each scaled to a largest
+    |coefficient| of 1 and clipped at 0 (rounding of a Hurwitz factor), and the scale: p = scale * prod."""
+    p = np.trim_zeros(np.asarray(p, dtype=float), "f")
+    roots = np.roots(p) if p.size > 1 else np.array([])
+    pairs = [np.real(np.poly([z, np.conj(z)])) for z in roots if z.imag > 1e-12 * max(1.0, abs(z))]
+    real = sorted(float(z.real) for z in roots if abs(z.imag) <= 1e-12 * max(1.0, abs(z)))
+    factors, scale = [], float(p[0])
+    for fd in shapes:
+        if fd == 2 and pairs:
+            f = pairs.pop(0)
+        elif fd == 2 and len(real) >= 2:
+            f = np.poly([real.pop(0), real.pop(0)])
+        elif real:
+            f = np.poly([real.pop(0)])
+        else:
+            f = np.array([1.0])
+        f = np.pad(np.asarray(f, dtype=float), (fd + 1 - len(f), 0))
+        f = np.maximum(f * w0 ** np.arange(fd, -1, -1), 0.0)  # coefficient of s'^q is c_q w0^q
+        top = float(np.max(np.abs(f)))
+        factors.append(f / top)
+        scale *= top
+    if pairs or real:
+        raise ValueError(f"a polynomial of degree {p.size - 1} does not fit factors of degrees {shapes}")
+    return factors, scale
+
+
 @dataclass(frozen=True)
 class PositiveRealFamily:
     """All PR admittances of McMillan degree <= ``degree``, as a searchable family.
@@ -559,8 +592,8 @@ class PositiveRealFamily:
         bsz = max(v.shape[0] for v in cols.values())
         return {n: np.broadcast_to(v, (bsz,)) for n, v in cols.items()}, bsz
 
-    def polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
-        """(num, den) of Y, batched (B, n + 1), highest power first, from the coordinates ``values``."""
+    def _pr_polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of the searched PR part: Y itself, or Y - k/s with a static spring."""
         cols, bsz = self._columns(values)
         n = self.degree
         if not self._factored:
@@ -578,6 +611,13 @@ class PositiveRealFamily:
         den = polys["den"]
         delta = constant_shift(num, den)
         num = num + delta[:, None] * den
+        return num, den
+
+    def polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
+        """(num, den) of Y, batched (B, n + 1), highest power first, from the coordinates ``values``."""
+        if not self._factored:
+            return self._pr_polys(values)
+        num, den = self._pr_polys(values)
         if self.static_stiffness:  # Y = k/s + num/den = (s num + k den) / (s den)
             sden = np.pad(den, ((0, 0), (0, 1)))
             num = np.pad(num, ((0, 0), (0, 1))) + self.static_stiffness * np.pad(den, ((0, 0), (1, 0)))
@@ -659,6 +699,65 @@ class PositiveRealFamily:
                     )
             if n % 2 == 1:
                 out.update({f"{part}{last}_s1": 1.0, f"{part}{last}_s0": 1.0})
+        return {name: out[name] for name in self.names}
+
+    def raise_degree(
+        self, lower_values: Mapping[str, float], kind: RaiseKind, fraction: float
+    ) -> dict[str, float]:
+        """Coordinates of this family for the :meth:`lower` member ``lower_values`` plus a small branch.
+
+        ``kind``: ``"pole_at_infinity"`` adds ``eps s`` in parallel (an inerter; ``eps = fraction |Y_pr(j w0)|
+        / w0``), ``"pole_at_zero"`` adds ``eps / s`` (a spring; ``eps = fraction |Y_pr(j w0)| w0``), to the
+        searched PR part ``Y_pr`` (Y, or Y - k/s with a static spring). Both are PR (a sum of PR functions)
+        of degree one higher, and tend to the lower member as ``fraction -> 0``: the other ways, besides
+        :meth:`embed`'s cancelled factor, in which a degree-n admittance contains a degree-(n-1) one. The
+        nested search (``optimise.nested_searches``) starts local searches from them: the degree-4 strut
+        bound under Eq. 15 is the degree-3 optimum plus a small inerter branch, a basin the swarm seeded
+        with :meth:`embed`'s point rarely finds (SEARCH.md).
+
+        The polynomials are factored by their roots (complex pairs and pairs of real roots into the
+        quadratic factors, a real root into the linear one), each factor scaled to a largest coefficient
+        of 1, the scales collected in ``g``.
+
+        Examples
+        --------
+        >>> fam = PositiveRealFamily(3, level="strut")
+        >>> low = {"g": 2.0e4, "num1_s2": 0.1, "num1_s1": 0.3, "num1_s0": 1.0,
+        ...        "den1_s2": 0.2, "den1_s1": 0.5, "den1_s0": 0.02}
+        >>> up = fam.raise_degree(low, "pole_at_infinity", 1e-2)
+        >>> s = 1j * np.array([0.3, 3.0, 30.0])
+        >>> nl, dl = (p[0] for p in fam.lower().polys(low))
+        >>> nu, du = (p[0] for p in fam.polys(up))
+        >>> eps = 1e-2 * abs(np.polyval(nl, 1j * fam.w0) / np.polyval(dl, 1j * fam.w0)) / fam.w0
+        >>> yl, yu = np.polyval(nl, s) / np.polyval(dl, s), np.polyval(nu, s) / np.polyval(du, s)
+        >>> bool(np.allclose(yu, yl + eps * s))
+        True
+        """
+        if not self._factored or self._pr < 1:
+            raise ValueError("raising the degree needs the 'factors' parametrisation and degree >= 1")
+        if kind not in RAISE_KINDS:
+            raise ValueError(f"kind {kind!r}: expected one of {', '.join(RAISE_KINDS)}")
+        low = self.lower()
+        num, den = (np.trim_zeros(p[0], "f") for p in low._pr_polys({n: lower_values[n] for n in low.names}))
+        if not num.size or not den.size:
+            raise ValueError("the lower member is an open or a short: no branch to add")
+        mag = abs(np.polyval(num, 1j * self.w0) / np.polyval(den, 1j * self.w0))
+        if kind == "pole_at_infinity":  # Y + eps s = (num + eps s den) / den
+            eps = fraction * mag / self.w0
+            num = np.polyadd(num, eps * np.polymul([1.0, 0.0], den))
+        else:  # Y + eps / s = (s num + eps den) / (s den)
+            eps = fraction * mag * self.w0
+            num = np.polyadd(np.polymul([1.0, 0.0], num), eps * den)
+            den = np.polymul([1.0, 0.0], den)
+        shapes = _factor_shape(self._pr)
+        out: dict[str, float] = {}
+        gain = 1.0
+        for part, p in (("num", num), ("den", den)):
+            factors, scale = _factorise(p, shapes, self.w0)
+            gain = gain * scale if part == "num" else gain / scale
+            for j, (fd, f) in enumerate(zip(shapes, factors, strict=True), start=1):
+                out.update({f"{part}{j}_s{q}": float(f[fd - q]) for q in range(fd + 1)})
+        out["g"] = float(gain)
         return {name: out[name] for name in self.names}
 
     def with_parametrisation(self, parametrisation: Parametrisation) -> PositiveRealFamily:
