@@ -5,8 +5,9 @@
 # the swarm seeded with the degree-3 optimum (through a cancelled factor) rarely finds.
 #
 # Two changes, both options (the committed runs keep theirs):
-#   optimise.nested_searches  local searches from the degree-(n-1) optimum plus eps*s and plus eps/s, at
-#                             three sizes (suspbench.optimise.job.NESTED_FRACTIONS), at every degree;
+#   optimise.nested_searches  local searches from the degree-(n-1) optimum plus a small inerter-like
+#                             branch eps*s, at three sizes (suspbench.optimise.job.NESTED_FRACTIONS), at
+#                             every degree of the nested ladder;
 #   evaluator: exact-checked  members whose strut realisation the exact route cannot vouch for (poles
 #                             spanning many decades: a large branch with a fast pole) re-evaluated on a
 #                             dense grid. Without it a local search from the inerter branch found
@@ -32,7 +33,7 @@ optimise:
   seed: 0
   restarts: 2
   nested: true
-  nested_searches: [pole_at_infinity, pole_at_zero]
+  nested_searches: [pole_at_infinity]
   pso: {particles: 40, iterations: 100, inertia: 0.7298, d1: 1.49618, d2: 1.49618,
         velocity_clamp: 0.2, boundary: reflect, init: lhs}
   objective:

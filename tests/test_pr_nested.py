@@ -206,3 +206,93 @@ def test_static_free_is_the_default_and_de_nests_too():
         _, res, _, _ = optimise(build_experiment(cfg), cfg)
         funs.append(res.fun)
     assert res.method == "de" and funs[1] <= funs[0] + 1e-7, funs
+
+
+@pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])
+def test_raising_the_degree_adds_exactly_the_branch(level, static):
+    """raise_degree(v, "pole_at_infinity", f) is the lower member plus eps*s, eps in closed form, for random
+    PR members of every degree the bound uses; the result is PR, and inside the search box unless its
+    gain is above the box (a lower member near the top of its gain range)."""
+    rng = np.random.default_rng(5)
+    tried = inside = 0
+    for n in range(3 if static else 2, 5):
+        fam = PositiveRealFamily(n, level=level, static_stiffness=static)
+        low, space = fam.lower(), fam.search_space()
+        for _ in range(20):
+            v = _random_member(low, rng)
+            if low.deficit({k: np.array([x]) for k, x in v.items()})[0] > 0:
+                continue
+            num, den = (p[0] for p in low._pr_polys({k: np.array([x]) for k, x in v.items()}))
+            kind = "pole_at_infinity"
+            if not np.any(num) or not np.any(den):
+                with pytest.raises(ValueError):
+                    fam.raise_degree(v, kind, 1e-2)
+                continue
+            tried += 1
+            up = fam.raise_degree(v, kind, 1e-2)
+            w0 = fam.w0
+            mag = abs(np.polyval(num, 1j * w0) / np.polyval(den, 1j * w0))
+            branch = 1e-2 * mag / w0 * S
+            yl, yu = _y(low, v), _y(fam, up)
+            fin = np.isfinite(yl)
+            assert np.allclose(yu[fin], yl[fin] + branch[fin], rtol=1e-6), (n, v)
+            assert fam.deficit({k: np.array([x]) for k, x in up.items()})[0] == 0
+            x = np.array([up[k] for k in space.names])
+            if up["g"] <= fam.bounds()["g"][1]:  # the factors fit (<= 1); only g can leave the box
+                inside += 1
+                assert np.allclose(space.to_physical(space.to_unit(x)), x, rtol=1e-9, atol=0), (n, v)
+    assert tried > 20 and inside > tried // 2
+
+
+def test_raising_the_degree_refuses_a_bad_kind_and_a_coefficient_family():
+    fam = PositiveRealFamily(3, level="strut")
+    low = {"g": 2.0e4, "num1_s2": 0.1, "num1_s1": 0.3, "num1_s0": 1.0, "den1_s2": 0.2, "den1_s1": 0.5}
+    low["den1_s0"] = 0.02
+    with pytest.raises(ValueError, match="kind"):
+        fam.raise_degree(low, "pole_in_between", 1e-2)
+    with pytest.raises(ValueError, match="factors"):
+        fam.with_parametrisation("coefficients").raise_degree(low, "pole_at_infinity", 1e-2)
+
+
+def test_nested_searches_never_end_above_the_plain_nested_run():
+    """The same nested run with and without the searches (same seed, same swarms): the searches only
+    add candidates, so the result is never worse, and the note counts them."""
+    layout = {"positive_real": {"degree": 3, "static": "spring"}}
+    plain = _cfg(layout, constraints="paper", particles=8, iterations=6, nested=True)
+    more = _cfg(
+        layout,
+        constraints="paper",
+        particles=8,
+        iterations=6,
+        nested=True,
+        nested_searches=["pole_at_infinity"],
+    )
+    _, a, _, _ = optimise(build_experiment(plain), plain)
+    _, b, _, _ = optimise(build_experiment(more), more)
+    assert b.violation <= a.violation and (a.violation > 0 or b.fun <= a.fun + 1e-12)
+    rows = b.settings["nested_searches"]
+    assert len(rows) == 3 and {r["kind"] for r in rows} == {"pole_at_infinity"}
+    assert "nested searches: " in b.optimality and " of 3 local searches" in b.optimality
+    assert job_id(more) != job_id(plain)
+
+
+@pytest.mark.parametrize(
+    ("optimise_opts", "path"),
+    [
+        ({"nested_searches": ["pole_at_infinity"]}, "optimise.nested_searches"),
+        ({"nested": True, "nested_searches": ["pole_at_infinity"] * 2}, "optimise.nested_searches"),
+        ({"nested": True, "nested_searches": ["a_pole"]}, "optimise.nested_searches"),
+    ],
+)
+def test_nested_searches_misuse_is_a_one_line_error(optimise_opts, path):
+    with pytest.raises(UserError) as err:
+        validate_config(
+            {"suspension": {"layout": {"positive_real": {"degree": 2}}}, "optimise": optimise_opts}
+        )
+    assert path in str(err.value) and "\n" not in str(err.value)
+
+
+def test_exact_checked_needs_a_rational_road():
+    with pytest.raises(UserError) as err:
+        validate_config({"evaluator": "exact-checked", "road": {"model": "iso8608", "class": "C"}})
+    assert "road.model" in str(err.value) and "exact-checked" in str(err.value) and "\n" not in str(err.value)

@@ -892,10 +892,9 @@ class OptimiseConfig(_Model):
     #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
     nested: bool = False
     #: nested runs only: also start a local search (the polish) from the lower-degree optimum plus a
-    #: small parallel branch of each kind, ``pole_at_infinity`` (an inerter-like eps s) and/or
-    #: ``pole_at_zero`` (a spring-like eps / s), at three sizes (suspbench.optimise.job.NESTED_FRACTIONS);
-    #: the best of these and of the restarts is the result
-    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero"]] = Field(default_factory=list)
+    #: small parallel branch of each kind listed, ``pole_at_infinity`` (an inerter-like eps s), at three
+    #: sizes (suspbench.optimise.job.NESTED_FRACTIONS); the best of these and of the restarts is the result
+    nested_searches: list[Literal["pole_at_infinity"]] = Field(default_factory=list)
     #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
     #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
     profile: str | None = None

@@ -108,7 +108,7 @@ def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
         for frac in NESTED_FRACTIONS:
             try:
                 x = np.array([family.raise_degree(lower_values, kind, frac)[n] for n in space.names])
-            except ValueError:  # an open or shorted lower optimum: there is no branch to add to it
+            except ValueError:  # an open or shorted lower optimum, or a second pole at s = 0: no branch
                 continue
             u = space.to_unit(x)
             p = polish(objective, space, u, constrained=opt.constraints == "paper", method=opt.polish_method)

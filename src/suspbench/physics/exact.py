@@ -659,7 +659,8 @@ def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
 
 def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=None):
     """The ``exact-checked`` evaluator: :func:`rms`, without its two known failure modes. Returns
-    (rms dict as :func:`rms`, suspect (B,) bool: the members not given :func:`rms`'s own value).
+    (rms dict as :func:`rms`, suspect (B,) bool: the members not given :func:`rms`'s value in the
+    batch: re-evaluated on the dense grid, solved again alone, or invalid).
 
     1. A member whose strut realisation misses its admittance by more than :data:`REALISATION_TOL`
        (:func:`realisation_error`: poles spanning many decades) is integrated by
@@ -690,8 +691,9 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
     var = {name: np.array(v, dtype=float) for name, v in var.items()}
     bsz = len(fell_back)
     unrealised = np.broadcast_to(realisation_error(polys) > REALISATION_TOL, (bsz,))
+    resolved = fell_back & ~unrealised if bsz > 1 else np.zeros(bsz, dtype=bool)
     if bsz > 1:
-        for i in np.flatnonzero(fell_back & ~unrealised):
+        for i in np.flatnonzero(resolved):
             alone = variances(car, road, _subset(params, np.array([i])))
             for name in var:
                 var[name][i] = alone[name][0]
@@ -705,7 +707,7 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
         dense = spectral.rms(car, road, _subset(params, idx), grid=spectral.log_grid(lo, hi, int(n)))
         for name in out:
             out[name][idx] = dense[name]
-    return out, unrealised | negative
+    return out, unrealised | negative | resolved
 
 
 # ---------------------------------------------------------------------------------- dispatch

@@ -166,6 +166,8 @@ def job_frame(res: Results) -> pd.DataFrame:
                 "method": str(opt.get("method", "pso")),
                 "multistart": opt.get("multistart") if opt.get("method") == "multistart" else None,
                 "nested": bool(opt.get("nested", False)),
+                "nested_searches": ", ".join(opt.get("nested_searches") or []),
+                "evaluator": str(cfg.get("evaluator", "auto")),
                 "restarts": int(r["restarts"]) if pd.notna(r.get("restarts", np.nan)) else None,
                 "objective": float(r["objective"]) if pd.notna(r.get("objective")) else math.nan,
                 "feasible": bool(r["feasible"]) if pd.notna(r.get("feasible")) else False,

@@ -231,7 +231,9 @@ SEED_TOL = 1e-4
 
 def _budget(job: pd.Series) -> str:
     """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches";
-    "(top degree only)" when the run is not nested (the nested ladder is the bound's default)."""
+    "+ nested searches (pole at infinity, pole at zero)" (``optimise.nested_searches``), the evaluator when
+    it is not the default exact one, "(top degree only)" when the run is not nested (the nested ladder is
+    the bound's default)."""
     method = str(job.get("method") or "pso")
     restarts = job.get("restarts")
     n = int(restarts) if restarts is not None and pd.notna(restarts) else 1
@@ -242,6 +244,12 @@ def _budget(job: pd.Series) -> str:
         )
     else:
         text = f"{method.upper()}: {n} restarts"
+    searches = job.get("nested_searches")
+    if isinstance(searches, str) and searches:
+        text += f" + nested searches ({searches.replace('_', ' ')})"
+    evaluator = job.get("evaluator")
+    if isinstance(evaluator, str) and evaluator not in ("auto", "exact", "nan"):
+        text += f"; evaluator {evaluator}"
     return text + ("" if job.get("nested", True) else " (top degree only)")
 
 

@@ -1,0 +1,160 @@
+"""The ``exact-checked`` evaluator (suspbench.physics.exact.checked_rms): the two failure modes of the
+exact route it removes, each against an independent route, and bit-for-bit agreement elsewhere."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from suspbench.physics import exact, spectral
+
+TERMS = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+
+#: A degree-4 PR strut (static spring) that a local search from the degree-3 optimum plus a parallel
+#: inerter (b = 30 kg) ended at: its admittance has a pole at -2.25e7 rad/s (a 5.5e7 N s/m damper in
+#: series with a 2.4 kg inerter). The exact route gives 4.826404 (feasible, below the bound 4.838402);
+#: the truth is 4.831329, with body_acc 0.15 % above passive (infeasible under Eq. 15).
+FAST_POLE = {
+    "g": 9677.572046262165, "num1_s2": 2.9910111330601024e-06, "num1_s1": 0.00028394395784577317,
+    "num1_s0": 0.0010772245820487086, "num2_s1": 0.47218301719667194, "num2_s0": 0.0,
+    "den1_s2": 0.024152519960282275, "den1_s1": 0.05640047225757093, "den1_s0": 0.023529202727816795,
+    "den2_s1": 1.0312638352718091e-08, "den2_s0": 0.036998338092358335,
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def strut_exp():
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    cfg = validate_config(
+        {
+            "vehicle": "paper",
+            "suspension": {"layout": {"positive_real": {"degree": 4, "static": "spring"}}},
+            "road": dict(OPTIMISATION_ROAD),
+            "optimise": {"constraints": "paper"},
+            "evaluate": [],
+        }
+    )
+    return build_experiment(cfg)
+
+
+def _objective(out, ref, i=0):
+    return sum(float(out[t][i] / ref[t][0]) for t in TERMS)
+
+
+def _reference_grid(car, road, params):
+    """An independent dense grid: other nodes and a wider band than DENSE_GRID_HZ."""
+    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-5, 1e7, 60000))
+
+
+def test_a_fast_pole_strut_is_flagged_and_reevaluated_on_the_dense_grid(strut_exp):
+    exp = strut_exp
+    params = {n: np.array([v]) for n, v in FAST_POLE.items()}
+    polys = spectral.strut_polys(exp.car, params)
+    assert exact.realisation_error(polys)[0] > 100 * exact.REALISATION_TOL  # measured 1.3e-5
+    ref = exact.rms(exp.passive, exp.road)
+    out, suspect = exact.checked_rms(exp.car, exp.road, params)
+    assert bool(suspect[0])
+    truth = _reference_grid(exp.car, exp.road, params)
+    ref_grid = _reference_grid(exp.passive, exp.road, None)
+    ratios_truth = np.array([float(truth[t][0] / ref_grid[t][0]) for t in TERMS])
+    ratios = np.array([float(out[t][0] / ref[t][0]) for t in TERMS])
+    assert np.max(np.abs(ratios - ratios_truth)) < 2e-6, ratios - ratios_truth
+    assert abs(_objective(out, ref) - 4.831329) < 5e-6
+    assert ratios[0] > 1.001  # infeasible under Eq. 15: the artefact was not an optimum
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect of the plain exact route (session 21): the controllable-form realisation of a "
+    "strut with poles spanning ~7 decades loses digits (k(s) off by 1.3e-5); 'exact-checked' handles it, "
+    "the default evaluator does not (changing the default changes committed numbers: PHYSICS_VERSION)",
+)
+def test_the_plain_exact_route_is_right_on_a_fast_pole_strut(strut_exp):
+    exp = strut_exp
+    params = {n: np.array([v]) for n, v in FAST_POLE.items()}
+    ref = exact.rms(exp.passive, exp.road)
+    out = exact.rms(exp.car, exp.road, params)
+    assert abs(_objective(out, ref) - 4.831329) < 1e-4
+
+
+def test_checked_is_exact_bit_for_bit_where_the_realisation_is_sound(strut_exp):
+    """Random PR struts (a swarm's worth) and the paper's networks: every member the check passes gets
+    the exact route's value unchanged, and most members pass."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    fam = strut_exp.car.struts[strut_exp.car.tuned[0]].family
+    space = fam.search_space()
+    X = space.to_physical(np.random.default_rng(3).random((40, len(fam.names))))
+    params = {n: X[:, i] for i, n in enumerate(fam.names)}
+    plain = exact.rms(strut_exp.car, strut_exp.road, params)
+    out, suspect = exact.checked_rms(strut_exp.car, strut_exp.road, params)
+    ok = ~suspect
+    assert ok.sum() >= 20
+    for t in TERMS:
+        np.testing.assert_array_equal(out[t][ok], plain[t][ok])
+    exp = build_experiment(
+        validate_config(
+            {"vehicle": "paper", "suspension": {"network": "bridge_a"}, "road": dict(OPTIMISATION_ROAD)}
+        )
+    )
+    out, suspect = exact.checked_rms(exp.car, exp.road)
+    assert not suspect.any()
+    assert all(out[t][0] == exact.rms(exp.car, exp.road)[t][0] for t in TERMS)
+
+
+def test_a_candidates_checked_rms_does_not_depend_on_its_batch(strut_exp):
+    """The candidate of tests/test_exact.py's strict xfail: the plain exact route gives it RMS 0 in a
+    batch (a padded realisation, a Lyapunov fallback, negative variances clipped) and 634 m/s^2 alone;
+    ``exact-checked`` solves a member that fell back again alone, so both give the same value."""
+    from tests.test_exact import _ZERO_CANDIDATE
+
+    exp = strut_exp
+    fam = exp.car.struts[exp.car.tuned[0]].family
+    space = fam.search_space()
+    x = np.array([_ZERO_CANDIDATE[n] for n in fam.names])
+    U = np.vstack([space.to_unit(x), np.random.default_rng(0).random((12, len(x)))])
+    X = space.to_physical(U)
+    batch, _ = exact.checked_rms(exp.car, exp.road, {n: X[:, i] for i, n in enumerate(fam.names)})
+    alone, _ = exact.checked_rms(exp.car, exp.road, {n: X[:1, i] for i, n in enumerate(fam.names)})
+    for name in ("body_acc", "sws_rr", "dtl_rr"):
+        a, b = float(alone[name][0]), float(batch[name][0])
+        assert a > 0 and abs(b - a) <= 1e-9 * a, (name, a, b)
+
+
+def test_a_negative_variance_is_invalid_not_zero(strut_exp, monkeypatch):
+    """Where the fallback still returns a negative variance alone, the member's RMS is NaN (the
+    objective then marks it invalid), never the clipped 0 that made a candidate look perfect."""
+    exp = strut_exp
+    real = exact._variances_flagged
+
+    def fake(car, road, params=None, polys=None, method="auto"):
+        var, fell_back = real(car, road, params, polys, method)
+        var = {k: np.array(v, dtype=float) for k, v in var.items()}
+        var["body_acc"][-1] = -5.2e6  # what the fallback gave the candidate above
+        return var, np.ones_like(fell_back)
+
+    monkeypatch.setattr(exact, "_variances_flagged", fake)
+    out, suspect = exact.checked_rms(exp.passive, exp.road)
+    assert np.isnan(out["body_acc"][0]) and np.isnan(out["sws_rr"][0]) and bool(suspect[0])
+    assert float(exact.rms(exp.passive, exp.road)["body_acc"][0]) == 0.0  # the plain route clips it
+
+
+def test_the_evaluator_option_reaches_the_objective(strut_exp):
+    """``evaluator: exact-checked`` in a config: the Objective uses it (the fast-pole strut is
+    infeasible through it, and feasible with a lower objective through the plain route)."""
+    from suspbench.optimise.objective import Objective
+
+    exp = strut_exp
+    names = exp.car.struts[exp.car.tuned[0]].family.names
+    ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
+    x = np.array([[FAST_POLE[n] for n in names]])
+    terms = dict.fromkeys(TERMS, 1.0)
+    f_plain, v_plain = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact")(x)
+    f_chk, v_chk = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact-checked")(x)
+    assert v_plain[0] == 0.0 and abs(f_plain[0] - 4.826404) < 5e-6
+    assert v_chk[0] > 1e-3 and abs(f_chk[0] - 4.831329) < 5e-6
