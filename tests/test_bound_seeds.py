@@ -106,7 +106,11 @@ def test_each_budget_is_a_row_of_its_own():
     )
 
 
-BOUND_RUNS = [BOUND, SEEDS, *(ROOT / "results" / d for d in ("pr_bound_budget", "pr_bound_multistart"))]
+BOUND_RUNS = [
+    BOUND,
+    SEEDS,
+    *(ROOT / "results" / d for d in ("pr_bound_budget", "pr_bound_multistart", "pr_bound_nested")),
+]
 
 
 def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
@@ -137,6 +141,10 @@ def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
             if cfg.optimise.constraints == "paper":
                 assert np.all(ratios <= 1 + 2e-9), (d.name, r.job_id, ratios - 1)
             assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
+            # the exact route can vouch for it (exact-checked gives the same value bit for bit): no
+            # optimum sits where the realisation loses digits (tests/test_exact_checked.py)
+            polys = spectral.strut_polys(car, None)
+            assert exact.realisation_error(polys).max() <= exact.REALISATION_TOL, (d.name, r.job_id)
             n += 1
     assert n >= 8
 
@@ -177,3 +185,33 @@ def test_a_multistart_run_is_a_row_of_its_own():
         "multistart: 2048 points, 64 searches (top degree only)",
     ]
     assert all(r[PER_SEED].count(":") == 2 for r in t.rows)
+
+
+NESTED = ROOT / "results" / "pr_bound_nested"
+
+
+@pytest.mark.skipif(not (NESTED / "jobs.parquet").exists(), reason="results/pr_bound_nested not committed")
+def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
+    """Issue 10, "with several seeds, the bound is reached reliably": every seed of
+    configs/pr_bound_nested.yaml (2 PSO restarts per degree, plus the local searches from the degree-3
+    optimum plus an inerter-like branch) ends feasible within SEED_TOL of the best of every committed
+    run of its row (degree 4, static spring, with and without Eq. 15), and no committed run (PSO at 8 and
+    24 restarts, multistart) is lower than the nested runs' best by more than SEED_TOL."""
+    import json
+
+    rows = []
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        done = results.load_results(d).done
+        for r in done[done["layout"] == "positive_real_deg4_spring"].itertuples():
+            cons = json.loads(r.config_json)["optimise"]["constraints"]
+            rows.append((d.name, cons, int(r.seed), float(r.objective), bool(r.feasible)))
+    df = pd.DataFrame(rows, columns=["dir", "constraints", "seed", "objective", "feasible"])
+    for cons in ("paper", "none"):
+        cell = df[(df["constraints"] == cons) & df["feasible"]]
+        nested = cell[cell["dir"] == NESTED.name]
+        assert nested["seed"].nunique() >= 5, cons
+        best = cell["objective"].min()
+        assert nested["objective"].max() <= best + SEED_TOL, (cons, nested["objective"].tolist(), best)
+        assert nested["objective"].min() <= best + SEED_TOL
+        others = cell[cell["dir"] != NESTED.name]
+        assert (others["objective"] > best + SEED_TOL).any(), cons  # the older routes did miss it

@@ -74,6 +74,8 @@ def scratch(tmp_path_factory):
         "pr_bound_seeds",
         "pr_bound_budget",
         "pr_bound_multistart",
+        "pr_bound_nested",
+        "pr_bound_network_seeds",
     ):
         if (ROOT / "results" / name).is_dir():
             shutil.copytree(

@@ -129,6 +129,8 @@ def test_committed_report_matches_committed_results(monkeypatch):
             "results/pr_bound_seeds",
             "results/pr_bound_budget",
             "results/pr_bound_multistart",
+            "results/pr_bound_nested",
+            "results/pr_bound_network_seeds",
         ],
         ["results/search_recheck", "results/search_recheck2"],
     )

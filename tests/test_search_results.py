@@ -120,7 +120,7 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     ]
     bound = [
         f"results/{d}"
-        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget", "pr_bound_multistart")
+        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget", "pr_bound_multistart", "pr_bound_nested", "pr_bound_network_seeds")
         if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
     third = [
