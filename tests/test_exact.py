@@ -329,12 +329,8 @@ _ZERO_CANDIDATE = {
 }  # fmt: skip
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug (session 20 note): a batch-dependent Lyapunov fallback returns negative variances, "
-    "clipped to RMS 0; fixing it may change committed optima (PHYSICS_VERSION bump and regeneration)",
-)
-def test_a_candidates_rms_does_not_depend_on_its_batch():
+def strut_bound_experiment():
+    """The degree-4 strut bound's experiment (static spring, Eq. 15, the optimisation road)."""
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
     from suspbench.optimise.reference import OPTIMISATION_ROAD
@@ -348,7 +344,16 @@ def test_a_candidates_rms_does_not_depend_on_its_batch():
             "evaluate": [],
         }
     )
-    exp = build_experiment(cfg)
+    return build_experiment(cfg)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known bug (session 20 note): a batch-dependent Lyapunov fallback returns negative variances, "
+    "clipped to RMS 0; fixing it may change committed optima (PHYSICS_VERSION bump and regeneration)",
+)
+def test_a_candidates_rms_does_not_depend_on_its_batch():
+    exp = strut_bound_experiment()
     family = exp.car.struts[exp.car.tuned[0]].family
     space = family.search_space()
     x = np.array([_ZERO_CANDIDATE[n] for n in family.names])

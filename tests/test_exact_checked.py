@@ -24,20 +24,9 @@ FAST_POLE = {
 
 @pytest.fixture(scope="module")
 def strut_exp():
-    from suspbench.config.build import build_experiment
-    from suspbench.config.loader import validate_config
-    from suspbench.optimise.reference import OPTIMISATION_ROAD
+    from tests.test_exact import strut_bound_experiment
 
-    cfg = validate_config(
-        {
-            "vehicle": "paper",
-            "suspension": {"layout": {"positive_real": {"degree": 4, "static": "spring"}}},
-            "road": dict(OPTIMISATION_ROAD),
-            "optimise": {"constraints": "paper"},
-            "evaluate": [],
-        }
-    )
-    return build_experiment(cfg)
+    return strut_bound_experiment()
 
 
 def _objective(out, ref, i=0):

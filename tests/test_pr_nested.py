@@ -193,6 +193,18 @@ def test_plan_counts_the_family_and_the_nested_ladder():
     )
     assert job_evaluations(one) == (2 * 10 * 5, 10)  # the family's coordinates are tuned: not 0
     assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3
+    searches = _cfg(
+        {"positive_real": {"degree": 3, "static": "spring"}},
+        particles=10,
+        iterations=4,
+        restarts=2,
+        nested=True,
+        nested_searches=["pole_at_infinity"],
+    )
+    from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS
+
+    # degrees 2 and 3 are raised from the one below: 3 local searches each
+    assert job_evaluations(searches) == (3 * 2 * 10 * 5 + 2 * 3 * LOCAL_SEARCH_EVALUATIONS, 10)
 
 
 def test_static_free_is_the_default_and_de_nests_too():

@@ -22,6 +22,7 @@ import pytest
 from typer.testing import CliRunner
 
 from suspbench.cli import app
+from tests.report_fixtures import BOUND_RESULTS
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
@@ -70,12 +71,7 @@ def scratch(tmp_path_factory):
         "search_de_recheck2",
         "search_multistart",
         "search_multistart2",
-        "pr_bound",
-        "pr_bound_seeds",
-        "pr_bound_budget",
-        "pr_bound_multistart",
-        "pr_bound_nested",
-        "pr_bound_network_seeds",
+        *BOUND_RESULTS,
     ):
         if (ROOT / "results" / name).is_dir():
             shutil.copytree(

@@ -12,7 +12,7 @@ from suspbench.cli import app
 from suspbench.report import claims as C
 from suspbench.report import reproduction
 from suspbench.report.tables import render_markdown
-from tests.report_fixtures import synthetic_results
+from tests.report_fixtures import BOUND_RESULTS, synthetic_results
 
 runner = CliRunner()
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,14 +124,7 @@ def test_committed_report_matches_committed_results(monkeypatch):
         "results/paper_de",
         "results/search",
         ["results/search_de", "results/search_de_recheck", "results/search_de_recheck2"],
-        [
-            "results/pr_bound",
-            "results/pr_bound_seeds",
-            "results/pr_bound_budget",
-            "results/pr_bound_multistart",
-            "results/pr_bound_nested",
-            "results/pr_bound_network_seeds",
-        ],
+        [f"results/{d}" for d in BOUND_RESULTS],
         ["results/search_recheck", "results/search_recheck2"],
     )
     assert text == (ROOT / "REPRODUCTION.md").read_text(encoding="utf-8")

@@ -22,6 +22,7 @@ from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
 from suspbench.report import ranking, results
 from suspbench.report.search_crosscheck import crosscheck_frame
+from tests.report_fixtures import BOUND_RESULTS
 
 ROOT = Path(__file__).resolve().parents[1]
 SEARCH, SEARCH_DE = ROOT / "results" / "search", ROOT / "results" / "search_de"
@@ -119,9 +120,7 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
         if (ROOT / d / "jobs.parquet").exists()
     ]
     bound = [
-        f"results/{d}"
-        for d in ("pr_bound", "pr_bound_seeds", "pr_bound_budget", "pr_bound_multistart", "pr_bound_nested", "pr_bound_network_seeds")
-        if (ROOT / "results" / d / "jobs.parquet").exists()
+        f"results/{d}" for d in BOUND_RESULTS if (ROOT / "results" / d / "jobs.parquet").exists()
     ] or None
     third = [
         f"results/{d}"

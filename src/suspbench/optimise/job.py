@@ -108,7 +108,7 @@ def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
         for frac in NESTED_FRACTIONS:
             try:
                 x = np.array([family.raise_degree(lower_values, kind, frac)[n] for n in space.names])
-            except ValueError:  # an open or shorted lower optimum, or a second pole at s = 0: no branch
+            except ValueError:  # an open or shorted lower optimum: there is no branch to add to it
                 continue
             u = space.to_unit(x)
             p = polish(objective, space, u, constrained=opt.constraints == "paper", method=opt.polish_method)
@@ -125,7 +125,9 @@ def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
                 )
                 res.feasible = bool(p.violation <= 0.0)
                 res.at_bounds = space.at_bounds(res.x)
-                rows[-1]["best"] = True
+                for r in rows:
+                    r.pop("best", None)
+                rows[-1]["best"] = True  # the search that gave the result (only the last improvement)
     res.settings["nested_searches"] = rows
 
 

@@ -115,7 +115,7 @@ def format_seconds(t: float) -> str:
 def job_evaluations(cfg: Any) -> tuple[int, int]:
     """(objective evaluations at most, points per batch) of one job's resolved config."""
     from suspbench.config.build import build_experiment
-    from suspbench.optimise.job import tuned_names
+    from suspbench.optimise.job import NESTED_FRACTIONS, tuned_names
     from suspbench.optimise.profile import DEFAULT_COST
 
     opt = cfg.optimise
@@ -125,16 +125,21 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     if d == 0:
         return 0, 0
     runs = int(getattr(opt, "restarts", 1))  # independent restarts, each polished (a few hundred more)
+    searches = 0
     if family is not None and opt.nested:  # the nested ladder solves every lower degree once more
-        runs *= family.degree - family.min_degree + 1
+        rungs = family.degree - family.min_degree + 1
+        runs *= rungs
+        # optimise.nested_searches: len(NESTED_FRACTIONS) local searches per kind on each raised rung
+        searches = (rungs - 1) * len(getattr(opt, "nested_searches", [])) * len(NESTED_FRACTIONS)
+    extra = searches * LOCAL_SEARCH_EVALUATIONS
     if opt.method == "pso":
         per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
-        return runs * opt.pso.particles * (opt.pso.iterations + 1) * per, opt.pso.particles
+        return runs * opt.pso.particles * (opt.pso.iterations + 1) * per + extra, opt.pso.particles
     if opt.method == "multistart":  # the design, then the local searches, which dominate: their
         ms = opt.multistart  # batches are finite-difference gradients of 2d + 1 points (the probe's)
-        return runs * (ms.samples + ms.starts * LOCAL_SEARCH_EVALUATIONS), 2 * d + 1
+        return runs * (ms.samples + ms.starts * LOCAL_SEARCH_EVALUATIONS) + extra, 2 * d + 1
     batch = opt.de.popsize * d
-    return runs * batch * (opt.de.maxiter + 1), batch
+    return runs * batch * (opt.de.maxiter + 1) + extra, batch
 
 
 def measured_rate(out_dir: str | Path) -> float | None:

@@ -465,9 +465,9 @@ def build_search_report(
             "on at three times the restarts (`configs/pr_bound_budget.yaml`); the one that PSO still does "
             "not reach from every seed is run by a second route with no swarm, multistart local search "
             "(`configs/pr_bound_multistart.yaml`). The degree-4 strut rows are also run with nested "
-            "searches (`configs/pr_bound_nested.yaml`: after only 2 PSO restarts per degree, local searches "
-            "from the degree-3 optimum plus a small inerter-like branch, with the `exact-checked` "
-            "evaluator; README, \"Nested searches\"). The network rows of degree 2 and 4 run again from seeds "
+            "searches (`configs/pr_bound_nested.yaml`: after only 2 PSO restarts per degree, local "
+            "searches from the degree-3 optimum plus a small inerter-like branch, with the `exact-checked` "
+            'evaluator; README, "Nested searches"). The network rows of degree 2 and 4 run again from seeds '
             "1 and 2 (`configs/pr_bound_network_seeds.yaml`). The ranking's reference rows above are the "
             "best run of each.",
             "",
