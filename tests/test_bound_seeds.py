@@ -17,6 +17,7 @@ import pytest
 
 from suspbench.report import ranking, results
 from suspbench.report.search import SEED_TOL, bound_seed_table
+from tests.report_fixtures import BOUND_RESULTS
 
 ROOT = Path(__file__).resolve().parents[1]
 BOUND = ROOT / "results" / "pr_bound"
@@ -106,11 +107,7 @@ def test_each_budget_is_a_row_of_its_own():
     )
 
 
-BOUND_RUNS = [
-    BOUND,
-    SEEDS,
-    *(ROOT / "results" / d for d in ("pr_bound_budget", "pr_bound_multistart", "pr_bound_nested")),
-]
+BOUND_RUNS = [ROOT / "results" / d for d in BOUND_RESULTS]  # results/pr_bound and every other bound run
 
 
 def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
@@ -215,3 +212,31 @@ def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
         assert nested["objective"].min() <= best + SEED_TOL
         others = cell[cell["dir"] != NESTED.name]
         assert (others["objective"] > best + SEED_TOL).any(), cons  # the older routes did miss it
+
+
+def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
+    """Each network-level bound run (results/pr_bound and the other seeds), rebuilt from its committed
+    config and values: exact-checked vouches for it (no member re-evaluated, no invalid variance) and
+    gives the committed objective; no optimum is the false zero of the Schur fallback."""
+    import json
+
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.physics import exact
+
+    terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+    n = 0
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        res = results.load_results(d)
+        for r in res.done[res.done["family"] == "positive_real"].itertuples():
+            cfg = Config.model_validate(json.loads(r.config_json))
+            exp = build_experiment(cfg)
+            p = res.parameters[res.parameters["job_id"] == r.job_id]
+            car = exp.car.with_values({str(x.element): float(x.value) for x in p.itertuples()})
+            out, suspect = exact.checked_rms(car, exp.road)
+            ref = exact.rms(exp.passive, exp.road)
+            f = sum(float(out[t][0] / ref[t][0]) for t in terms)
+            assert not suspect[0] and abs(f - r.objective) < 1e-9, (d.name, r.job_id, f, r.objective)
+            assert r.objective > 1.0, (d.name, r.job_id)
+            n += 1
+    assert n >= 20

@@ -147,3 +147,48 @@ def test_the_evaluator_option_reaches_the_objective(strut_exp):
     f_chk, v_chk = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact-checked")(x)
     assert v_plain[0] == 0.0 and abs(f_plain[0] - 4.826404) < 5e-6
     assert v_chk[0] > 1e-3 and abs(f_chk[0] - 4.831329) < 5e-6
+
+
+#: The network-level degree-4 PR admittance (parallel layout) a PSO run of the bound under Eq. 15 ended
+#: on with the plain exact route (configs/pr_bound_network_seeds.yaml, seed 1, before it used
+#: exact-checked): every variance came out negative from the Schur fallback and was clipped to an RMS of
+#: 0, a "feasible" objective of 0. The frequency grid gives body_acc 7.8 x passive.
+FALSE_ZERO = {
+    "g": 0.18382102911738069, "num1_s2": 0.0, "num1_s1": 0.9999990180228937, "num1_s0": 1e-08,
+    "num2_s2": 0.0667866138120848, "num2_s1": 0.7273657264847811, "num2_s0": 1.0,
+    "den1_s2": 0.0, "den1_s1": 0.0004018254624284877, "den1_s0": 1e-08,
+    "den2_s2": 1.535508953496034e-05, "den2_s1": 9.354925591765632e-05, "den2_s0": 0.0006372597424852374,
+}  # fmt: skip
+
+
+def test_the_false_zero_of_a_network_bound_run_is_invalid_through_exact_checked():
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    cfg = validate_config(
+        {
+            "vehicle": "paper",
+            "suspension": {"layout": "parallel", "network": {"positive_real": {"degree": 4}}},
+            "road": dict(OPTIMISATION_ROAD),
+            "optimise": {"constraints": "paper"},
+            "evaluate": [],
+        }
+    )
+    exp = build_experiment(cfg)
+    params = {n: np.array([v]) for n, v in FALSE_ZERO.items()}
+    plain = exact.rms(exp.car, exp.road, params)
+    assert all(float(plain[t][0]) == 0.0 for t in TERMS)  # the defect, alone (no batch needed)
+    grid = spectral.rms_ratio(exp.car, exp.passive, exp.road, params)
+    assert float(grid["body_acc"][0]) > 5.0  # the truth: a violent strut, nowhere near an optimum
+    out, suspect = exact.checked_rms(exp.car, exp.road, params)
+    assert bool(suspect[0]) and all(np.isnan(out[t][0]) for t in TERMS)
+    names = tuple(FALSE_ZERO)
+    ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
+    x = np.array([[FALSE_ZERO[n] for n in names]])
+    terms = dict.fromkeys(TERMS, 1.0)
+    f, v = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact-checked")(x)
+    assert (f[0], v[0]) == (WORST_OBJECTIVE, WORST_VIOLATION)  # invalid, never "feasible at 0"
+    f, v = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact")(x)
+    assert f[0] == 0.0 and v[0] == 0.0  # what the plain route told the swarm
