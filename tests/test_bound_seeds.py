@@ -236,7 +236,8 @@ def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
             out, suspect = exact.checked_rms(car, exp.road)
             ref = exact.rms(exp.passive, exp.road)
             f = sum(float(out[t][0] / ref[t][0]) for t in terms)
-            assert not suspect[0] and abs(f - r.objective) < 1e-9, (d.name, r.job_id, f, r.objective)
+            # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9
+            assert not suspect[0] and abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
             assert r.objective > 1.0, (d.name, r.job_id)
             n += 1
     assert n >= 20
