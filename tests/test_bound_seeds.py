@@ -110,39 +110,46 @@ def test_each_budget_is_a_row_of_its_own():
 BOUND_RUNS = [ROOT / "results" / d for d in BOUND_RESULTS]  # results/pr_bound and every other bound run
 
 
+def _committed_bound_cars(family: str):
+    """(results dir, job row, config, experiment, optimised car) of each committed bound run of ``family``."""
+    import json
+
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        res = results.load_results(d)
+        for r in res.done[res.done["family"] == family].itertuples():
+            cfg = Config.model_validate(json.loads(r.config_json))
+            exp = build_experiment(cfg)
+            p = res.parameters[res.parameters["job_id"] == r.job_id]
+            car = exp.car.with_values({str(x.element): float(x.value) for x in p.itertuples()})
+            yield d, r, cfg, exp, car
+
+
 def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
     """Each strut-bound run (every seed and budget: the published bound is the best of them), rebuilt
     from its committed config and values: the exact evaluator gives the committed objective, Eq. 15 holds
     term by term where it was imposed, and the frequency-grid evaluator (an independent route) agrees
     within its discretisation error."""
-    import json
-
-    from suspbench.config.build import build_experiment
-    from suspbench.config.schema import Config
     from suspbench.physics import exact, spectral
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
     n = 0
-    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
-        res = results.load_results(d)
-        for r in res.done[res.done["family"] == "positive_real_strut"].itertuples():
-            cfg = Config.model_validate(json.loads(r.config_json))
-            exp = build_experiment(cfg)
-            p = res.parameters[res.parameters["job_id"] == r.job_id]
-            car = exp.car.with_values({str(x.element): float(x.value) for x in p.itertuples()})
-            ex, ref = exact.rms(car, exp.road), exact.rms(exp.passive, exp.road)
-            ratios = np.array([float(ex[t][0] / ref[t][0]) for t in terms])
-            grid = spectral.rms_ratio(car, exp.passive, exp.road)
-            ratios_grid = np.array([float(grid[t][0]) for t in terms])
-            assert abs(ratios.sum() - r.objective) < 1e-9, (d.name, r.job_id)
-            if cfg.optimise.constraints == "paper":
-                assert np.all(ratios <= 1 + 2e-9), (d.name, r.job_id, ratios - 1)
-            assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
-            # the exact route can vouch for it (exact-checked gives the same value bit for bit): no
-            # optimum sits where the realisation loses digits (tests/test_exact_checked.py)
-            polys = spectral.strut_polys(car, None)
-            assert exact.realisation_error(polys).max() <= exact.REALISATION_TOL, (d.name, r.job_id)
-            n += 1
+    for d, r, cfg, exp, car in _committed_bound_cars("positive_real_strut"):
+        ex, ref = exact.rms(car, exp.road), exact.rms(exp.passive, exp.road)
+        ratios = np.array([float(ex[t][0] / ref[t][0]) for t in terms])
+        grid = spectral.rms_ratio(car, exp.passive, exp.road)
+        ratios_grid = np.array([float(grid[t][0]) for t in terms])
+        assert abs(ratios.sum() - r.objective) < 1e-9, (d.name, r.job_id)
+        if cfg.optimise.constraints == "paper":
+            assert np.all(ratios <= 1 + 2e-9), (d.name, r.job_id, ratios - 1)
+        assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
+        # the exact route can vouch for it (exact-checked gives the same value bit for bit): no
+        # optimum sits where the realisation loses digits (tests/test_exact_checked.py)
+        polys = spectral.strut_polys(car, None)
+        assert exact.realisation_error(polys).max() <= exact.REALISATION_TOL, (d.name, r.job_id)
+        n += 1
     assert n >= 8
 
 
@@ -218,26 +225,16 @@ def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
     """Each network-level bound run (results/pr_bound and the other seeds), rebuilt from its committed
     config and values: exact-checked vouches for it (no member re-evaluated, no invalid variance) and
     gives the committed objective; no optimum is the false zero of the Schur fallback."""
-    import json
-
-    from suspbench.config.build import build_experiment
-    from suspbench.config.schema import Config
     from suspbench.physics import exact
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
     n = 0
-    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
-        res = results.load_results(d)
-        for r in res.done[res.done["family"] == "positive_real"].itertuples():
-            cfg = Config.model_validate(json.loads(r.config_json))
-            exp = build_experiment(cfg)
-            p = res.parameters[res.parameters["job_id"] == r.job_id]
-            car = exp.car.with_values({str(x.element): float(x.value) for x in p.itertuples()})
-            out, suspect = exact.checked_rms(car, exp.road)
-            ref = exact.rms(exp.passive, exp.road)
-            f = sum(float(out[t][0] / ref[t][0]) for t in terms)
-            # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9
-            assert not suspect[0] and abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
-            assert r.objective > 1.0, (d.name, r.job_id)
-            n += 1
+    for d, r, _, exp, car in _committed_bound_cars("positive_real"):
+        out, suspect = exact.checked_rms(car, exp.road)
+        ref = exact.rms(exp.passive, exp.road)
+        f = sum(float(out[t][0] / ref[t][0]) for t in terms)
+        # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9
+        assert not suspect[0] and abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
+        assert r.objective > 1.0, (d.name, r.job_id)
+        n += 1
     assert n >= 20

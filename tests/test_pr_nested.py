@@ -183,24 +183,13 @@ def test_free_strut_family_warns_and_spring_does_not():
 def test_plan_counts_the_family_and_the_nested_ladder():
     from suspbench.report.plan import job_evaluations
 
-    one = _cfg({"positive_real": {"degree": 3, "static": "spring"}}, particles=10, iterations=4, restarts=2)
-    nested = _cfg(
-        {"positive_real": {"degree": 3, "static": "spring"}},
-        particles=10,
-        iterations=4,
-        restarts=2,
-        nested=True,
-    )
+    layout = {"positive_real": {"degree": 3, "static": "spring"}}
+    budget = {"particles": 10, "iterations": 4, "restarts": 2}
+    one = _cfg(layout, **budget)
+    nested = _cfg(layout, nested=True, **budget)
     assert job_evaluations(one) == (2 * 10 * 5, 10)  # the family's coordinates are tuned: not 0
     assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3
-    searches = _cfg(
-        {"positive_real": {"degree": 3, "static": "spring"}},
-        particles=10,
-        iterations=4,
-        restarts=2,
-        nested=True,
-        nested_searches=["pole_at_infinity"],
-    )
+    searches = _cfg(layout, nested=True, nested_searches=["pole_at_infinity"], **budget)
     from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS
 
     # degrees 2 and 3 are raised from the one below: 3 local searches each
