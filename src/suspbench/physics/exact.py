@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from suspbench.physics.metrics import CORNERS, METRICS
+from suspbench.physics.netlist import polyval
 
 #: Road models with a rational spectrum, evaluated exactly.
 RATIONAL_MODELS: tuple[str, ...] = ("filtered", "eq17")
@@ -629,7 +630,7 @@ def realisation_error(polys: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> np.
         seen.add(id(num))
         real = realise_strut(num, den)
         with np.errstate(all="ignore"):
-            direct = s[None, :] * _polyval_rows(num, s) / _polyval_rows(den, s)
+            direct = s[None, :] * polyval(num, s) / polyval(den, s)
             e = np.max(np.abs(real(s) / direct - 1.0), axis=1)
         e = np.where(real.bad | ~np.all(np.isfinite(direct), axis=1), 0.0, e)
         e = np.where(np.isnan(e), np.inf, e)
@@ -637,15 +638,6 @@ def realisation_error(polys: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> np.
             e if err is None else np.maximum(err, np.broadcast_to(e, np.broadcast_shapes(e.shape, err.shape)))
         )
     return err
-
-
-def _polyval_rows(c: np.ndarray, s: np.ndarray) -> np.ndarray:
-    """Each row's polynomial (highest power first) at s: (B, F)."""
-    c = np.atleast_2d(np.asarray(c, dtype=float))
-    out = np.zeros((c.shape[0], s.shape[0]), dtype=complex)
-    for k in range(c.shape[1]):
-        out = out * s[None, :] + c[:, k : k + 1]
-    return out
 
 
 def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
@@ -691,12 +683,11 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
     var = {name: np.array(v, dtype=float) for name, v in var.items()}
     bsz = len(fell_back)
     unrealised = np.broadcast_to(realisation_error(polys) > REALISATION_TOL, (bsz,))
-    resolved = fell_back & ~unrealised if bsz > 1 else np.zeros(bsz, dtype=bool)
-    if bsz > 1:
-        for i in np.flatnonzero(resolved):
-            alone = variances(car, road, _subset(params, np.array([i])))
-            for name in var:
-                var[name][i] = alone[name][0]
+    resolved = fell_back & ~unrealised & (bsz > 1)  # alone, a member is already solved alone
+    for i in np.flatnonzero(resolved):
+        alone = variances(car, road, _subset(params, np.array([i])))
+        for name in var:
+            var[name][i] = alone[name][0]
     negative = np.zeros(bsz, dtype=bool)
     for v in var.values():
         negative |= v < 0.0

@@ -615,9 +615,7 @@ class PositiveRealFamily:
 
     def polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
         """(num, den) of Y, batched (B, n + 1), highest power first, from the coordinates ``values``."""
-        if not self._factored:
-            return self._pr_polys(values)
-        num, den = self._pr_polys(values)
+        num, den = self._pr_polys(values)  # a static spring needs the factors (__post_init__)
         if self.static_stiffness:  # Y = k/s + num/den = (s num + k den) / (s den)
             sden = np.pad(den, ((0, 0), (0, 1)))
             num = np.pad(num, ((0, 0), (0, 1))) + self.static_stiffness * np.pad(den, ((0, 0), (1, 0)))
@@ -711,9 +709,8 @@ class PositiveRealFamily:
         spring). It is PR (a sum of PR functions), of degree one higher, and tends to the lower member as
         ``fraction -> 0``: another way, besides :meth:`embed`'s cancelled factor, in which a degree-n
         admittance contains a degree-(n-1) one. The nested search (``optimise.nested_searches``) starts
-        local searches from it: the degree-4 strut
-        bound under Eq. 15 is the degree-3 optimum plus a small inerter branch, a basin the swarm seeded
-        with :meth:`embed`'s point rarely finds (SEARCH.md).
+        local searches from it: the degree-4 strut bound under Eq. 15 is the degree-3 optimum plus a
+        small inerter branch, a basin the swarm seeded with :meth:`embed`'s point rarely finds (SEARCH.md).
 
         The polynomials are factored by their roots (complex pairs and pairs of real roots into the
         quadratic factors, a real root into the linear one), each factor scaled to a largest coefficient
