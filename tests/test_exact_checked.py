@@ -96,6 +96,19 @@ def test_checked_is_exact_bit_for_bit_where_the_realisation_is_sound(strut_exp):
     assert all(out[t][0] == exact.rms(exp.car, exp.road)[t][0] for t in TERMS)
 
 
+def test_the_check_of_realisations_made_once_equals_the_check_made_anew(strut_exp):
+    """checked_rms realises each strut once and checks that realisation: the same errors, bit for bit,
+    as realising again (random PR struts, a swarm's worth, and the fast-pole member)."""
+    fam = strut_exp.car.struts[strut_exp.car.tuned[0]].family
+    X = fam.search_space().to_physical(np.random.default_rng(5).random((40, len(fam.names))))
+    params = {n: np.append(X[:, i], FAST_POLE[n]) for i, n in enumerate(fam.names)}
+    polys = spectral.strut_polys(strut_exp.car, params)
+    reals = exact.strut_realisations(strut_exp.car, params, polys)
+    again = exact.realisation_error(polys)
+    np.testing.assert_array_equal(exact.realisation_error(polys, reals), again)
+    assert again[-1] > 100 * exact.REALISATION_TOL and np.sum(again <= exact.REALISATION_TOL) >= 20
+
+
 def test_a_candidates_checked_rms_does_not_depend_on_its_batch(strut_exp):
     """The candidate of tests/test_exact.py's strict xfail: the plain exact route gives it RMS 0 in a
     batch (a padded realisation, a Lyapunov fallback, negative variances clipped) and 634 m/s^2 alone;
@@ -121,8 +134,8 @@ def test_a_negative_variance_is_invalid_not_zero(strut_exp, monkeypatch):
     exp = strut_exp
     real = exact._variances_flagged
 
-    def fake(car, road, params=None, polys=None, method="auto"):
-        var, fell_back = real(car, road, params, polys, method)
+    def fake(car, road, params=None, polys=None, method="auto", reals=None):
+        var, fell_back = real(car, road, params, polys, method, reals)
         var = {k: np.array(v, dtype=float) for k, v in var.items()}
         var["body_acc"][-1] = -5.2e6  # what the fallback gave the candidate above
         return var, np.ones_like(fell_back)

@@ -320,12 +320,14 @@ def strut_realisations(car, params=None, polys=None) -> dict[str, StrutRealisati
 _MEMO: dict[int, tuple[np.ndarray, np.ndarray, StrutRealisation]] = {}
 
 
-def symmetric_parts(car, params=None, polys=None) -> tuple[PartModel, PartModel]:
-    """(symmetric, antisymmetric) part models of a left/right-symmetric car (left-side outputs)."""
+def symmetric_parts(car, params=None, polys=None, reals=None) -> tuple[PartModel, PartModel]:
+    """(symmetric, antisymmetric) part models of a left/right-symmetric car (left-side outputs).
+
+    ``reals``: the struts' realisations if already made (:func:`strut_realisations`)."""
     if not car.symmetric:
         raise ValueError("the symmetric split needs a left/right-symmetric car; use full_model")
     v = car.vehicle
-    re = strut_realisations(car, params, polys)
+    re = reals if reals is not None else strut_realisations(car, params, polys)
     reals = [re["lf"], re["lr"]]
     names = [("sws_lf", "dtl_lf"), ("sws_lr", "dtl_lr")]
     # per side: heave z, pitch phi, front wheel, rear wheel (both sides alike)
@@ -356,10 +358,11 @@ def symmetric_parts(car, params=None, polys=None) -> tuple[PartModel, PartModel]
     return sym, anti
 
 
-def full_model(car, params=None, polys=None) -> PartModel:
-    """The 7-DOF model (z, roll, pitch, four wheels) with road channels (left, right)."""
+def full_model(car, params=None, polys=None, reals=None) -> PartModel:
+    """The 7-DOF model (z, roll, pitch, four wheels) with road channels (left, right); ``reals`` as
+    :func:`symmetric_parts`."""
     v = car.vehicle
-    re = strut_realisations(car, params, polys)
+    re = reals if reals is not None else strut_realisations(car, params, polys)
     levers = np.zeros((4, 7))
     for i, c in enumerate(CORNERS):
         side, axle = v.lever(c)
@@ -488,8 +491,9 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
     return _variances_flagged(car, road, params, polys, method)[0]
 
 
-def _variances_flagged(car, road, params=None, polys=None, method: str = "auto"):
-    """:func:`variances`, plus (B,) bool: the members whose modal sum fell back to the Lyapunov solve."""
+def _variances_flagged(car, road, params=None, polys=None, method: str = "auto", reals=None):
+    """:func:`variances`, plus (B,) bool: the members whose modal sum fell back to the Lyapunov solve.
+    ``reals``: the struts' realisations if already made (:func:`strut_realisations`)."""
     if not supports(road):
         raise ValueError(
             f"the exact evaluator needs a rational road ({', '.join(RATIONAL_MODELS)}), got {road.model!r}"
@@ -502,7 +506,7 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto")
     out: dict[str, np.ndarray] = {}
     fell_back = None
     if method == "split":
-        sym, anti = symmetric_parts(car, params, polys)
+        sym, anti = symmetric_parts(car, params, polys, reals)
         bsz = sym.A.shape[0]
         for part, w in ((sym, 0.5 * (1.0 + rho)), (anti, 0.5 * (1.0 - rho))):
             if w == 0.0:
@@ -519,7 +523,7 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto")
             for kind in ("sws", "dtl"):
                 out[f"{kind}_r{side}"] = out[f"{kind}_l{side}"]
     elif method == "full":
-        part = full_model(car, params, polys)
+        part = full_model(car, params, polys, reals)
         # left/right channels with correlation rho: u = mix @ (independent unit tracks)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
         mix = np.array([[s, d], [s, -d]])
@@ -599,10 +603,13 @@ REALISATION_TOL = 1e-9
 DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 
 
-def realisation_error(polys: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+def realisation_error(
+    polys: Mapping[str, tuple[np.ndarray, np.ndarray]], reals: Mapping[str, StrutRealisation] | None = None
+) -> np.ndarray:
     """Largest relative error (B,) of the state-space realisations of the struts ``polys`` (corner ->
     (num, den), :func:`suspbench.physics.spectral.strut_polys`) against k(s) = s num(s) / den(s) at
-    :data:`CHECK_FREQUENCIES_HZ`; 0 for an unrealisable member (it is flagged otherwise).
+    :data:`CHECK_FREQUENCIES_HZ`; 0 for an unrealisable member (it is flagged otherwise). ``reals``:
+    the realisations of ``polys`` if already made (:func:`strut_realisations`); else they are made here.
 
     The controllable-form realisation divides k(s)'s polynomials; for a strut whose poles span many
     decades (a PR strut with a pole near 1e7 rad/s) the division cancels, and the realisation (and
@@ -628,7 +635,7 @@ def realisation_error(polys: Mapping[str, tuple[np.ndarray, np.ndarray]]) -> np.
         if id(num) in seen:
             continue
         seen.add(id(num))
-        real = realise_strut(num, den)
+        real = reals[c] if reals is not None else realise_strut(num, den)
         with np.errstate(all="ignore"):
             direct = s[None, :] * polyval(num, s) / polyval(den, s)
             e = np.max(np.abs(real(s) / direct - 1.0), axis=1)
@@ -679,10 +686,11 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
     from suspbench.physics import spectral
 
     polys = polys if polys is not None else spectral.strut_polys(car, params)
-    var, fell_back = _variances_flagged(car, road, params, polys)
+    reals = strut_realisations(car, params, polys)  # made once: for the variances and for the check
+    var, fell_back = _variances_flagged(car, road, params, polys, reals=reals)
     var = {name: np.array(v, dtype=float) for name, v in var.items()}
     bsz = len(fell_back)
-    unrealised = np.broadcast_to(realisation_error(polys) > REALISATION_TOL, (bsz,))
+    unrealised = np.broadcast_to(realisation_error(polys, reals) > REALISATION_TOL, (bsz,))
     resolved = fell_back & ~unrealised & (bsz > 1)  # alone, a member is already solved alone
     for i in np.flatnonzero(resolved):
         alone = variances(car, road, _subset(params, np.array([i])))
