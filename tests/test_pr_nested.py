@@ -209,13 +209,25 @@ def test_static_free_is_the_default_and_de_nests_too():
     assert res.method == "de" and funs[1] <= funs[0] + 1e-7, funs
 
 
-@pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])
-def test_raising_the_degree_adds_exactly_the_branch(level, static):
-    """raise_degree(v, "pole_at_infinity", f) is the lower member plus eps*s, eps in closed form, for random
-    PR members of every degree the bound uses; the result is PR, and inside the search box unless its
-    gain is above the box (a lower member near the top of its gain range)."""
+@pytest.mark.parametrize(
+    ("level", "static", "kind"),
+    [
+        ("network", 0.0, "pole_at_infinity"),
+        ("strut", 0.0, "pole_at_infinity"),
+        ("strut", 22e3, "pole_at_infinity"),
+        ("network", 0.0, "pole_at_zero"),
+        ("strut", 0.0, "pole_at_zero"),
+    ],
+)
+def test_raising_the_degree_adds_exactly_the_branch(level, static, kind):
+    """raise_degree(v, kind, f) is the lower member plus eps*s (pole_at_infinity) or eps/s (pole_at_zero),
+    eps in closed form, for random PR members of every degree the bound uses; the result is PR, and
+    inside the search box unless its gain is above the box (a lower member near the top of its gain
+    range). A lower member with a pole at s = 0 already has no pole at 0 to add (refused)."""
+    from tests.test_positive_real import _independent_pr
+
     rng = np.random.default_rng(5)
-    tried = inside = 0
+    tried = inside = rounded = 0
     for n in range(3 if static else 2, 5):
         fam = PositiveRealFamily(n, level=level, static_stiffness=static)
         low, space = fam.lower(), fam.search_space()
@@ -224,8 +236,7 @@ def test_raising_the_degree_adds_exactly_the_branch(level, static):
             if low.deficit({k: np.array([x]) for k, x in v.items()})[0] > 0:
                 continue
             num, den = (p[0] for p in low._pr_polys({k: np.array([x]) for k, x in v.items()}))
-            kind = "pole_at_infinity"
-            if not np.any(num) or not np.any(den):
+            if not np.any(num) or not np.any(den) or (kind == "pole_at_zero" and den[-1] == 0.0):
                 with pytest.raises(ValueError):
                     fam.raise_degree(v, kind, 1e-2)
                 continue
@@ -233,16 +244,21 @@ def test_raising_the_degree_adds_exactly_the_branch(level, static):
             up = fam.raise_degree(v, kind, 1e-2)
             w0 = fam.w0
             mag = abs(np.polyval(num, 1j * w0) / np.polyval(den, 1j * w0))
-            branch = 1e-2 * mag / w0 * S
+            branch = 1e-2 * mag / w0 * S if kind == "pole_at_infinity" else 1e-2 * mag * w0 / S
             yl, yu = _y(low, v), _y(fam, up)
             fin = np.isfinite(yl)
             assert np.allclose(yu[fin], yl[fin] + branch[fin], rtol=1e-6), (n, v)
-            assert fam.deficit({k: np.array([x]) for k, x in up.items()})[0] == 0
+            if fam.deficit({k: np.array([x]) for k, x in up.items()})[0] > 0:
+                # the exact test's one strictness: a leading coefficient of the even part that the
+                # factoring rounds to -1e-24 (of 1e-3) fails it; an independent sweep says PR
+                N, D = (p[0] for p in fam.polys({k: np.array([x]) for k, x in up.items()}))
+                assert _independent_pr(N, D), (n, v)
+                rounded += 1
             x = np.array([up[k] for k in space.names])
             if up["g"] <= fam.bounds()["g"][1]:  # the factors fit (<= 1); only g can leave the box
                 inside += 1
                 assert np.allclose(space.to_physical(space.to_unit(x)), x, rtol=1e-9, atol=0), (n, v)
-    assert tried > 20 and inside > tried // 2
+    assert tried > 20 and inside > tried // 2 and rounded <= tried // 10  # measured 2 % of 340 members
 
 
 def test_raising_the_degree_refuses_a_bad_kind_and_a_coefficient_family():
@@ -253,6 +269,10 @@ def test_raising_the_degree_refuses_a_bad_kind_and_a_coefficient_family():
         fam.raise_degree(low, "pole_in_between", 1e-2)
     with pytest.raises(ValueError, match="factors"):
         fam.with_parametrisation("coefficients").raise_degree(low, "pole_at_infinity", 1e-2)
+    spring = PositiveRealFamily(3, level="strut", static_stiffness=22e3)
+    low = {k: 0.5 for k in spring.lower().names}
+    with pytest.raises(ValueError, match="static spring"):
+        spring.raise_degree(low, "pole_at_zero", 1e-2)
 
 
 def test_nested_searches_never_end_above_the_plain_nested_run():
@@ -283,13 +303,15 @@ def test_nested_searches_never_end_above_the_plain_nested_run():
         ({"nested_searches": ["pole_at_infinity"]}, "optimise.nested_searches"),
         ({"nested": True, "nested_searches": ["pole_at_infinity"] * 2}, "optimise.nested_searches"),
         ({"nested": True, "nested_searches": ["a_pole"]}, "optimise.nested_searches"),
+        ({"nested": True, "nested_searches": ["pole_at_zero"], "static": True}, "optimise.nested_searches"),
     ],
 )
 def test_nested_searches_misuse_is_a_one_line_error(optimise_opts, path):
+    spec = {"degree": 2}
+    if optimise_opts.pop("static", False):  # a fixed static spring has no pole at 0 to add
+        spec["static"] = "spring"
     with pytest.raises(UserError) as err:
-        validate_config(
-            {"suspension": {"layout": {"positive_real": {"degree": 2}}}, "optimise": optimise_opts}
-        )
+        validate_config({"suspension": {"layout": {"positive_real": spec}}, "optimise": optimise_opts})
     assert path in str(err.value) and "\n" not in str(err.value)
 
 

@@ -892,9 +892,10 @@ class OptimiseConfig(_Model):
     #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
     nested: bool = False
     #: nested runs only: also start a local search (the polish) from the lower-degree optimum plus a
-    #: small parallel branch of each kind listed, ``pole_at_infinity`` (an inerter-like eps s), at three
-    #: sizes (suspbench.optimise.job.NESTED_FRACTIONS); the best of these and of the restarts is the result
-    nested_searches: list[Literal["pole_at_infinity"]] = Field(default_factory=list)
+    #: small parallel branch of each kind listed, ``pole_at_infinity`` (an inerter-like eps s) or
+    #: ``pole_at_zero`` (a spring-like eps / s; not with a static spring), at three sizes
+    #: (suspbench.optimise.job.NESTED_FRACTIONS); the best of these and of the restarts is the result
+    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero"]] = Field(default_factory=list)
     #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
     #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
     profile: str | None = None
@@ -1206,6 +1207,18 @@ class Config(_Model):
                         subpath=where,
                         value=model,
                     )
+        return self
+
+    @model_validator(mode="after")
+    def _nested_searches_fit_the_family(self) -> Config:
+        lay = self.suspension.layout
+        static = isinstance(lay, PositiveRealSpec) and lay.positive_real.static == "spring"
+        if static and "pole_at_zero" in self.optimise.nested_searches:
+            fail(
+                "pole_at_infinity only: with a static spring the strut's k/s is fixed (no pole at 0 to add)",
+                subpath="optimise.nested_searches",
+                value=self.optimise.nested_searches,
+            )
         return self
 
     @model_validator(mode="after")

@@ -397,8 +397,8 @@ def _factor_shape(degree: int) -> list[int]:
 
 
 #: The branches :meth:`PositiveRealFamily.raise_degree` can add to a lower-degree member.
-RAISE_KINDS = ("pole_at_infinity",)
-RaiseKind = Literal["pole_at_infinity"]
+RAISE_KINDS = ("pole_at_infinity", "pole_at_zero")
+RaiseKind = Literal["pole_at_infinity", "pole_at_zero"]
 
 
 def _factorise(p: np.ndarray, shapes: list[int], w0: float) -> tuple[list[np.ndarray], float]:
@@ -706,11 +706,15 @@ class PositiveRealFamily:
 
         ``kind``: ``"pole_at_infinity"`` adds ``eps s`` in parallel (an inerter-like branch; ``eps =
         fraction |Y_pr(j w0)| / w0``) to the searched PR part ``Y_pr`` (Y, or Y - k/s with a static
-        spring). It is PR (a sum of PR functions), of degree one higher, and tends to the lower member as
+        spring); ``"pole_at_zero"`` adds ``eps / s`` (a spring-like branch, at the network level an
+        inductor; ``eps = fraction |Y_pr(j w0)| w0``; not with a static spring, whose k/s is fixed). Either
+        is PR (a sum of PR functions), of degree one higher, and tends to the lower member as
         ``fraction -> 0``: another way, besides :meth:`embed`'s cancelled factor, in which a degree-n
         admittance contains a degree-(n-1) one. The nested search (``optimise.nested_searches``) starts
         local searches from it: the degree-4 strut bound under Eq. 15 is the degree-3 optimum plus a
-        small inerter branch, a basin the swarm seeded with :meth:`embed`'s point rarely finds (SEARCH.md).
+        small inerter branch, a basin the swarm seeded with :meth:`embed`'s point rarely finds (SEARCH.md);
+        the degree-4 network bound without constraints in the parallel layout is reached from the
+        degree-3 optimum plus a small inductor.
 
         The polynomials are factored by their roots (complex pairs and pairs of real roots into the
         quadratic factors, a real root into the linear one), each factor scaled to a largest coefficient
@@ -740,8 +744,17 @@ class PositiveRealFamily:
         if not num.size or not den.size:
             raise ValueError("the lower member is an open or a short: no branch to add")
         mag = abs(np.polyval(num, 1j * self.w0) / np.polyval(den, 1j * self.w0))
-        eps = fraction * mag / self.w0  # Y + eps s = (num + eps s den) / den
-        num = np.polyadd(num, eps * np.polymul([1.0, 0.0], den))
+        if kind == "pole_at_infinity":
+            eps = fraction * mag / self.w0  # Y + eps s = (num + eps s den) / den
+            num = np.polyadd(num, eps * np.polymul([1.0, 0.0], den))
+        else:
+            if self.static_stiffness:
+                raise ValueError("pole_at_zero: the static spring is fixed (its k/s is not searched)")
+            if den[-1] == 0.0:
+                raise ValueError("pole_at_zero: the lower member has a pole at s = 0 already")
+            eps = fraction * mag * self.w0  # Y + eps / s = (s num + eps den) / (s den)
+            num = np.polyadd(np.polymul([1.0, 0.0], num), eps * den)
+            den = np.polymul([1.0, 0.0], den)
         shapes = _factor_shape(self._pr)
         out: dict[str, float] = {}
         gain = 1.0
