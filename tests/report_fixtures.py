@@ -23,6 +23,8 @@ BOUND_RESULTS: tuple[str, ...] = (
     "pr_bound_multistart",
     "pr_bound_nested",
     "pr_bound_network_seeds",
+    "pr_bound_network_nested",
+    "pr_bound_network_nested_budget",
 )
 
 #: (condition, excitation, speed m/s) evaluated for every job

@@ -221,20 +221,161 @@ def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
         assert (others["objective"] > best + SEED_TOL).any(), cons  # the older routes did miss it
 
 
+#: Eq. 15 cells whose committed network-bound optima lie below the passive plateau only on the exact
+#: route: on the dense grid each of them is the passive car (README, "Known defects" (4)).
+PLATEAU_CELLS = {("series", "paper")}
+
+
 def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
     """Each network-level bound run (results/pr_bound and the other seeds), rebuilt from its committed
-    config and values: exact-checked vouches for it (no member re-evaluated, no invalid variance) and
-    gives the committed objective; no optimum is the false zero of the Schur fallback."""
+    config and values: exact-checked gives the committed objective (no invalid variance; at most a
+    couple re-evaluated on the dense grid); no optimum is the false zero of the Schur fallback."""
     from suspbench.physics import exact
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
-    n = 0
-    for d, r, _, exp, car in _committed_bound_cars("positive_real"):
+    n = flagged = 0
+    for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         out, suspect = exact.checked_rms(car, exp.road)
         ref = exact.rms(exp.passive, exp.road)
         f = sum(float(out[t][0] / ref[t][0]) for t in terms)
-        # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9
-        assert not suspect[0] and abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
+        # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9; a member
+        # the check re-evaluates on the dense grid gets the grid's value, in the run as here
+        # (at a nearly shorted port, defect (4), the exact route itself is off by up to 8e-5 and its
+        # batch dependence is 3.5e-8: the dense-grid test below is that cell's check)
+        tol = 1e-6 if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS else 1e-8
+        assert np.isfinite(f) and abs(f - r.objective) < tol, (d.name, r.job_id, f, r.objective)
         assert r.objective > 1.0, (d.name, r.job_id)
         n += 1
-    assert n >= 20
+        flagged += bool(suspect[0])
+    assert n >= 20 and flagged <= 2  # measured: 1 (an infeasible parallel Eq. 15 end point)
+
+
+def _network_degree4_runs() -> pd.DataFrame:
+    """Every committed run of the degree-4 network-level bound: dir, layout, constraints, seed,
+    objective, feasible."""
+    import json
+
+    rows = []
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        done = results.load_results(d).done
+        for r in done[(done["family"] == "positive_real") & (done["pr_degree"] == 4)].itertuples():
+            cons = json.loads(r.config_json)["optimise"]["constraints"]
+            rows.append((d.name, r.layout, cons, int(r.seed), float(r.objective), bool(r.feasible)))
+    return pd.DataFrame(rows, columns=["dir", "layout", "constraints", "seed", "objective", "feasible"])
+
+
+NETWORK_NESTED = ROOT / "results" / "pr_bound_network_nested"
+
+
+@pytest.mark.skipif(
+    not (NETWORK_NESTED / "jobs.parquet").exists(), reason="results/pr_bound_network_nested not committed"
+)
+def test_the_degree4_network_bound_under_eq15_is_reached_from_every_seed():
+    """Issue 10 at the network level, the paper's conditions (Eq. 15), degree 4: in series, every run of
+    every route (PSO at 8 restarts from seeds 0-2; the nested ladder at 2 restarts from seeds 0-4) ends
+    feasible within SEED_TOL of the best of them all, and that best is not below the passive plateau by
+    more than SEED_TOL (no network of degree <= 4 beats passive under Eq. 15); in parallel no run of any
+    route finds a feasible point."""
+    df = _network_degree4_runs()
+    series = df[(df["layout"] == "series") & (df["constraints"] == "paper")]
+    assert series["dir"].nunique() >= 3 and series["seed"].nunique() >= 5
+    assert series["feasible"].all()
+    best = series["objective"].min()
+    assert series["objective"].max() <= best + SEED_TOL, series.sort_values("objective").to_string()
+    assert best > 5.0 - SEED_TOL
+    parallel = df[(df["layout"] == "parallel") & (df["constraints"] == "paper")]
+    assert len(parallel) >= 8 and not parallel["feasible"].any()
+
+
+@pytest.mark.skipif(
+    not (NETWORK_NESTED / "jobs.parquet").exists(), reason="results/pr_bound_network_nested not committed"
+)
+def test_the_published_degree4_network_bound_without_constraints_is_reached_by_two_runs():
+    """Without constraints no route reaches the degree-4 network bound from every seed (SEARCH.md's seed
+    table says "no"; the nested ladder at 2 restarts ends in other basins). The published value, the
+    best of every run, is nonetheless not one run's accident: at least two runs (different seeds or
+    routes) reach it within SEED_TOL, and some run misses it by more (the table's "no" is earned)."""
+    df = _network_degree4_runs()
+    for layout in ("series", "parallel"):
+        cell = df[(df["layout"] == layout) & (df["constraints"] == "none") & df["feasible"]]
+        best = cell["objective"].min()
+        at_best = cell[cell["objective"] <= best + SEED_TOL]
+        assert len(at_best) >= 2, (layout, cell.sort_values("objective").to_string())
+        assert (cell["objective"] > best + SEED_TOL).any(), layout
+
+
+def _dense_grid_objective(car, exp) -> float:
+    """The objective on the dense frequency grid (exact.DENSE_GRID_HZ): a route that solves each
+    frequency directly and shares no realisation, modal sum or Lyapunov solve with the exact route."""
+    from suspbench.physics import exact, spectral
+
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    out, ref = spectral.rms(car, exp.road, grid=grid), spectral.rms(exp.passive, exp.road, grid=grid)
+    return sum(float(out[t][0] / ref[t][0]) for t in ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr"))
+
+
+def test_every_committed_network_bound_agrees_with_the_dense_grid():
+    """The second route for every network-level bound optimum (every seed, route and budget): the
+    dense grid gives the committed objective within 2e-5 (measured: 8.9e-6 in parallel, 8e-8 in series
+    without constraints), except in series under Eq. 15, where every optimum, however far the exact
+    route puts it below 5 (up to 8.4e-5), is the passive plateau on the grid, f = 5 within 1e-9: no
+    network of degree <= 4 beats passive there, by either route."""
+    n = plateau = 0
+    for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
+        f = _dense_grid_objective(car, exp)
+        if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
+            assert abs(f - 5.0) < 1e-9, (d.name, r.job_id, f, r.objective)
+            assert r.objective > 5.0 - SEED_TOL  # the exact route's artefact stays below the tolerance
+            plateau += 1
+        else:
+            assert abs(f - r.objective) < 2e-5, (d.name, r.job_id, f, r.objective)
+        n += 1
+    assert n >= 56 and plateau >= 14
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (4) of the exact route, also under exact-checked (session 22): at a nearly "
+    "shorted port the strut keeps near-cancelling factors (fast poles ~1e13-1e16 rad/s, lightly damped "
+    "pairs); the realisation is right in band (error ~1e-15) but the variance is not: f = 4.999916 where "
+    "the car is the passive one (5); fixing it changes committed numbers (PHYSICS_VERSION)",
+)
+def test_the_exact_route_gives_the_plateau_at_a_nearly_shorted_port():
+    from suspbench.physics import exact
+
+    worst = 0.0
+    for _, r, cfg, exp, car in _committed_bound_cars("positive_real"):
+        if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
+            out, _ = exact.checked_rms(car, exp.road)
+            ref = exact.rms(exp.passive, exp.road)
+            f = sum(
+                float(out[t][0] / ref[t][0]) for t in ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+            )
+            worst = max(worst, 5.0 - f)
+    assert worst < 1e-6, worst
+
+
+NETWORK_BUDGET = ROOT / "results" / "pr_bound_network_nested_budget"
+
+
+@pytest.mark.skipif(
+    not (NETWORK_BUDGET / "jobs.parquet").exists(),
+    reason="results/pr_bound_network_nested_budget not committed",
+)
+def test_the_nested_ladder_at_the_bounds_budget_reaches_the_degree4_network_bound():
+    """Issue 10 at the network level without constraints: the nested ladder at 8 restarts per degree
+    with both kinds of nested search (configs/pr_bound_network_nested_budget.yaml) ends within SEED_TOL
+    of the best of every committed run from every seed in parallel (where PSO alone reached it from 2 of
+    3 seeds and the ladder at 2 restarts from none) and from 4 of 5 in series (seed 2 ends at the
+    degree-2 value, 4.99547)."""
+    df = _network_degree4_runs()
+    need = {"parallel": 5, "series": 4}
+    for layout, k in need.items():
+        cell = df[(df["layout"] == layout) & (df["constraints"] == "none") & df["feasible"]]
+        best = cell["objective"].min()
+        runs = cell[cell["dir"] == NETWORK_BUDGET.name]
+        assert runs["seed"].nunique() == 5, layout
+        assert (runs["objective"] <= best + SEED_TOL).sum() >= k, (layout, runs["objective"].tolist(), best)
+        plain = cell[cell["dir"] == NETWORK_NESTED.name]  # the same ladder at 2 restarts per degree
+        assert (plain["objective"] <= best + SEED_TOL).sum() < k, layout

@@ -205,3 +205,60 @@ def test_the_false_zero_of_a_network_bound_run_is_invalid_through_exact_checked(
     assert (f[0], v[0]) == (WORST_OBJECTIVE, WORST_VIOLATION)  # invalid, never "feasible at 0"
     f, v = Objective(exp.car, exp.road, names, ref, terms, evaluator="exact")(x)
     assert f[0] == 0.0 and v[0] == 0.0  # what the plain route told the swarm
+
+
+#: The degree-3 rung of a nested network-bound ladder (series, no constraints, seed 1 of
+#: configs/pr_bound_network_nested_budget.yaml) ended here: Y_e has poles at -1.6e8 and -2.8e7 rad/s and a
+#: cancelled pair at -2.4e-5 rad/s, a nearly shorted port. The strut's realisation is right in band
+#: (error 4e-16), so exact-checked passes it on, and the exact route gives f = 4.771492, 0.23 below the
+#: passive plateau; the dense grid gives the passive car, f = 5 (README, "Known defects" (4)).
+FALSE_LOW = {
+    "g": 2.1711170065085703, "num1_s2": 0.014069527389361859, "num1_s1": 3.147431968593587e-05,
+    "num1_s0": 0.0026030046253673815, "num2_s1": 0.27051235748225083, "num2_s0": 2.5005034748971414e-06,
+    "den1_s2": 1.8020837657881097e-08, "den1_s1": 0.46900381167464156, "den1_s0": 1.7660680735122038e-06,
+    "den2_s1": 2.9970082715359706e-08, "den2_s0": 0.13564654938815884,
+}  # fmt: skip
+
+
+def _false_low_experiment():
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    cfg = validate_config(
+        {
+            "vehicle": "paper",
+            "suspension": {"layout": "series", "network": {"positive_real": {"degree": 3}}},
+            "road": dict(OPTIMISATION_ROAD),
+            "optimise": {"constraints": "none"},
+            "evaluate": [],
+        }
+    )
+    return build_experiment(cfg)
+
+
+def test_the_dense_grid_gives_the_plateau_at_a_nearly_shorted_port():
+    """The truth at FALSE_LOW, by the route that shares nothing with the exact one: the passive car."""
+    exp = _false_low_experiment()
+    params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    out, ref = (
+        spectral.rms(exp.car, exp.road, params, grid=grid),
+        spectral.rms(exp.passive, exp.road, grid=grid),
+    )
+    assert abs(_objective(out, ref) - 5.0) < 1e-9
+    assert exact.realisation_error(spectral.strut_polys(exp.car, params))[0] < 1e-12  # the check passes it
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect (4) of the exact route, also under exact-checked (session 22): a nearly shorted "
+    "port leaves near-cancelling fast and slow modes whose variance the exact route gets wrong (f = 4.771 "
+    "against the passive 5); fixing it changes committed numbers (PHYSICS_VERSION)",
+)
+def test_exact_checked_gives_the_plateau_at_a_nearly_shorted_port():
+    exp = _false_low_experiment()
+    params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
+    out, _ = exact.checked_rms(exp.car, exp.road, params)
+    assert abs(_objective(out, exact.rms(exp.passive, exp.road)) - 5.0) < 1e-4

@@ -468,14 +468,20 @@ def build_search_report(
             "searches (`configs/pr_bound_nested.yaml`: after only 2 PSO restarts per degree, local "
             "searches from the degree-3 optimum plus a small inerter-like branch, with the `exact-checked` "
             'evaluator; README, "Nested searches"). The network rows of degree 2 and 4 run again from seeds '
-            "1 and 2 (`configs/pr_bound_network_seeds.yaml`). The ranking's reference rows above are the "
-            "best run of each.",
+            "1 and 2 (`configs/pr_bound_network_seeds.yaml`), and the degree-4 network rows with nested "
+            "searches from seeds 0 to 4 (`configs/pr_bound_network_nested.yaml` at 2 restarts per degree, "
+            "`configs/pr_bound_network_nested_budget.yaml` at 8 without constraints). The ranking's "
+            "reference rows above are the best run of each. In the series layout under Eq. 15 the "
+            "network-level values below 5 are artefacts of the exact route at a nearly shorted port: on "
+            'the dense grid each of those optima is the passive car, f = 5 (README, "Known defects" '
+            "(4); `tests/test_bound_seeds.py` checks every network-level optimum against the grid).",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
             "`configs/pr_bound_seeds.yaml`, `configs/pr_bound_budget.yaml`, "
-            "`configs/pr_bound_multistart.yaml`, `configs/pr_bound_nested.yaml` and "
-            "`configs/pr_bound_network_seeds.yaml`), then `make search`.",
+            "`configs/pr_bound_multistart.yaml`, `configs/pr_bound_nested.yaml`, "
+            "`configs/pr_bound_network_seeds.yaml`, `configs/pr_bound_network_nested.yaml` and "
+            "`configs/pr_bound_network_nested_budget.yaml`), then `make search`.",
             "",
         ]
     paper_t = paper_networks_table(frame)
