@@ -174,22 +174,29 @@ FALSE_ZERO = {
 }  # fmt: skip
 
 
-def test_the_false_zero_of_a_network_bound_run_is_invalid_through_exact_checked():
+def _network_bound_experiment(layout: str, degree: int, constraints: str):
+    """The network-level bound's experiment (configs/pr_bound.yaml's road and objective)."""
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
-    from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
     from suspbench.optimise.reference import OPTIMISATION_ROAD
 
+    network = {"positive_real": {"degree": degree}}
     cfg = validate_config(
         {
             "vehicle": "paper",
-            "suspension": {"layout": "parallel", "network": {"positive_real": {"degree": 4}}},
+            "suspension": {"layout": layout, "network": network},
             "road": dict(OPTIMISATION_ROAD),
-            "optimise": {"constraints": "paper"},
+            "optimise": {"constraints": constraints},
             "evaluate": [],
         }
     )
-    exp = build_experiment(cfg)
+    return build_experiment(cfg)
+
+
+def test_the_false_zero_of_a_network_bound_run_is_invalid_through_exact_checked():
+    from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
+
+    exp = _network_bound_experiment("parallel", 4, "paper")
     params = {n: np.array([v]) for n, v in FALSE_ZERO.items()}
     plain = exact.rms(exp.car, exp.road, params)
     assert all(float(plain[t][0]) == 0.0 for t in TERMS)  # the defect, alone (no batch needed)
@@ -220,26 +227,9 @@ FALSE_LOW = {
 }  # fmt: skip
 
 
-def _false_low_experiment():
-    from suspbench.config.build import build_experiment
-    from suspbench.config.loader import validate_config
-    from suspbench.optimise.reference import OPTIMISATION_ROAD
-
-    cfg = validate_config(
-        {
-            "vehicle": "paper",
-            "suspension": {"layout": "series", "network": {"positive_real": {"degree": 3}}},
-            "road": dict(OPTIMISATION_ROAD),
-            "optimise": {"constraints": "none"},
-            "evaluate": [],
-        }
-    )
-    return build_experiment(cfg)
-
-
 def test_the_dense_grid_gives_the_plateau_at_a_nearly_shorted_port():
     """The truth at FALSE_LOW, by the route that shares nothing with the exact one: the passive car."""
-    exp = _false_low_experiment()
+    exp = _network_bound_experiment("series", 3, "none")
     params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
     lo, hi, n = exact.DENSE_GRID_HZ
     grid = spectral.log_grid(lo, hi, int(n))
@@ -258,7 +248,7 @@ def test_the_dense_grid_gives_the_plateau_at_a_nearly_shorted_port():
     "against the passive 5); fixing it changes committed numbers (PHYSICS_VERSION)",
 )
 def test_exact_checked_gives_the_plateau_at_a_nearly_shorted_port():
-    exp = _false_low_experiment()
+    exp = _network_bound_experiment("series", 3, "none")
     params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
     out, _ = exact.checked_rms(exp.car, exp.road, params)
     assert abs(_objective(out, exact.rms(exp.passive, exp.road)) - 5.0) < 1e-4
