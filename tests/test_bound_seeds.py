@@ -194,6 +194,20 @@ def test_a_multistart_run_is_a_row_of_its_own():
 NESTED = ROOT / "results" / "pr_bound_nested"
 
 
+def _degree4_runs(family: str) -> pd.DataFrame:
+    """Every committed degree-4 bound run of ``family`` (``positive_real``: network level;
+    ``positive_real_strut``: the strut): dir, layout, constraints, seed, objective, feasible."""
+    import json
+
+    rows = []
+    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
+        done = results.load_results(d).done
+        for r in done[(done["family"] == family) & (done["pr_degree"] == 4)].itertuples():
+            cons = json.loads(r.config_json)["optimise"]["constraints"]
+            rows.append((d.name, r.layout, cons, int(r.seed), float(r.objective), bool(r.feasible)))
+    return pd.DataFrame(rows, columns=["dir", "layout", "constraints", "seed", "objective", "feasible"])
+
+
 @pytest.mark.skipif(not (NESTED / "jobs.parquet").exists(), reason="results/pr_bound_nested not committed")
 def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
     """Issue 10, "with several seeds, the bound is reached reliably": every seed of
@@ -201,15 +215,8 @@ def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
     optimum plus an inerter-like branch) ends feasible within SEED_TOL of the best of every committed
     run of its row (degree 4, static spring, with and without Eq. 15), and no committed run (PSO at 8 and
     24 restarts, multistart) is lower than the nested runs' best by more than SEED_TOL."""
-    import json
-
-    rows = []
-    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
-        done = results.load_results(d).done
-        for r in done[done["layout"] == "positive_real_deg4_spring"].itertuples():
-            cons = json.loads(r.config_json)["optimise"]["constraints"]
-            rows.append((d.name, cons, int(r.seed), float(r.objective), bool(r.feasible)))
-    df = pd.DataFrame(rows, columns=["dir", "constraints", "seed", "objective", "feasible"])
+    df = _degree4_runs("positive_real_strut")
+    df = df[df["layout"] == "positive_real_deg4_spring"]
     for cons in ("paper", "none"):
         cell = df[(df["constraints"] == cons) & df["feasible"]]
         nested = cell[cell["dir"] == NESTED.name]
@@ -250,20 +257,6 @@ def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
     assert n >= 20 and flagged <= 2  # measured: 1 (an infeasible parallel Eq. 15 end point)
 
 
-def _network_degree4_runs() -> pd.DataFrame:
-    """Every committed run of the degree-4 network-level bound: dir, layout, constraints, seed,
-    objective, feasible."""
-    import json
-
-    rows = []
-    for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
-        done = results.load_results(d).done
-        for r in done[(done["family"] == "positive_real") & (done["pr_degree"] == 4)].itertuples():
-            cons = json.loads(r.config_json)["optimise"]["constraints"]
-            rows.append((d.name, r.layout, cons, int(r.seed), float(r.objective), bool(r.feasible)))
-    return pd.DataFrame(rows, columns=["dir", "layout", "constraints", "seed", "objective", "feasible"])
-
-
 NETWORK_NESTED = ROOT / "results" / "pr_bound_network_nested"
 
 
@@ -276,7 +269,7 @@ def test_the_degree4_network_bound_under_eq15_is_reached_from_every_seed():
     feasible within SEED_TOL of the best of them all, and that best is not below the passive plateau by
     more than SEED_TOL (no network of degree <= 4 beats passive under Eq. 15); in parallel no run of any
     route finds a feasible point."""
-    df = _network_degree4_runs()
+    df = _degree4_runs("positive_real")
     series = df[(df["layout"] == "series") & (df["constraints"] == "paper")]
     assert series["dir"].nunique() >= 3 and series["seed"].nunique() >= 5
     assert series["feasible"].all()
@@ -295,7 +288,7 @@ def test_the_published_degree4_network_bound_without_constraints_is_reached_by_t
     table says "no"; the nested ladder at 2 restarts ends in other basins). The published value, the
     best of every run, is nonetheless not one run's accident: at least two runs (different seeds or
     routes) reach it within SEED_TOL, and some run misses it by more (the table's "no" is earned)."""
-    df = _network_degree4_runs()
+    df = _degree4_runs("positive_real")
     for layout in ("series", "parallel"):
         cell = df[(df["layout"] == layout) & (df["constraints"] == "none") & df["feasible"]]
         best = cell["objective"].min()
@@ -369,7 +362,7 @@ def test_the_nested_ladder_at_the_bounds_budget_reaches_the_degree4_network_boun
     of the best of every committed run from every seed in parallel (where PSO alone reached it from 2 of
     3 seeds and the ladder at 2 restarts from none) and from 4 of 5 in series (seed 2 ends at the
     degree-2 value, 4.99547)."""
-    df = _network_degree4_runs()
+    df = _degree4_runs("positive_real")
     need = {"parallel": 5, "series": 4}
     for layout, k in need.items():
         cell = df[(df["layout"] == layout) & (df["constraints"] == "none") & df["feasible"]]
