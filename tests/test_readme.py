@@ -30,11 +30,11 @@ SMALL = ["-s", "optimise.pso.iterations=2", "-s", "optimise.pso.particles=4", "-
 SMALL += ["-s", "optimise.de.maxiter=1", "-s", "optimise.de.popsize=2"]
 
 
-def readme_commands() -> list[str]:
-    """The command lines of the README's ``sh`` blocks (comments dropped, continuation lines joined)."""
+def readme_commands(lang: str = "sh") -> list[str]:
+    """The command lines of the README's ``lang`` blocks (comments dropped, continuation lines joined)."""
     text = README.read_text(encoding="utf-8")
     out = []
-    for block in re.findall(r"```sh\n(.*?)```", text, flags=re.S):
+    for block in re.findall(rf"```{lang}\n(.*?)```", text, flags=re.S):
         for line in block.splitlines():
             line = line.strip()
             if not line or line.startswith("#"):
@@ -138,3 +138,20 @@ def test_readme_commands_are_not_run_silently_wrong(scratch):
 
     fa, fb = json.loads(a.stdout), json.loads(b.stdout)
     assert fa["scale"] == pytest.approx(fb["scale"]) and fa["coherence"] == pytest.approx(fb["coherence"])
+
+
+@pytest.mark.parametrize("kind", ["search", "reproduction"])
+def test_readme_report_commands_are_the_makefiles(kind):
+    """The README's ``report search`` / ``report reproduction`` lines are the Makefile's, so a user who
+    copies them writes the committed SEARCH.md / REPRODUCTION.md (every bound folder included)."""
+    make = (ROOT / "Makefile").read_text(encoding="utf-8")
+    shown = COMMANDS + readme_commands("bash")
+    ours = [c for c in shown if c.startswith(f"suspbench report {kind} ")]
+    theirs = [
+        line.strip().replace("$(BIN)/", "")
+        for line in make.splitlines()
+        if line.strip().startswith(f"$(BIN)/suspbench report {kind} ")
+    ]
+    assert ours and theirs
+    assert set(ours) == set(theirs)
+    assert all(f"results/{d}" in theirs[0] for d in BOUND_RESULTS)
