@@ -136,6 +136,43 @@ class Objective:
         return obj, viol, margins
 
 
+def dense_grid_objective(
+    car: CarModel,
+    reference: CarModel,
+    road,
+    terms: Mapping[str, float] | None = None,
+    constraints: str = "paper",
+) -> tuple[float, float]:
+    """Eq. 13's objective and Eq. 15's violation of one configured ``car`` on the dense frequency grid.
+
+    A second route for a published optimum: :func:`suspbench.physics.spectral.rms` on
+    :data:`suspbench.physics.exact.DENSE_GRID_HZ` solves the car at each frequency directly and shares
+    no strut realisation, modal sum or Lyapunov solve with the exact evaluator; ``car`` and
+    ``reference`` (the passive car) are integrated on the same nodes. The violation is the optimiser's,
+    ``sum_i max(0, ratio_i - 1 - FEAS_TOL)`` under ``constraints = "paper"``, else 0.
+
+    Examples
+    --------
+    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
+    >>> f, v = dense_grid_objective(car, car, road)  # the passive car against itself: 5 terms of 1
+    >>> round(f, 12), v
+    (5.0, 0.0)
+    """
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    out = spectral.rms(car, road, grid=grid)
+    ref = spectral.rms(reference, road, grid=grid)
+    f = viol = 0.0
+    for t, w in (PAPER_TERMS if terms is None else terms).items():
+        ratio = float(out[t][0] / ref[t][0])
+        f += float(w) * ratio
+        if constraints == "paper" and w != 0:
+            viol += max(0.0, ratio - 1.0 - FEAS_TOL)
+    return f, viol
+
+
 def degeneracy(
     car: CarModel, passive: CarModel, values: Mapping[str, float], rtol: float = 1e-3
 ) -> str | None:

@@ -474,7 +474,8 @@ def build_search_report(
             "reference rows above are the best run of each. In the series layout under Eq. 15 the "
             "network-level values below 5 are artefacts of the exact route at a nearly shorted port: on "
             'the dense grid each of those optima is the passive car, f = 5 (README, "Known defects" '
-            "(4); `tests/test_bound_seeds.py` checks every network-level optimum against the grid).",
+            "(4); the next section, and `tests/test_bound_seeds.py`, which checks every network-level "
+            "optimum against the grid).",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
@@ -484,6 +485,27 @@ def build_search_report(
             "`configs/pr_bound_network_nested_budget.yaml`), then `make search`.",
             "",
         ]
+    if bound is not None:
+        from suspbench.report.bound_check import bound_grid_table
+
+        grid_t = bound_grid_table(res, frame)
+        if grid_t is not None:
+            out += [
+                "## Is the bound's value right? A second evaluator",
+                "",
+                "Every bound value above comes from the exact evaluator that its optimiser used. Each "
+                "published bound (the ranking's reference rows: the best run of each) is rebuilt from its "
+                "committed config and values and evaluated again on the dense frequency grid, which shares "
+                "no realisation, modal sum or Lyapunov solve with the exact route. Where the two disagree, "
+                "the grid's value is the bound's, and the bound is no better than passive wherever the grid "
+                "says so.",
+                "",
+                _md(grid_t),
+                f"Command: `suspbench report search {label} --bound ... --out SEARCH.md` (this table); "
+                "`tests/test_bound_seeds.py` checks every network-level bound run, not only the best, "
+                "against the grid.",
+                "",
+            ]
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
         out += ["## Where the paper's six networks rank", "", _md(paper_t)]

@@ -134,6 +134,29 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
     return out
 
 
+def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
+    """The bound values checked on the dense grid (:mod:`suspbench.report.bound_check`), one line."""
+    from suspbench.report.bound_check import GRID_TOL, bound_grid_frame
+
+    df = bound_grid_frame(res, frame)
+    if df.empty:
+        return []
+    bad = df[df["verdict"] != "agree"]
+    text = (
+        f'On a second evaluator (the dense frequency grid; SEARCH.md, "Is the bound\'s value right?"), '
+        f"{len(df) - len(bad)} of {len(df)} published bound values agree within {GRID_TOL:g}"
+    )
+    if len(bad):
+        text += "; where they do not, the grid's value is the bound's: " + "; ".join(
+            f"{r.label}, {r.layout}, {'Eq. 15' if r.constraints == 'paper' else 'no constraints'}: "
+            f"{r.exact:.7g} by the exact route, {r.grid:.7g} on the grid"
+            + (" (the passive car)" if abs(r.grid - 5.0) < 1e-9 else "")
+            for r in bad.itertuples()
+        )
+        text += ' (README, "Known defects" (4))'
+    return [text + "."]
+
+
 def reproduction_section(
     search_dir: str | Path,
     crosscheck: str | Path | None = None,
@@ -147,7 +170,9 @@ def reproduction_section(
     from suspbench.report.search import with_bound
 
     res = results.load_merged([search_dir, *recheck])
-    frame = ranking.ranking_frame(with_bound(res, bound) if bound else res)
+    if bound:
+        res = with_bound(res, bound)
+    frame = ranking.ranking_frame(res)
     other = ranking.ranking_frame(results.load_merged(crosscheck)) if crosscheck else None
     ranked = ranked_networks()
     clause = ""
@@ -185,6 +210,8 @@ def reproduction_section(
             "as the optimiser reaches it:",
             "",
             *blines,
+            "",
+            *_grid_lines(res, frame),
         ]
     series = _cell(frame, "series", 308.0, "none", "Table 1")
     damper = series[series["kind"] == "damper"]

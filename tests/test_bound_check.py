@@ -1,0 +1,91 @@
+"""The published positive-real bound on a second evaluator (issue 10: SEARCH.md's "Is the bound's value
+right?" and REPRODUCTION.md's line about it).
+
+Known answers: the dense grid reproduces the exact objective of a smooth car (the paper's bridge (a) with
+Table 2's values) to its discretisation error, and a car against itself to rounding; on the committed
+results every published bound agrees with the grid except the series Eq. 15 network rows that the
+exact route puts below the passive plateau (README, "Known defects" (4)), which the grid puts on it.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pytest
+
+from suspbench.report.bound_check import GRID_TOL, verdict
+from tests.report_fixtures import BOUND_RESULTS
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(
+    ("exact_f", "grid_f", "expected"),
+    [
+        (5.0, 5.0, "agree"),
+        (5.712926, 5.712926 + 0.9 * GRID_TOL, "agree"),
+        (5.712926, 5.712926 - 0.9 * GRID_TOL, "agree"),
+        (4.999916, 5.0, "exact route 8.4e-05 too low"),
+        (5.0, 4.9, "exact route 0.1 too high"),
+        (math.nan, 5.0, "not finite"),
+        (5.0, math.inf, "not finite"),
+    ],
+)
+def test_verdict(exact_f, grid_f, expected):
+    assert verdict(exact_f, grid_f) == expected
+
+
+def test_the_dense_grid_objective_is_the_exact_one_on_a_smooth_car():
+    """Bridge (a) with Table 2's values, on the paper's optimisation road: the two routes agree within
+    GRID_TOL on Eq. 13 and term by term on Eq. 15's sign (its violation, 0 when every term holds)."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import load_config
+    from suspbench.optimise.objective import PAPER_TERMS, dense_grid_objective
+    from suspbench.physics import exact
+
+    exp = build_experiment(load_config(ROOT / "configs" / "bridge_a.yaml"))
+    ex, ref = exact.rms(exp.car, exp.road), exact.rms(exp.passive, exp.road)
+    ratios = {t: float(ex[t][0] / ref[t][0]) for t in PAPER_TERMS}
+    f_exact = sum(ratios.values())
+    v_exact = sum(max(0.0, r - 1.0 - 1e-9) for r in ratios.values())
+    f_grid, v_grid = dense_grid_objective(exp.car, exp.passive, exp.road)
+    assert abs(f_grid - f_exact) < GRID_TOL, (f_grid, f_exact)
+    assert v_exact > 1e-3  # Table 2's values worsen the rear working space (REPRODUCTION.md)
+    assert abs(v_grid - v_exact) < GRID_TOL
+    f_none, v_none = dense_grid_objective(exp.car, exp.passive, exp.road, constraints="none")
+    assert f_none == f_grid and v_none == 0.0
+    f_self, v_self = dense_grid_objective(exp.car, exp.car, exp.road, {"body_acc": 2.0, "sws_rr": 1.0})
+    assert f_self == pytest.approx(3.0, abs=1e-12) and v_self == 0.0
+
+
+@pytest.mark.skipif(
+    not (ROOT / "results" / "search" / "jobs.parquet").exists(), reason="results/search not committed"
+)
+def test_the_committed_bounds_on_the_grid():
+    """Every published bound agrees with the dense grid within GRID_TOL, except in the series layout under
+    Eq. 15 at the network level, where a disagreement is the exact route too low and the grid gives the
+    passive car, f = 5 within 1e-9; at least one such row is shown (the degree-4 bound, 4.999916)."""
+    from suspbench.report import ranking, results
+    from suspbench.report.bound_check import bound_grid_frame
+    from suspbench.report.search import with_bound
+
+    res = results.load_merged([ROOT / "results" / d for d in ("search", "search_recheck", "search_recheck2")])
+    res = with_bound(res, [ROOT / "results" / d for d in BOUND_RESULTS])
+    df = bound_grid_frame(res, ranking.ranking_frame(res))
+    assert len(df) >= 28 and set(df["level"]) == {"network", "strut_spring"}
+    bad = df[df["verdict"] != "agree"]
+    assert len(bad) >= 1
+    assert set(zip(bad["level"], bad["layout"], bad["constraints"], strict=True)) == {
+        ("network", "series", "paper")
+    }
+    assert (bad["difference"] > GRID_TOL).all() and ((bad["grid"] - 5.0).abs() < 1e-9).all()
+    good = df[df["verdict"] == "agree"]
+    assert (good["difference"].abs() <= GRID_TOL).all()
+    # no published network bound beats passive under Eq. 15 on the grid; without constraints in series
+    # the bound does (4.99511), and the whole strut does in both
+    net_paper = df[(df["level"] == "network") & (df["constraints"] == "paper")]
+    assert not net_paper["beats_passive_grid"].any()
+    assert df[(df["level"] == "network") & (df["layout"] == "series") & (df["constraints"] == "none")][
+        "beats_passive_grid"
+    ].any()
