@@ -319,3 +319,98 @@ def test_exact_checked_needs_a_rational_road():
     with pytest.raises(UserError) as err:
         validate_config({"evaluator": "exact-checked", "road": {"model": "iso8608", "class": "C"}})
     assert "road.model" in str(err.value) and "exact-checked" in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])
+def test_a_resonant_branch_adds_exactly_the_branch(level, static):
+    """add_resonance(v, w, zeta, f) is the member two degrees lower plus eps s / (s^2 + 2 zeta w s + w^2),
+    eps = f |Y_pr(jw)| 2 zeta w in closed form (the branch is f of the lower admittance at its resonance),
+    for random PR members; the result is PR (a sum of PR functions; the exact test, or the independent
+    sweep where its one strictness bites) and two degrees higher."""
+    from tests.test_positive_real import _independent_pr
+
+    rng = np.random.default_rng(11)
+    tried = 0
+    for n in range(3 if static else 2, 5):
+        fam = PositiveRealFamily(n, level=level, static_stiffness=static)
+        low2 = fam.lower().lower()
+        for _ in range(15):
+            v = _random_member(low2, rng)
+            if low2.deficit({k: np.array([x]) for k, x in v.items()})[0] > 0:
+                continue
+            num, den = (p[0] for p in low2._pr_polys({k: np.array([x]) for k, x in v.items()}))
+            w, z, f = float(2 * np.pi * 10 ** rng.uniform(0, 1.5)), 0.2, 0.1
+            if not np.any(num) or not np.any(den):
+                with pytest.raises(ValueError):
+                    fam.add_resonance(v, w, z, f)
+                continue
+            tried += 1
+            up = fam.add_resonance(v, w, z, f)
+            eps = f * abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)) * 2 * z * w
+            yl, yu = _y(low2, v), _y(fam, up)
+            fin = np.isfinite(yl)
+            branch = eps * S / (S * S + 2 * z * w * S + w * w)
+            assert np.allclose(yu[fin], yl[fin] + branch[fin], rtol=1e-6), (n, v)
+            N, D = (p[0] for p in fam.polys({k: np.array([x]) for k, x in up.items()}))
+            ok = fam.deficit({k: np.array([x]) for k, x in up.items()})[0] <= 0 or _independent_pr(N, D)
+            assert ok, (n, v)
+    assert tried > 15
+
+
+def test_a_resonant_branch_refuses_a_low_degree_and_bad_sizes():
+    low = {"g": 0.3, "num1_s1": 0.2, "num1_s0": 1.0, "den1_s1": 0.5, "den1_s0": 0.1}
+    with pytest.raises(ValueError, match="degree >= 2"):
+        PositiveRealFamily(1).add_resonance({"a0": 1.0, "d0": 1.0}, 10.0)
+    for w, z, f in ((0.0, 0.2, 0.1), (10.0, 0.0, 0.1), (10.0, 0.2, -1.0)):
+        with pytest.raises(ValueError, match="> 0"):
+            PositiveRealFamily(3).add_resonance(low, w, z, f)
+    with pytest.raises(ValueError, match="factors"):
+        PositiveRealFamily(3, parametrisation="coefficients").add_resonance(low, 10.0)
+
+
+def test_the_modes_of_the_split_are_those_of_the_full_model():
+    """Two assemblies of one car (the symmetric/antisymmetric split and the 7-DOF model) have the same
+    modes; the passive car's body modes are near 1.1 Hz and its wheel modes near 10.6-11.2 Hz, and the
+    resonance search tunes one branch to each group."""
+    from suspbench.config.loader import load_config
+    from suspbench.optimise.job import resonance_frequencies
+    from suspbench.physics import exact
+    from suspbench.physics.vehicle import passive_car
+
+    exp = build_experiment(load_config("configs/bridge_a.yaml"))
+    for car in (passive_car(), exp.car):
+        split = np.sort_complex(exact.modes(car, method="split")[0])
+        full = np.sort_complex(exact.modes(car, method="full")[0])
+        assert split.shape == full.shape
+        assert np.allclose(split, full, rtol=1e-7, atol=1e-9), (split, full)
+    hz = np.array(resonance_frequencies(exact.modes(passive_car())[0])) / (2 * np.pi)
+    assert len(hz) == 3 and 1.0 < hz[0] < 1.3 and 10.0 < hz[1] < 11.0 and 11.0 < hz[2] < 11.5, hz
+    with pytest.raises(ValueError, match="method"):
+        exact.modes(passive_car(), method="modal")
+
+
+def test_resonance_searches_start_from_two_degrees_down_at_each_mode():
+    """A nested run with ``nested_searches: [resonance]`` (the strut with k_r kept, whose degree-1 rung is
+    a damper, never a short): its degree-3 rung starts len(RESONANCE_FRACTIONS) local searches per mode
+    of the degree-1 optimum's car, never ends above the same run without them, and the kind changes
+    the job id."""
+    from suspbench.optimise.job import RESONANCE_FRACTIONS, resonance_frequencies
+    from suspbench.physics import exact
+
+    layout = {"positive_real": {"degree": 3, "static": "spring"}}
+    plain = _cfg(layout, particles=4, iterations=2, nested=True)
+    more = _cfg(layout, particles=4, iterations=2, nested=True, nested_searches=["resonance"])
+    _, a, _, _ = optimise(build_experiment(plain), plain)
+    _, b, _, _ = optimise(build_experiment(more), more)
+    rows = b.settings["nested_searches"]
+    # the degree-1 optimum of the same ladder (the same seed and swarm): its car's modes
+    low = _cfg({"positive_real": {"degree": 1, "static": "spring"}}, particles=4, iterations=2)
+    exp1 = build_experiment(low)
+    names, r1, _, _ = optimise(exp1, low)
+    car = exp1.car.with_values(dict(zip(names, r1.x, strict=True)))
+    w = resonance_frequencies(exact.modes(car)[0])
+    assert len(w) >= 2 and len(rows) == len(w) * len(RESONANCE_FRACTIONS)
+    assert {r["kind"] for r in rows} == {"resonance"}
+    assert np.allclose(sorted({r["frequency_hz"] for r in rows}), np.array(w) / (2 * np.pi))
+    assert b.fun <= a.fun + 1e-12 and " of " + str(len(rows)) + " local searches" in b.optimality
+    assert job_id(more) != job_id(plain)

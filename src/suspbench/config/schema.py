@@ -894,8 +894,12 @@ class OptimiseConfig(_Model):
     #: nested runs only: also start a local search (the polish) from the lower-degree optimum plus a
     #: small parallel branch of each kind listed, ``pole_at_infinity`` (an inerter-like eps s) or
     #: ``pole_at_zero`` (a spring-like eps / s; not with a static spring), at three sizes
-    #: (suspbench.optimise.job.NESTED_FRACTIONS); the best of these and of the restarts is the result
-    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero"]] = Field(default_factory=list)
+    #: (suspbench.optimise.job.NESTED_FRACTIONS), or ``resonance`` (from the optimum two degrees lower
+    #: plus a resonant branch eps s / (s^2 + 2 zeta w s + w^2) tuned to each of that car's modes,
+    #: suspbench.optimise.job.RESONANCE_FRACTIONS); the best of these and of the restarts is the result
+    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero", "resonance"]] = Field(
+        default_factory=list
+    )
     #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
     #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
     profile: str | None = None

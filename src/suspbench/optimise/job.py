@@ -44,6 +44,12 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     """Run the configured optimiser (restarts, polish).
 
     Returns (names, OptimiseResult, Objective, passive_rms)."""
+    return _optimise(exp, cfg, progress)[:4]
+
+
+def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
+    """:func:`optimise`, plus the nested ladder's lower-degree optimum (:func:`_lower_degree_optimum`,
+    or None when not nested)."""
     from suspbench.optimise.objective import Objective
     from suspbench.optimise.space import SearchSpace
 
@@ -67,7 +73,7 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
         violation_floor=NESTED_VIOLATION_FLOOR if (family is not None and opt.nested) else 0.0,
     )
     if not names:
-        return names, None, objective, passive_rms
+        return names, None, objective, passive_rms, None
     if family is not None:  # a positive-real family: its own coordinates; element bounds do not apply
         space = family.search_space()
     else:
@@ -87,35 +93,87 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     if lower is not None:
         res.settings["nested_from"] = {"degree": family.degree - 1, "objective": lower["objective"]}
         if opt.nested_searches:
-            _nested_searches(objective, space, family, lower["values"], opt, res)
-    return names, res, objective, passive_rms
+            _nested_searches(objective, space, family, lower, opt, res)
+    return names, res, objective, passive_rms, lower
 
 
 #: Sizes of the branch added by ``optimise.nested_searches``: a fraction of |Y_pr(j w0)| at w0 (1 Hz).
 NESTED_FRACTIONS = (1e-3, 1e-2, 1e-1)
 
+#: ``resonance``: the branch's size at its resonance, as a fraction of |Y_pr(j w)|, and its damping ratio
+RESONANCE_FRACTIONS = (1e-2, 1e-1)
+RESONANCE_ZETA = 0.2
+#: ``resonance``: the modes a branch is tuned to: oscillatory, damping ratio below this, in this band
+#: (Hz), one per group of modes within 5 % of each other in frequency
+RESONANCE_MAX_ZETA = 0.5
+RESONANCE_BAND_HZ = (0.5, 50.0)
 
-def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
-    """Local searches from the lower-degree optimum plus a small branch (``optimise.nested_searches``,
-    :meth:`PositiveRealFamily.raise_degree`), one per kind and :data:`NESTED_FRACTIONS` size; the best
-    replaces ``res``'s point when it is better under Deb's rules. ``res.settings["nested_searches"]``
-    keeps every search's end point (the optimality note counts them)."""
+
+def resonance_frequencies(lam: np.ndarray) -> list[float]:
+    """The mode frequencies (rad/s) a ``resonance`` branch is tuned to, from one car's modes ``lam``
+    (rad/s, :func:`suspbench.physics.exact.modes`): oscillatory modes of damping ratio below
+    :data:`RESONANCE_MAX_ZETA` with a frequency in :data:`RESONANCE_BAND_HZ`, ascending, one per group
+    within 5 %.
+
+    Examples
+    --------
+    >>> lam = np.array([-1.5 + 7.0j, -1.5 - 7.0j, -1.6 + 7.1j, -20.0 + 0.0j, -3.8 + 130.0j, -60.0 + 10.0j])
+    >>> [round(w, 2) for w in resonance_frequencies(lam)]
+    [7.16, 130.06]
+    """
+    lam = np.asarray(lam, dtype=complex)
+    lam = lam[np.isfinite(lam) & (lam.imag > 0)]
+    w = np.abs(lam)
+    zeta = -lam.real / w
+    lo, hi = (2.0 * np.pi * f for f in RESONANCE_BAND_HZ)
+    out: list[float] = []
+    for wk in np.sort(w[(zeta < RESONANCE_MAX_ZETA) & (w >= lo) & (w <= hi)]):
+        if not out or wk > 1.05 * out[-1]:
+            out.append(float(wk))
+    return out
+
+
+def _branch_starts(family, lower: dict, kind: str):
+    """(row fields, coordinates) of each start of a nested search of ``kind`` (see
+    :func:`_nested_searches`); a lower optimum with no branch to add (an open, a short) gives none."""
+    if kind == "resonance":
+        low2 = lower.get("lower")
+        if low2 is None:  # the rung above the lowest: no optimum two degrees down
+            return
+        for w in low2["modes"]:
+            for frac in RESONANCE_FRACTIONS:
+                try:
+                    x = family.add_resonance(low2["values"], w, RESONANCE_ZETA, frac)
+                except ValueError:
+                    return
+                yield {"kind": kind, "fraction": frac, "frequency_hz": w / (2.0 * np.pi)}, x
+        return
+    for frac in NESTED_FRACTIONS:
+        try:
+            x = family.raise_degree(lower["values"], kind, frac)
+        except ValueError:  # an open or shorted lower optimum: there is no branch to add to it
+            return
+        yield {"kind": kind, "fraction": frac}, x
+
+
+def _nested_searches(objective, space, family, lower, opt, res) -> None:
+    """Local searches from the lower-degree optimum plus a small branch (``optimise.nested_searches``),
+    the best replacing ``res``'s point when it is better under Deb's rules:
+    :meth:`PositiveRealFamily.raise_degree` (``pole_at_infinity``, ``pole_at_zero``) from the degree-
+    (n - 1) optimum at each :data:`NESTED_FRACTIONS` size, :meth:`PositiveRealFamily.add_resonance`
+    (``resonance``) from the degree-(n - 2) optimum at each of its car's modes
+    (:func:`resonance_frequencies`) and :data:`RESONANCE_FRACTIONS` size. ``res.settings
+    ["nested_searches"]`` keeps every search's end point (the optimality note counts them)."""
     from suspbench.optimise.polish import polish
     from suspbench.optimise.result import deb_better
 
     rows = []
     for kind in opt.nested_searches:
-        for frac in NESTED_FRACTIONS:
-            try:
-                x = np.array([family.raise_degree(lower_values, kind, frac)[n] for n in space.names])
-            except ValueError:  # an open or shorted lower optimum: there is no branch to add to it
-                continue
-            u = space.to_unit(x)
+        for row, start in _branch_starts(family, lower, kind):
+            u = space.to_unit(np.array([start[n] for n in space.names]))
             p = polish(objective, space, u, constrained=opt.constraints == "paper", method=opt.polish_method)
             res.evaluations += p.evaluations
-            rows.append(
-                {"kind": kind, "fraction": frac, "objective": float(p.fun), "violation": float(p.violation)}
-            )
+            rows.append({**row, "objective": float(p.fun), "violation": float(p.violation)})
             if bool(deb_better(p.fun, p.violation, res.fun, res.violation)):
                 res.x, res.unit_x, res.fun, res.violation = (
                     space.to_physical(p.unit_x),
@@ -133,7 +191,8 @@ def _nested_searches(objective, space, family, lower_values, opt, res) -> None:
 
 def _lower_degree_optimum(cfg) -> dict:
     """The optimum of the same job one positive-real degree lower (itself nested): ``values``
-    (coordinates of the lower family) and ``objective``."""
+    (coordinates of the lower family), ``objective``, ``lower`` (its own lower optimum, or None) and,
+    with ``nested_searches: [resonance]``, ``modes`` (:func:`resonance_frequencies` of its car)."""
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import PositiveRealSpec
 
@@ -144,8 +203,14 @@ def _lower_degree_optimum(cfg) -> dict:
     lower_cfg = cfg.model_copy(
         update={"suspension": sus.model_copy(update={field: spec.model_copy(update={"positive_real": opts})})}
     )
-    names, res, _, _ = optimise(build_experiment(lower_cfg), lower_cfg)
-    return {"values": dict(zip(names, (float(v) for v in res.x), strict=True)), "objective": float(res.fun)}
+    lower_exp = build_experiment(lower_cfg)
+    names, res, _, _, below = _optimise(lower_exp, lower_cfg)
+    values = dict(zip(names, (float(v) for v in res.x), strict=True))
+    out = {"values": values, "objective": float(res.fun), "lower": below}
+    if "resonance" in cfg.optimise.nested_searches:  # the modes of the lower optimum's car
+        car = lower_exp.car.with_values(values)
+        out["modes"] = resonance_frequencies(exact.modes(car)[0])
+    return out
 
 
 def evaluate_conditions(exp, values: dict[str, float], configured: bool = False) -> list[dict]:

@@ -482,6 +482,45 @@ def part_variance(part: PartModel, alpha, beta, mix, tau, fallback: bool = True)
     return var, suspect
 
 
+def modes(car, params: Mapping[str, object] | None = None, method: str = "auto") -> np.ndarray:
+    """The car's modes: the eigenvalues (rad/s) of its state matrix, (B, N) complex.
+
+    Parameters
+    ----------
+    car : the car (:class:`~suspbench.physics.vehicle.CarModel`), with ``params`` for its tuned struts.
+    params : element values (name -> (B,) array), or None for the car's own values.
+    method : ``auto`` (both parts of the symmetric split for a left/right-symmetric car, else the 7-DOF
+        model), ``split`` or ``full``.
+
+    Returns
+    -------
+    (B, N) complex: the eigenvalues of each parameter set's A (both parts side by side under the
+    split), including the struts' internal modes; an unrealisable set gives NaN.
+
+    Examples
+    --------
+    >>> from suspbench.physics.vehicle import passive_car
+    >>> lam = modes(passive_car())[0]
+    >>> hz = np.sort(np.abs(lam[lam.imag > 0]) / (2 * np.pi))
+    >>> [round(float(f), 1) for f in hz]  # body (heave, pitch, roll), then the wheels
+    [1.1, 1.1, 1.1, 10.6, 10.7, 11.2, 11.2]
+    """
+    if method == "auto":
+        method = "split" if car.symmetric else "full"
+    if method == "split":
+        parts = symmetric_parts(car, params)
+    elif method == "full":
+        parts = (full_model(car, params),)
+    else:
+        raise ValueError(f"method {method!r}: expected auto, split or full")
+    out = []
+    for part in parts:
+        lam = np.linalg.eigvals(part.A).astype(complex) if part.A.shape[-1] else np.zeros((len(part.bad), 0))
+        lam[part.bad] = np.nan
+        out.append(lam)
+    return np.concatenate(out, axis=1)
+
+
 def variances(car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto"):
     """Exact stationary variances of the 11 outputs, each (B,), for a rational road.
 

@@ -755,6 +755,56 @@ class PositiveRealFamily:
             eps = fraction * mag * self.w0  # Y + eps / s = (s num + eps den) / (s den)
             num = np.polyadd(np.polymul([1.0, 0.0], num), eps * den)
             den = np.polymul([1.0, 0.0], den)
+        return self._coordinates(num, den)
+
+    def add_resonance(
+        self, lower2_values: Mapping[str, float], w: float, zeta: float = 0.2, fraction: float = 0.1
+    ) -> dict[str, float]:
+        """Coordinates of this family for the member two degrees lower plus a small resonant branch.
+
+        The branch ``eps s / (s^2 + 2 zeta w s + w^2)`` in parallel with the searched PR part (at the
+        network level a series R-L-C across the motor terminals), ``eps = fraction |Y_pr(j w)| 2 zeta w``:
+        at its resonance ``w`` (rad/s) the branch is ``fraction`` of the lower member's admittance. It is
+        PR (a sum of PR functions), two degrees higher, and tends to the lower member as ``fraction ->
+        0``. The nested search (``optimise.nested_searches: [resonance]``) tunes such branches to the
+        lower optimum's modes: the degree-4 network bound without constraints in the series layout is
+        the degree-2 optimum with a zero-pole pair near 121 rad/s, beside the strut's own 20.7 Hz mode.
+
+        Examples
+        --------
+        >>> fam = PositiveRealFamily(4)
+        >>> low2 = {"g": 0.3, "num1_s2": 0.01, "num1_s1": 0.2, "num1_s0": 1.0,
+        ...         "den1_s2": 0.02, "den1_s1": 0.5, "den1_s0": 0.1}
+        >>> up = fam.add_resonance(low2, w=2 * np.pi * 20.0, zeta=0.2, fraction=0.1)
+        >>> s = 1j * np.array([3.0, 2 * np.pi * 20.0, 600.0])
+        >>> nl, dl = (p[0] for p in PositiveRealFamily(2).polys(low2))
+        >>> nu, du = (p[0] for p in fam.polys(up))
+        >>> w, z = 2 * np.pi * 20.0, 0.2
+        >>> eps = 0.1 * abs(np.polyval(nl, 1j * w) / np.polyval(dl, 1j * w)) * 2 * z * w
+        >>> yl, yu = np.polyval(nl, s) / np.polyval(dl, s), np.polyval(nu, s) / np.polyval(du, s)
+        >>> bool(np.allclose(yu, yl + eps * s / (s * s + 2 * z * w * s + w * w)))
+        True
+        """
+        if not self._factored or self._pr < 2:
+            raise ValueError(
+                "a resonant branch needs the 'factors' parametrisation and a degree >= 2 above it"
+            )
+        if not (w > 0 and zeta > 0 and fraction > 0):
+            raise ValueError(f"w, zeta and fraction must be > 0, got {w}, {zeta}, {fraction}")
+        low2 = self.lower().lower()
+        num, den = (
+            np.trim_zeros(p[0], "f") for p in low2._pr_polys({n: lower2_values[n] for n in low2.names})
+        )
+        if not num.size or not den.size:
+            raise ValueError("the lower member is an open or a short: no branch to add")
+        q = np.array([1.0, 2.0 * zeta * w, w * w])
+        eps = fraction * abs(np.polyval(num, 1j * w) / np.polyval(den, 1j * w)) * 2.0 * zeta * w
+        num = np.polyadd(np.polymul(num, q), eps * np.polymul([1.0, 0.0], den))
+        return self._coordinates(num, np.polymul(den, q))
+
+    def _coordinates(self, num: np.ndarray, den: np.ndarray) -> dict[str, float]:
+        """This family's coordinates of the searched PR part ``num / den`` (Hurwitz, degree <= ``_pr``):
+        each polynomial factored by its roots (:func:`_factorise`), the scales collected in ``g``."""
         shapes = _factor_shape(self._pr)
         out: dict[str, float] = {}
         gain = 1.0

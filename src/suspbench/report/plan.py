@@ -11,6 +11,9 @@ from typing import Any
 
 from suspbench.report.tables import Column, Table
 
+#: modes in band of a typical car (body, wheels, the strut's own): the ``resonance`` searches per rung
+RESONANCE_MODES = 4
+
 
 def _fmt(value: Any) -> str:
     if isinstance(value, float):
@@ -115,7 +118,7 @@ def format_seconds(t: float) -> str:
 def job_evaluations(cfg: Any) -> tuple[int, int]:
     """(objective evaluations at most, points per batch) of one job's resolved config."""
     from suspbench.config.build import build_experiment
-    from suspbench.optimise.job import NESTED_FRACTIONS, tuned_names
+    from suspbench.optimise.job import NESTED_FRACTIONS, RESONANCE_FRACTIONS, tuned_names
     from suspbench.optimise.profile import DEFAULT_COST
 
     opt = cfg.optimise
@@ -129,8 +132,12 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
     if family is not None and opt.nested:  # the nested ladder solves every lower degree once more
         rungs = family.degree - family.min_degree + 1
         runs *= rungs
-        # optimise.nested_searches: len(NESTED_FRACTIONS) local searches per kind on each raised rung
-        searches = (rungs - 1) * len(getattr(opt, "nested_searches", [])) * len(NESTED_FRACTIONS)
+        # optimise.nested_searches: len(NESTED_FRACTIONS) local searches per kind on each raised rung;
+        # resonance: len(RESONANCE_FRACTIONS) per mode of the car two rungs down (about 4 in band)
+        kinds = list(getattr(opt, "nested_searches", []))
+        searches = (rungs - 1) * len([k for k in kinds if k != "resonance"]) * len(NESTED_FRACTIONS)
+        if "resonance" in kinds:
+            searches += max(0, rungs - 2) * RESONANCE_MODES * len(RESONANCE_FRACTIONS)
     extra = searches * LOCAL_SEARCH_EVALUATIONS
     if opt.method == "pso":
         per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
