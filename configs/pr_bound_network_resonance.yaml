@@ -1,6 +1,6 @@
 # The degree-3 and degree-4 network-level positive-real bounds without constraints, nested at the bound's
 # own budget (8 PSO restarts per degree) with a third kind of nested search: series from seeds 0-4,
-# parallel from seeds 0-2.
+# parallel degree 3 from seeds 0-2 and degree 4 from seed 0.
 # configs/pr_bound_network_nested_budget.yaml reaches this row from 4 seeds of 5: seed 2 ends at 4.995466
 # against 4.99511. Its degree-2 rung ends at 4.995582 (the degree-1 value; 8 of 8 swarms miss the 4.995497
 # basin), and from there neither a capacitor-like eps*s nor an inductor-like eps/s branch, at any of 18
@@ -13,7 +13,7 @@
 # plus the branch), against the committed degree-3 bound 4.995497: so the degree-3 rows run here too.
 #
 #   make bound                                                    # configs/pr_bound*.yaml
-#   suspbench optimise configs/pr_bound_network_resonance.yaml    # 16 jobs -> results/pr_bound_network_resonance/
+#   suspbench optimise configs/pr_bound_network_resonance.yaml    # 14 jobs -> results/pr_bound_network_resonance/
 name: pr_bound_network_resonance
 
 vehicle: paper
@@ -40,9 +40,11 @@ optimise:
 
 evaluate: []
 
-sweep:
-  suspension.network.positive_real.degree: [3, 4]
-
 zip:
-  - suspension.layout: [series, series, series, series, series, parallel, parallel, parallel]
-    optimise.seed: [0, 1, 2, 3, 4, 0, 1, 2]
+  # series: degrees 3 and 4 from seeds 0-4; parallel (reached from every seed already at degree 4,
+  # configs/pr_bound_network_nested_budget.yaml): whether the new kind changes anything, degree 3 from
+  # seeds 0-2 and degree 4 from seed 0 (a parallel degree-4 job of this ladder takes ~25 min)
+  - suspension.network.positive_real.degree: [3, 3, 3, 3, 3, 4, 4, 4, 4, 4, 3, 3, 3, 4]
+    suspension.layout: [series, series, series, series, series, series, series, series, series, series,
+                        parallel, parallel, parallel, parallel]
+    optimise.seed: [0, 1, 2, 3, 4, 0, 1, 2, 3, 4, 0, 1, 2, 0]

@@ -25,6 +25,7 @@ BOUND_RESULTS: tuple[str, ...] = (
     "pr_bound_network_seeds",
     "pr_bound_network_nested",
     "pr_bound_network_nested_budget",
+    "pr_bound_network_resonance",
 )
 
 #: (condition, excitation, speed m/s) evaluated for every job

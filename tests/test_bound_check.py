@@ -63,25 +63,34 @@ def test_the_dense_grid_objective_is_the_exact_one_on_a_smooth_car():
     not (ROOT / "results" / "search" / "jobs.parquet").exists(), reason="results/search not committed"
 )
 def test_the_committed_bounds_on_the_grid():
-    """Every published bound agrees with the dense grid within GRID_TOL, except in the series layout under
-    Eq. 15 at the network level, where a disagreement is the exact route too low and the grid gives the
-    passive car, f = 5 within 1e-9; at least one such row is shown (the degree-4 bound, 4.999916)."""
+    """Every bound run is evaluated again on the dense grid (``with_bound(verify=True)``). The runs the
+    grid rejects (more than GRID_TOL above the exact route) are the exact route's artefact: the grid puts
+    each on the passive car, f = 5 within 1e-9, and they are all network-level runs with a nearly shorted
+    port; the ranking publishes the best of the other runs, and every published value agrees with the
+    grid within GRID_TOL. The batched grid values are the one-job route's (dense_grid_objective)."""
     from suspbench.report import ranking, results
-    from suspbench.report.bound_check import bound_grid_frame
+    from suspbench.report.bound_check import _grid_objective, bound_grid_frame, rejected_runs
     from suspbench.report.search import with_bound
 
     res = results.load_merged([ROOT / "results" / d for d in ("search", "search_recheck", "search_recheck2")])
-    res = with_bound(res, [ROOT / "results" / d for d in BOUND_RESULTS])
-    df = bound_grid_frame(res, ranking.ranking_frame(res))
+    bound = [ROOT / "results" / d for d in BOUND_RESULTS if (ROOT / "results" / d / "jobs.parquet").exists()]
+    res = with_bound(res, bound, verify=True)
+    frame = ranking.ranking_frame(res)
+    df = bound_grid_frame(res, frame)
     assert len(df) >= 28 and set(df["level"]) == {"network", "strut_spring"}
-    bad = df[df["verdict"] != "agree"]
-    assert len(bad) >= 1
-    assert set(zip(bad["level"], bad["layout"], bad["constraints"], strict=True)) == {
-        ("network", "series", "paper")
-    }
-    assert (bad["difference"] > GRID_TOL).all() and ((bad["grid"] - 5.0).abs() < 1e-9).all()
-    good = df[df["verdict"] == "agree"]
-    assert (good["difference"].abs() <= GRID_TOL).all()
+    assert (df["verdict"] == "agree").all() and (df["difference"].abs() <= GRID_TOL).all()
+    rej = rejected_runs(res)
+    assert len(rej) >= 5  # measured: the series Eq. 15 degree-4 runs at 4.999916 ... 4.99995
+    assert ((rej["grid"] - 5.0).abs() < 1e-9).all() and (rej["exact"] < 5.0 - GRID_TOL).all()
+    assert set(rej["layout"]) <= {"series", "parallel"}  # network level only
+    jobs = ranking.job_frame(res)
+    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    published = set(frame.loc[frame["kind"] == "pr_bound", "job_id"])
+    assert not published & set(jobs.loc[ranking.grid_rejected(jobs), "job_id"])
+    for j in list(jobs["job_id"])[::25]:  # the batched route against the one-job route
+        f, v = _grid_objective(res, j)
+        row = jobs[jobs["job_id"] == j].iloc[0]
+        assert abs(f - row["grid_objective"]) < 1e-9 and abs(v - row["grid_violation"]) < 1e-9, j
     # no published network bound beats passive under Eq. 15 on the grid; without constraints in series
     # the bound does (4.99511), and the whole strut does in both
     net_paper = df[(df["level"] == "network") & (df["constraints"] == "paper")]

@@ -194,18 +194,19 @@ def test_a_multistart_run_is_a_row_of_its_own():
 NESTED = ROOT / "results" / "pr_bound_nested"
 
 
-def _degree4_runs(family: str) -> pd.DataFrame:
-    """Every committed degree-4 bound run of ``family`` (``positive_real``: network level;
-    ``positive_real_strut``: the strut): dir, layout, constraints, seed, objective, feasible."""
+def _degree4_runs(family: str, degree: int = 4) -> pd.DataFrame:
+    """Every committed bound run of ``family`` (``positive_real``: network level; ``positive_real_strut``:
+    the strut) and ``degree``: dir, layout, constraints, seed, objective, feasible, job_id."""
     import json
 
     rows = []
     for d in (p for p in BOUND_RUNS if (p / "jobs.parquet").exists()):
         done = results.load_results(d).done
-        for r in done[(done["family"] == family) & (done["pr_degree"] == 4)].itertuples():
+        for r in done[(done["family"] == family) & (done["pr_degree"] == degree)].itertuples():
             cons = json.loads(r.config_json)["optimise"]["constraints"]
-            rows.append((d.name, r.layout, cons, int(r.seed), float(r.objective), bool(r.feasible)))
-    return pd.DataFrame(rows, columns=["dir", "layout", "constraints", "seed", "objective", "feasible"])
+            rows.append((d.name, r.layout, cons, int(r.seed), float(r.objective), bool(r.feasible), r.job_id))
+    cols = ["dir", "layout", "constraints", "seed", "objective", "feasible", "job_id"]
+    return pd.DataFrame(rows, columns=cols)
 
 
 @pytest.mark.skipif(not (NESTED / "jobs.parquet").exists(), reason="results/pr_bound_nested not committed")
@@ -314,17 +315,21 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
     without constraints), except in series under Eq. 15, where every optimum, however far the exact
     route puts it below 5 (up to 8.4e-5), is the passive plateau on the grid, f = 5 within 1e-9: no
     network of degree <= 4 beats passive there, by either route."""
-    n = plateau = 0
+    n = plateau = false_low = 0
     for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         f = _dense_grid_objective(car, exp)
         if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
             assert abs(f - 5.0) < 1e-9, (d.name, r.job_id, f, r.objective)
             assert r.objective > 5.0 - SEED_TOL  # the exact route's artefact stays below the tolerance
             plateau += 1
-        else:
-            assert abs(f - r.objective) < 2e-5, (d.name, r.job_id, f, r.objective)
+        elif abs(f - r.objective) >= 2e-5:
+            # the same artefact far below the plateau (tests/test_exact_checked.py FALSE_LOW: the degree-3
+            # rung of the series ladder from seed 1, 4.771492): the passive car on the grid; the reports
+            # leave such a run out (ranking.grid_rejected)
+            assert abs(f - 5.0) < 1e-9 and r.objective < 5.0 - 0.1, (d.name, r.job_id, f, r.objective)
+            false_low += 1
         n += 1
-    assert n >= 56 and plateau >= 14
+    assert n >= 56 and plateau >= 14 and false_low <= 1
 
 
 @pytest.mark.xfail(
@@ -372,3 +377,49 @@ def test_the_nested_ladder_at_the_bounds_budget_reaches_the_degree4_network_boun
         assert (runs["objective"] <= best + SEED_TOL).sum() >= k, (layout, runs["objective"].tolist(), best)
         plain = cell[cell["dir"] == NETWORK_NESTED.name]  # the same ladder at 2 restarts per degree
         assert (plain["objective"] <= best + SEED_TOL).sum() < k, layout
+
+
+NETWORK_RESONANCE = ROOT / "results" / "pr_bound_network_resonance"
+
+
+@pytest.mark.skipif(
+    not (NETWORK_RESONANCE / "jobs.parquet").exists(),
+    reason="results/pr_bound_network_resonance not committed",
+)
+def test_the_resonance_searches_reach_the_network_bound_from_every_seed():
+    """Issue 10 at the network level without constraints, series layout: with the third kind of nested
+    search (a resonant branch on the optimum two degrees lower, tuned to its car's modes;
+    configs/pr_bound_network_resonance.yaml) the degree-4 row is reached from 5 of 5 seeds (the ladder
+    without it: 4 of 5) and the degree-3 row from every seed whose run the dense grid confirms, where no
+    earlier run of any route came within SEED_TOL at degree 3 (they all ended in the degree-2 basin).
+    The one degree-3 run the grid rejects (seed 1, the exact route's artefact at a nearly shorted port,
+    4.771492; the passive car on the grid) is the run the reports leave out. In parallel the new kind
+    changes nothing: every run (degree 3 from seeds 0-2, degree 4 from seed 0) ends at the committed
+    bounds."""
+    from suspbench.report import ranking
+
+    grid: dict[str, float] = {}
+    for _, r, _, exp, car in _committed_bound_cars("positive_real"):
+        if r.job_id not in grid and r.layout == "series" and r.pr_degree in (3, 4):
+            grid[r.job_id] = _dense_grid_objective(car, exp)
+    for degree, reached in ((3, 4), (4, 5)):
+        df = _degree4_runs("positive_real", degree)
+        cell = df[(df["layout"] == "series") & (df["constraints"] == "none") & df["feasible"]].copy()
+        cell["grid"] = cell["job_id"].map(grid)
+        artefact = (cell["grid"] - cell["objective"]) > ranking.GRID_TOL
+        assert ((cell.loc[artefact, "grid"] - 5.0).abs() < 1e-9).all()
+        real = cell[~artefact]
+        best = real["objective"].min()
+        runs = real[real["dir"] == NETWORK_RESONANCE.name]
+        assert (runs["objective"] <= best + SEED_TOL).sum() == reached, (degree, runs["objective"].tolist())
+        assert runs["objective"].min() == best  # the published bound comes from these runs
+        new = cell["dir"] == NETWORK_RESONANCE.name
+        assert int((artefact & new).sum()) == 5 - reached, degree
+        if degree == 3:
+            others = real[real["dir"] != NETWORK_RESONANCE.name]
+            assert len(others) >= 1 and (others["objective"] > best + 3 * SEED_TOL).all(), others
+    for degree, n_runs in ((3, 3), (4, 1)):  # parallel: degree 3 from seeds 0-2, degree 4 from seed 0
+        df = _degree4_runs("positive_real", degree)
+        cell = df[(df["layout"] == "parallel") & (df["constraints"] == "none") & df["feasible"]]
+        runs = cell[cell["dir"] == NETWORK_RESONANCE.name]
+        assert len(runs) == n_runs and runs["objective"].max() <= cell["objective"].min() + SEED_TOL, degree

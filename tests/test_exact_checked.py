@@ -252,3 +252,28 @@ def test_exact_checked_gives_the_plateau_at_a_nearly_shorted_port():
     params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
     out, _ = exact.checked_rms(exp.car, exp.road, params)
     assert abs(_objective(out, exact.rms(exp.passive, exp.road)) - 5.0) < 1e-4
+
+
+def test_a_realised_pole_on_a_check_frequency_is_nan_not_an_error():
+    """One member of a batch with s I - A exactly singular at a check frequency (a lossless pair at
+    +-j w, w on the check grid) made the whole batched solve raise, and a degree-4 network-bound job with
+    it (session 23, series, seed 2) failed. Now that member's k(s) is NaN there (the check then flags it:
+    dense grid) and the others keep their value: k(s) = 1 + 1/(s + 1) + 1/(s + 2) in closed form."""
+    w = 2 * np.pi * exact.CHECK_FREQUENCIES_HZ[0]
+    A = np.array([[[0.0, -w], [w, 0.0]], [[-1.0, 0.0], [0.0, -2.0]]])
+    real = exact.StrutRealisation(
+        a2=np.zeros(2),
+        a1=np.zeros(2),
+        a0=np.ones(2),
+        A=A,
+        b=np.ones((2, 2)),
+        c=np.ones((2, 2)),
+        bad=np.zeros(2, bool),
+    )
+    s = 2j * np.pi * exact.CHECK_FREQUENCIES_HZ
+    m = s[None, :, None, None] * np.eye(2) - A[:, None]
+    with pytest.raises(np.linalg.LinAlgError):  # the batched solve alone raises: the case is real
+        np.linalg.solve(m, np.ones(m.shape[:-1] + (1,)))
+    k = real(s)
+    assert np.isnan(k[0, 0]) and np.all(np.isfinite(k[0, 1:]))
+    assert np.allclose(k[1], 1 + 1 / (s + 1) + 1 / (s + 2), rtol=1e-13)

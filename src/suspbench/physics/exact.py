@@ -102,14 +102,24 @@ class StrutRealisation:
         return self.A.shape[-1]
 
     def __call__(self, s) -> np.ndarray:
-        """k(s) at complex s (F,), shape (B, F) (a check of the realisation)."""
+        """k(s) at complex s (F,), shape (B, F) (a check of the realisation); NaN where s I - A is
+        singular or not finite (a realised pole on a check frequency, an unrealisable member)."""
         s = np.asarray(s, dtype=complex)
         n = self.order
         out = self.a2[:, None] * s * s + self.a1[:, None] * s + self.a0[:, None]
         if n:
             eye = np.eye(n)
             m = s[None, :, None, None] * eye - self.A[:, None]
-            x = np.linalg.solve(m, np.broadcast_to(self.b[:, None, :, None], m.shape[:-1] + (1,)))[..., 0]
+            rhs = np.broadcast_to(self.b[:, None, :, None], m.shape[:-1] + (1,))
+            try:
+                x = np.linalg.solve(m, rhs)[..., 0]
+            except np.linalg.LinAlgError:  # one singular member fails the whole stack: solve one by one
+                x = np.full(m.shape[:-1], np.nan, dtype=complex)
+                for i, j in np.ndindex(*m.shape[:2]):
+                    try:
+                        x[i, j] = np.linalg.solve(m[i, j], rhs[i, j])[..., 0]
+                    except np.linalg.LinAlgError:
+                        pass
             out = out + np.einsum("bn,bfn->bf", self.c, x)
         return out
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import json
 import math
 
+import numpy as np
 import pandas as pd
 
 from suspbench.report import ranking, results
@@ -22,7 +23,7 @@ from suspbench.report.tables import Column, Table
 
 #: The two evaluators agree when the objectives differ by at most this (the dense grid's own error on
 #: the committed optima is below 1e-5, tests/test_bound_seeds.py); it is below the rankings' 1e-4.
-GRID_TOL = 2e-5
+GRID_TOL = ranking.GRID_TOL
 
 
 def _grid_objective(res: results.Results, job_id: str) -> tuple[float, float]:
@@ -38,6 +39,82 @@ def _grid_objective(res: results.Results, job_id: str) -> tuple[float, float]:
     car = exp.car.with_values({str(r.element): float(r.value) for r in p.itertuples()})
     opt = cfg.optimise
     return dense_grid_objective(car, exp.passive, exp.road, dict(opt.objective.terms), opt.constraints)
+
+
+#: Bound runs evaluated on the dense grid in one batch (spectral.rms is vectorised over them).
+GRID_BATCH = 16
+
+
+def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
+    """``res.jobs`` rows of ``job_ids`` with ``grid_objective`` and ``grid_violation`` (1): each job's
+    optimum on the dense grid, as :func:`suspbench.optimise.objective.dense_grid_objective` gives it, but
+    batched: jobs of one car, strut family and road (their configs differ only in ``optimise``) are
+    evaluated together, the passive car once."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.optimise.objective import FEAS_TOL
+    from suspbench.physics import exact, spectral
+
+    jobs = res.jobs[res.jobs["job_id"].isin(list(job_ids))].copy()
+    cfgs = {j: json.loads(c) for j, c in zip(jobs["job_id"], jobs["config_json"], strict=True)}
+    groups: dict[str, list[str]] = {}
+    for j, c in cfgs.items():
+        key = json.dumps(
+            {k: v for k, v in c.items() if k not in ("optimise", "name", "evaluate")}, sort_keys=True
+        )
+        groups.setdefault(key, []).append(j)
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
+    f_of: dict[str, float] = {}
+    v_of: dict[str, float] = {}
+    for ids in groups.values():
+        exp = build_experiment(Config.model_validate(cfgs[ids[0]]))
+        family = exp.car.struts[exp.car.tuned[0]].family
+        names = family.names if family is not None else ()
+        ref = spectral.rms(exp.passive, exp.road, grid=grid)
+        for k in range(0, len(ids), GRID_BATCH):
+            chunk = ids[k : k + GRID_BATCH]
+            params = {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
+            out = spectral.rms(exp.car, exp.road, params, grid=grid)
+            for i, j in enumerate(chunk):
+                opt = cfgs[j]["optimise"]
+                f = v = 0.0
+                for t, w in opt["objective"]["terms"].items():
+                    ratio = float(out[t][i] / ref[t][0])
+                    f += float(w) * ratio
+                    if opt["constraints"] == "paper" and w != 0:
+                        v += max(0.0, ratio - 1.0 - FEAS_TOL)
+                f_of[j], v_of[j] = f, v
+    jobs["grid_objective"] = [f_of[j] for j in jobs["job_id"]]
+    jobs["grid_violation"] = [v_of[j] for j in jobs["job_id"]]
+    return jobs
+
+
+def rejected_runs(res: results.Results) -> pd.DataFrame:
+    """The bound runs that :func:`suspbench.report.ranking.grid_rejected` keeps out of the ranking:
+    ``label``, ``layout``, ``constraints``, ``seed``, ``config`` (its config's name), ``exact``, ``grid``."""
+    jobs = ranking.job_frame(res)
+    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    bad = jobs[ranking.grid_rejected(jobs)]
+    ids = set(bad["job_id"])
+    names = {
+        r.job_id: json.loads(r.config_json).get("name", "?") for r in res.jobs.itertuples() if r.job_id in ids
+    }
+    return pd.DataFrame(
+        [
+            {
+                "label": ranking.bound_label(r.pr_level, int(r.pr_degree)),
+                "layout": r.layout if r.pr_level == "network" else "whole strut",
+                "constraints": r.constraints,
+                "seed": r.seed,
+                "config": names.get(r.job_id, "?"),
+                "exact": float(r.objective),
+                "grid": float(r.grid_objective),
+            }
+            for r in bad.itertuples()
+        ]
+    )
 
 
 def verdict(exact_f: float, grid_f: float, tol: float = GRID_TOL) -> str:
@@ -68,12 +145,14 @@ def bound_grid_frame(res: results.Results, frame: pd.DataFrame) -> pd.DataFrame:
     violation on the grid at most :data:`GRID_TOL`, and below 5 by more than the ranking's tolerance)
     and ``job_id``.
     """
-    jobs = ranking.job_frame(res).set_index("job_id")
+    jobs = ranking.job_frame(res).drop_duplicates("job_id").set_index("job_id")
     bounds = frame[frame["kind"] == "pr_bound"].drop_duplicates("job_id")
     rows = []
     for r in bounds.itertuples(index=False):
         level = str(jobs.loc[r.job_id, "pr_level"])
-        g, gv = _grid_objective(res, r.job_id)
+        g, gv = (float(jobs.loc[r.job_id, c]) for c in ("grid_objective", "grid_violation"))
+        if not math.isfinite(g):  # not evaluated by with_bound(..., verify=True)
+            g, gv = _grid_objective(res, r.job_id)
         f = float(r.objective)
         rows.append(
             {
@@ -141,7 +220,18 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
         "the dense grid: suspbench.physics.spectral.rms on "
         "suspbench.physics.exact.DENSE_GRID_HZ, the car and the passive car on the same nodes; it shares "
         "no realisation, modal sum or Lyapunov solve with the exact route",
-        f"{len(df) - n_bad} of {len(df)} published bound values agree; where they do not, the grid's value "
-        'is the bound\'s (README, "Known defects" (4))',
+        f"{len(df) - n_bad} of {len(df)} published bound values agree",
     ]
+    rej = rejected_runs(res)
+    if len(rej):
+        notes.append(
+            f"not published: {len(rej)} bound runs whose optimum the grid puts more than {GRID_TOL:g} above "
+            'the exact route\'s value (its artefact at a nearly shorted port, README, "Known defects" (4)); '
+            "each row above is the best of the other runs: "
+            + "; ".join(
+                f"{r.label}, {r.layout}, {'Eq. 15' if r.constraints == 'paper' else 'no constraints'}, "
+                f"seed {int(r.seed)} ({r.config}): {r.exact:.7g} exact, {r.grid:.7g} on the grid"
+                for r in rej.sort_values(["layout", "constraints", "label", "seed"]).itertuples()
+            )
+        )
     return Table("The positive-real bound on a second evaluator", cols, rows, notes)

@@ -34,9 +34,11 @@ from suspbench.report.tables import Column, Table
 
 __all__ = [
     "BEAT_TOL",
+    "GRID_TOL",
     "CELL_KEYS",
     "align_networks",
     "cells",
+    "grid_rejected",
     "job_frame",
     "ranking_frame",
     "ranking_table",
@@ -46,6 +48,13 @@ __all__ = [
 #: A network "beats" a reference when its objective is lower by more than this (the optimiser settles
 #: each optimum to about 1e-4; see the optimiser notes in the README).
 BEAT_TOL = 1e-3
+
+#: A positive-real bound run is rejected (never published) when its optimum, evaluated again on the dense
+#: frequency grid (``with_bound(..., verify=True)``, :mod:`suspbench.report.bound_check`), is worse than
+#: the exact route's value by more than this: the exact route's known artefact at a nearly shorted port
+#: (README, "Known defects" (4)). Below the rankings' 1e-4; the grid's own error on the bound optima is
+#: below 1e-5.
+GRID_TOL = 2e-5
 #: Table 1's rear damper (N*s/m): the value the passive reference uses.
 TABLE1_CR = 1500.0
 CELL_KEYS: tuple[str, ...] = ("layout", "b", "constraints", "cr", "other")
@@ -179,9 +188,23 @@ def job_frame(res: Results) -> pd.DataFrame:
                 "at_bounds": r.get("at_bounds") if isinstance(r.get("at_bounds"), str) else None,
                 "pr_degree": pr,
                 "pr_level": pr_level,
+                "grid_objective": _float(r.get("grid_objective")),
+                "grid_violation": _float(r.get("grid_violation")),
             }
         )
     return pd.DataFrame(rows)
+
+
+def _float(v) -> float:
+    return float(v) if v is not None and pd.notna(v) else math.nan
+
+
+def grid_rejected(jobs: pd.DataFrame) -> pd.Series:
+    """(rows,) bool: bound runs whose optimum the dense grid puts above the exact route's value by more
+    than :data:`GRID_TOL` (False where the grid was not evaluated)."""
+    if "grid_objective" not in jobs:
+        return pd.Series(False, index=jobs.index)
+    return (jobs["grid_objective"] - jobs["objective"]).gt(GRID_TOL).fillna(False)
 
 
 def _best_per(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
@@ -277,7 +300,8 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
     terms = sorted(dict.fromkeys(k for t in terms_all for k in t), key=lambda t: rank.get(t, len(rank)))
     best_nets = _best_per(nets, ["network", *CELL_KEYS])
     refs_d = _best_per(jobs[jobs["kind"] == "damper"], ["b", "constraints", "other", "terms"])
-    refs_pr = _best_per(jobs[jobs["kind"] == "pr_bound"], ["pr_level", *CELL_KEYS, "pr_degree"])
+    prs_all = jobs[jobs["kind"] == "pr_bound"]
+    refs_pr = _best_per(prs_all[~grid_rejected(prs_all)], ["pr_level", *CELL_KEYS, "pr_degree"])
     ids = list(best_nets["job_id"]) + list(refs_d["job_id"]) + list(refs_pr["job_id"])
     impr = _term_improvements(res, ids, terms)
     out: list[dict] = []

@@ -192,7 +192,9 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
     ]
 
 
-def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path]) -> results.Results:
+def with_bound(
+    res: results.Results, bound_dir: str | Path | Sequence[str | Path], verify: bool = False
+) -> results.Results:
     """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
     that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
 
@@ -201,14 +203,27 @@ def with_bound(res: results.Results, bound_dir: str | Path | Sequence[str | Path
     bound's degree is read from its config). Several directories (e.g. the bound and its runs with
     other seeds, ``configs/pr_bound_seeds.yaml``) are added one after the other; the ranking keeps the
     best run of each bound and counts its seeds.
+
+    ``verify``: evaluate each bound run's optimum again on the dense frequency grid
+    (:func:`suspbench.report.bound_check.with_grid`, ~0.1 s a run); the ranking then leaves out a run
+    that the grid rejects (:func:`suspbench.report.ranking.grid_rejected`), and the reports show both.
     """
     if not isinstance(bound_dir, str | Path):
         for d in results.as_paths(bound_dir):
-            res = with_bound(res, d)
+            res = with_bound(res, d, verify)
         return res
     other = results.load_results(bound_dir)
     jobs = other.done
     jobs = jobs[jobs["family"].isin(list(ranking.PR_FAMILIES))] if "family" in jobs else jobs.iloc[0:0]
+    if verify:
+        from suspbench.report.bound_check import with_grid
+
+        jobs = with_grid(other, jobs["job_id"])
+        for c in ("grid_objective", "grid_violation"):
+            if c not in res.jobs:
+                res = results.Results(
+                    res.path, res.jobs.assign(**{c: np.nan}), res.metrics, res.parameters, res.history
+                )
     jobs = jobs[[c for c in jobs.columns if c in res.jobs.columns]]
     ids = set(jobs["job_id"])
 
@@ -266,10 +281,14 @@ def bound_seed_table(res: results.Results) -> Table | None:
     if jobs.empty:
         return None
     order = {"pso": 0, "de": 1, "multistart": 2}  # rows: PSO by restarts, then the other routes
+    rejected = ranking.grid_rejected(jobs)
     jobs = jobs.assign(
         budget=[_budget(r) for _, r in jobs.iterrows()],
         _m=jobs["method"].map(lambda m: order.get(m, 3)),
         _r=jobs["restarts"].fillna(1).astype(int),
+        _rej=rejected,
+        # a run the dense grid rejects counts with the grid's value (what its optimum really gives)
+        _f=jobs["objective"].where(~rejected, jobs.get("grid_objective")),
     )
     keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
     rows = []
@@ -278,7 +297,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
             continue
         g = g.sort_values("seed")
         feas = g["feasible"].astype(bool)
-        f = g["objective"].astype(float)
+        f = g["_f"].astype(float)
         spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
         pool = f[feas] if feas.any() else f
         at_best = int((pool <= pool.min() + SEED_TOL).sum())
@@ -292,7 +311,8 @@ def bound_seed_table(res: results.Results) -> Table | None:
                 budget,
                 ", ".join(
                     f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
-                    for sd, v, ok in zip(g["seed"], f, feas, strict=True)
+                    + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
+                    for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
                 ),
                 float(f[feas].min()) if feas.any() else math.nan,
                 spread,
@@ -320,6 +340,9 @@ def bound_seed_table(res: results.Results) -> Table | None:
         "swarms per job; a row per optimiser and budget (multistart: suspbench.optimise.multistart, a "
         "second route with no swarm)",
         "spread = worst minus best seed (inf when some seeds are feasible and some not)",
+        "a run whose optimum the dense grid puts more than "
+        f"{ranking.GRID_TOL:g} above the exact route's value counts with the grid's value, marked "
+        '"rejected" (the next section)',
     ]
     return Table("The positive-real bound from several seeds", cols, rows, notes)
 
@@ -373,7 +396,7 @@ def build_search_report(
     label = str(results_dir)
     res = results.load_merged([results_dir, *recheck])
     if bound is not None:
-        res = with_bound(res, bound)
+        res = with_bound(res, bound, verify=True)
     frame = ranking.ranking_frame(res)
     counts = counts_table(frame)
     second: list[str] = []
@@ -470,7 +493,9 @@ def build_search_report(
             'evaluator; README, "Nested searches"). The network rows of degree 2 and 4 run again from seeds '
             "1 and 2 (`configs/pr_bound_network_seeds.yaml`), and the degree-4 network rows with nested "
             "searches from seeds 0 to 4 (`configs/pr_bound_network_nested.yaml` at 2 restarts per degree, "
-            "`configs/pr_bound_network_nested_budget.yaml` at 8 without constraints). The ranking's "
+            "`configs/pr_bound_network_nested_budget.yaml` at 8 without constraints), and the degree-3 and "
+            "degree-4 network rows without constraints with a third kind, a resonant branch tuned to the "
+            "car's modes (`configs/pr_bound_network_resonance.yaml`). The ranking's "
             "reference rows above are the best run of each. In the series layout under Eq. 15 the "
             "network-level values below 5 are artefacts of the exact route at a nearly shorted port: on "
             'the dense grid each of those optima is the passive car, f = 5 (README, "Known defects" '
@@ -481,8 +506,9 @@ def build_search_report(
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
             "`configs/pr_bound_seeds.yaml`, `configs/pr_bound_budget.yaml`, "
             "`configs/pr_bound_multistart.yaml`, `configs/pr_bound_nested.yaml`, "
-            "`configs/pr_bound_network_seeds.yaml`, `configs/pr_bound_network_nested.yaml` and "
-            "`configs/pr_bound_network_nested_budget.yaml`), then `make search`.",
+            "`configs/pr_bound_network_seeds.yaml`, `configs/pr_bound_network_nested.yaml`, "
+            "`configs/pr_bound_network_nested_budget.yaml` and `configs/pr_bound_network_resonance.yaml`), "
+            "then `make search`.",
             "",
         ]
     if bound is not None:
@@ -493,16 +519,17 @@ def build_search_report(
             out += [
                 "## Is the bound's value right? A second evaluator",
                 "",
-                "Every bound value above comes from the exact evaluator that its optimiser used. Each "
-                "published bound (the ranking's reference rows: the best run of each) is rebuilt from its "
-                "committed config and values and evaluated again on the dense frequency grid, which shares "
-                "no realisation, modal sum or Lyapunov solve with the exact route. Where the two disagree, "
-                "the grid's value is the bound's, and the bound is no better than passive wherever the grid "
-                "says so.",
+                "Every bound value above comes from the exact evaluator that its optimiser used. Every "
+                "bound run is rebuilt from its committed config and values and its optimum evaluated again "
+                "on the dense frequency grid, which shares no realisation, modal sum or Lyapunov solve with "
+                "the exact route. A run that the grid puts above its exact value by more than the tolerance "
+                'is the exact route\'s artefact at a nearly shorted port (README, "Known defects" (4)): it '
+                "is left out, and the ranking publishes the best of the other runs (the notes name the "
+                "runs left out). Each published bound, both ways:",
                 "",
                 _md(grid_t),
                 f"Command: `suspbench report search {label} --bound ... --out SEARCH.md` (this table); "
-                "`tests/test_bound_seeds.py` checks every network-level bound run, not only the best, "
+                "`tests/test_bound_check.py` and `tests/test_bound_seeds.py` check every bound run "
                 "against the grid.",
                 "",
             ]

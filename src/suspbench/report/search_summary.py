@@ -136,7 +136,7 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
 
 def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
     """The bound values checked on the dense grid (:mod:`suspbench.report.bound_check`), one line."""
-    from suspbench.report.bound_check import GRID_TOL, bound_grid_frame
+    from suspbench.report.bound_check import GRID_TOL, bound_grid_frame, rejected_runs
 
     df = bound_grid_frame(res, frame)
     if df.empty:
@@ -146,14 +146,15 @@ def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
         f'On a second evaluator (the dense frequency grid; SEARCH.md, "Is the bound\'s value right?"), '
         f"{len(df) - len(bad)} of {len(df)} published bound values agree within {GRID_TOL:g}"
     )
-    if len(bad):
-        text += "; where they do not, the grid's value is the bound's: " + "; ".join(
-            f"{r.label}, {r.layout}, {'Eq. 15' if r.constraints == 'paper' else 'no constraints'}: "
-            f"{r.exact:.7g} by the exact route, {r.grid:.7g} on the grid"
-            + (" (the passive car)" if abs(r.grid - 5.0) < 1e-9 else "")
-            for r in bad.itertuples()
+    rej = rejected_runs(res)
+    if len(rej):
+        passive = bool(((rej["grid"] - 5.0).abs() < 1e-9).all())
+        text += (
+            f"; {len(rej)} bound runs that the grid puts above their exact value by more than that are "
+            f"left out ({rej['exact'].min():.7g} to {rej['exact'].max():.7g} by the exact route"
+            + (", the passive car on the grid" if passive else "")
+            + '; the exact route\'s artefact at a nearly shorted port, README, "Known defects" (4))'
         )
-        text += ' (README, "Known defects" (4))'
     return [text + "."]
 
 
@@ -171,7 +172,7 @@ def reproduction_section(
 
     res = results.load_merged([search_dir, *recheck])
     if bound:
-        res = with_bound(res, bound)
+        res = with_bound(res, bound, verify=True)
     frame = ranking.ranking_frame(res)
     other = ranking.ranking_frame(results.load_merged(crosscheck)) if crosscheck else None
     ranked = ranked_networks()
