@@ -183,16 +183,18 @@ def _yes(x: bool) -> str:
     return "yes" if x else "no"
 
 
+def bound_key_columns() -> list[Column]:
+    """The leading columns of every table of bound runs: which bound, layout, inertance, constraints."""
+    return [Column("bound", "text"), Column("layout", "text"), Column("b kg"), Column("constraints", "text")]
+
+
 def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
     """:func:`bound_grid_frame` as a table (None when the ranking has no bound rows)."""
     df = bound_grid_frame(res, frame)
     if df.empty:
         return None
     cols = [
-        Column("bound", "text"),
-        Column("layout", "text"),
-        Column("b kg"),
-        Column("constraints", "text"),
+        *bound_key_columns(),
         Column("f, exact route (published)", digits=7),
         Column("f, dense grid", digits=7),
         Column("grid - exact", digits=2),

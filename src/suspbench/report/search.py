@@ -322,11 +322,10 @@ def bound_seed_table(res: results.Results) -> Table | None:
         )
     if not rows:
         return None
+    from suspbench.report.bound_check import bound_key_columns
+
     cols = [
-        Column("bound", "text"),
-        Column("layout", "text"),
-        Column("b kg"),
-        Column("constraints", "text"),
+        *bound_key_columns(),
         Column("optimiser: budget per job", "text"),
         Column("objective per seed", "text"),
         Column("best"),
