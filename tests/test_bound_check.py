@@ -69,7 +69,7 @@ def test_the_committed_bounds_on_the_grid():
     port; the ranking publishes the best of the other runs, and every published value agrees with the
     grid within GRID_TOL. The batched grid values are the one-job route's (dense_grid_objective)."""
     from suspbench.report import ranking, results
-    from suspbench.report.bound_check import _grid_objective, bound_grid_frame, rejected_runs
+    from suspbench.report.bound_check import bound_grid_frame, rejected_runs
     from suspbench.report.search import with_bound
 
     res = results.load_merged([ROOT / "results" / d for d in ("search", "search_recheck", "search_recheck2")])
@@ -88,7 +88,7 @@ def test_the_committed_bounds_on_the_grid():
     published = set(frame.loc[frame["kind"] == "pr_bound", "job_id"])
     assert not published & set(jobs.loc[ranking.grid_rejected(jobs), "job_id"])
     for j in list(jobs["job_id"])[::25]:  # the batched route against the one-job route
-        f, v = _grid_objective(res, j)
+        f, v = _one_job_grid_objective(res, j)
         row = jobs[jobs["job_id"] == j].iloc[0]
         assert abs(f - row["grid_objective"]) < 1e-9 and abs(v - row["grid_violation"]) < 1e-9, j
     # no published network bound beats passive under Eq. 15 on the grid; without constraints in series
@@ -98,3 +98,20 @@ def test_the_committed_bounds_on_the_grid():
     assert df[(df["level"] == "network") & (df["layout"] == "series") & (df["constraints"] == "none")][
         "beats_passive_grid"
     ].any()
+
+
+def _one_job_grid_objective(res, job_id: str) -> tuple[float, float]:
+    """One committed job's optimum, rebuilt alone from its config and values, on the dense grid."""
+    import json
+
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.optimise.objective import dense_grid_objective
+
+    job = res.jobs[res.jobs["job_id"] == job_id].iloc[0]
+    cfg = Config.model_validate(json.loads(job["config_json"]))
+    exp = build_experiment(cfg)
+    p = res.parameters[res.parameters["job_id"] == job_id]
+    car = exp.car.with_values({str(r.element): float(r.value) for r in p.itertuples()})
+    opt = cfg.optimise
+    return dense_grid_objective(car, exp.passive, exp.road, dict(opt.objective.terms), opt.constraints)

@@ -160,13 +160,29 @@ def dense_grid_objective(
     >>> round(f, 12), v
     (5.0, 0.0)
     """
+    ratios = dense_grid_ratios(car, reference, road)
+    return objective_of_ratios({t: float(r[0]) for t, r in ratios.items()}, terms, constraints)
+
+
+def dense_grid_ratios(car: CarModel, reference: CarModel, road, params=None) -> dict[str, np.ndarray]:
+    """RMS ratios (B,) of ``car`` (with ``params``, batched) to ``reference`` on the dense frequency
+    grid (:data:`suspbench.physics.exact.DENSE_GRID_HZ`, both on the same nodes): the route of
+    :func:`dense_grid_objective`, for a batch of parameter sets."""
     lo, hi, n = exact.DENSE_GRID_HZ
     grid = spectral.log_grid(lo, hi, int(n))
-    out = spectral.rms(car, road, grid=grid)
+    out = spectral.rms(car, road, params, grid=grid)
     ref = spectral.rms(reference, road, grid=grid)
+    return {t: out[t] / ref[t][0] for t in out}
+
+
+def objective_of_ratios(
+    ratios: Mapping[str, float], terms: Mapping[str, float] | None = None, constraints: str = "paper"
+) -> tuple[float, float]:
+    """Eq. 13's objective ``sum_i w_i ratio_i`` and Eq. 15's violation ``sum_i max(0, ratio_i - 1 -
+    FEAS_TOL)`` (under ``constraints = "paper"``, else 0) of one candidate's RMS ratios."""
     f = viol = 0.0
     for t, w in (PAPER_TERMS if terms is None else terms).items():
-        ratio = float(out[t][0] / ref[t][0])
+        ratio = float(ratios[t])
         f += float(w) * ratio
         if constraints == "paper" and w != 0:
             viol += max(0.0, ratio - 1.0 - FEAS_TOL)

@@ -26,21 +26,6 @@ from suspbench.report.tables import Column, Table
 GRID_TOL = ranking.GRID_TOL
 
 
-def _grid_objective(res: results.Results, job_id: str) -> tuple[float, float]:
-    """(objective, Eq. 15 violation) of one committed job's optimum on the dense grid."""
-    from suspbench.config.build import build_experiment
-    from suspbench.config.schema import Config
-    from suspbench.optimise.objective import dense_grid_objective
-
-    job = res.jobs[res.jobs["job_id"] == job_id].iloc[0]
-    cfg = Config.model_validate(json.loads(job["config_json"]))
-    exp = build_experiment(cfg)
-    p = res.parameters[res.parameters["job_id"] == job_id]
-    car = exp.car.with_values({str(r.element): float(r.value) for r in p.itertuples()})
-    opt = cfg.optimise
-    return dense_grid_objective(car, exp.passive, exp.road, dict(opt.objective.terms), opt.constraints)
-
-
 #: Bound runs evaluated on the dense grid in one batch (spectral.rms is vectorised over them).
 GRID_BATCH = 16
 
@@ -49,11 +34,10 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
     """``res.jobs`` rows of ``job_ids`` with ``grid_objective`` and ``grid_violation`` (1): each job's
     optimum on the dense grid, as :func:`suspbench.optimise.objective.dense_grid_objective` gives it, but
     batched: jobs of one car, strut family and road (their configs differ only in ``optimise``) are
-    evaluated together, the passive car once."""
+    evaluated together (:func:`suspbench.optimise.objective.dense_grid_ratios`)."""
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import Config
-    from suspbench.optimise.objective import FEAS_TOL
-    from suspbench.physics import exact, spectral
+    from suspbench.optimise.objective import dense_grid_ratios, objective_of_ratios
 
     jobs = res.jobs[res.jobs["job_id"].isin(list(job_ids))].copy()
     cfgs = {j: json.loads(c) for j, c in zip(jobs["job_id"], jobs["config_json"], strict=True)}
@@ -63,8 +47,6 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
             {k: v for k, v in c.items() if k not in ("optimise", "name", "evaluate")}, sort_keys=True
         )
         groups.setdefault(key, []).append(j)
-    lo, hi, n = exact.DENSE_GRID_HZ
-    grid = spectral.log_grid(lo, hi, int(n))
     value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
     f_of: dict[str, float] = {}
     v_of: dict[str, float] = {}
@@ -72,20 +54,15 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
         exp = build_experiment(Config.model_validate(cfgs[ids[0]]))
         family = exp.car.struts[exp.car.tuned[0]].family
         names = family.names if family is not None else ()
-        ref = spectral.rms(exp.passive, exp.road, grid=grid)
         for k in range(0, len(ids), GRID_BATCH):
             chunk = ids[k : k + GRID_BATCH]
             params = {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
-            out = spectral.rms(exp.car, exp.road, params, grid=grid)
+            ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
             for i, j in enumerate(chunk):
                 opt = cfgs[j]["optimise"]
-                f = v = 0.0
-                for t, w in opt["objective"]["terms"].items():
-                    ratio = float(out[t][i] / ref[t][0])
-                    f += float(w) * ratio
-                    if opt["constraints"] == "paper" and w != 0:
-                        v += max(0.0, ratio - 1.0 - FEAS_TOL)
-                f_of[j], v_of[j] = f, v
+                f_of[j], v_of[j] = objective_of_ratios(
+                    {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
+                )
     jobs["grid_objective"] = [f_of[j] for j in jobs["job_id"]]
     jobs["grid_violation"] = [v_of[j] for j in jobs["job_id"]]
     return jobs
@@ -152,7 +129,8 @@ def bound_grid_frame(res: results.Results, frame: pd.DataFrame) -> pd.DataFrame:
         level = str(jobs.loc[r.job_id, "pr_level"])
         g, gv = (float(jobs.loc[r.job_id, c]) for c in ("grid_objective", "grid_violation"))
         if not math.isfinite(g):  # not evaluated by with_bound(..., verify=True)
-            g, gv = _grid_objective(res, r.job_id)
+            row = with_grid(res, [r.job_id]).iloc[0]
+            g, gv = float(row["grid_objective"]), float(row["grid_violation"])
         f = float(r.objective)
         rows.append(
             {
