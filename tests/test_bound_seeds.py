@@ -232,6 +232,10 @@ def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
 #: Eq. 15 cells whose committed network-bound optima lie below the passive plateau only on the exact
 #: route: on the dense grid each of them is the passive car (README, "Known defects" (4)).
 PLATEAU_CELLS = {("series", "paper")}
+#: How close to the passive plateau (f = 5) the dense grid puts those optima: within 1e-9 for every run of
+#: exact-checked; a run of exact-guarded (configs/pr_bound_network_guarded.yaml, seed 4) ends 8.9e-9
+#: below it, where the two evaluators agree to 1e-11: a real, negligible difference from the passive car.
+PLATEAU_TOL = 1e-8
 
 
 def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
@@ -313,13 +317,31 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
     """The second route for every network-level bound optimum (every seed, route and budget): the
     dense grid gives the committed objective within 2e-5 (measured: 8.9e-6 in parallel, 8e-8 in series
     without constraints), except in series under Eq. 15, where every optimum, however far the exact
-    route puts it below 5 (up to 8.4e-5), is the passive plateau on the grid, f = 5 within 1e-9: no
-    network of degree <= 4 beats passive there, by either route."""
-    n = plateau = false_low = 0
+    route puts it below 5 (up to 8.4e-5), is the passive plateau on the grid, f = 5 within PLATEAU_TOL: no
+    network of degree <= 4 beats passive there, by either route. The ``exact-guarded`` evaluator gives
+    the grid's value at every one of them (its fast-pole guard sends each artefact to the dense grid)."""
+    from suspbench.physics import exact
+
+    n = plateau = false_low = guarded = 0
+    terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
     for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         f = _dense_grid_objective(car, exp)
+        # exact-guarded (the fast-pole guard, defect (4)): the grid's value within 2e-5 at every optimum,
+        # artefacts included; exact-checked's bit for bit where no strut pole is above the limit
+        ref = exact.rms(exp.passive, exp.road)
+        out, flag = exact.checked_rms(car, exp.road, fast_pole_limit=exact.FAST_POLE_LIMIT)
+        f_guarded = sum(float(out[t][0] / ref[t][0]) for t in terms)
+        assert abs(f_guarded - f) < 2e-5, (d.name, r.job_id, f_guarded, f)
+        fast = exact.strut_pole_speed(exact.strut_realisations(car))[0] > exact.FAST_POLE_LIMIT
+        if not fast:
+            plain, _ = exact.checked_rms(car, exp.road)
+            assert all(plain[t][0] == out[t][0] for t in terms), (d.name, r.job_id)
+        else:  # a near short: the passive car on the grid
+            assert abs(f - 5.0) < PLATEAU_TOL, (d.name, r.job_id, f)
+        assert bool(flag[0]) >= fast
+        guarded += fast
         if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
-            assert abs(f - 5.0) < 1e-9, (d.name, r.job_id, f, r.objective)
+            assert abs(f - 5.0) < PLATEAU_TOL, (d.name, r.job_id, f, r.objective)
             assert r.objective > 5.0 - SEED_TOL  # the exact route's artefact stays below the tolerance
             plateau += 1
         elif abs(f - r.objective) >= 2e-5:
@@ -330,6 +352,7 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
             false_low += 1
         n += 1
     assert n >= 56 and plateau >= 14 and false_low <= 1
+    assert 1 <= guarded <= plateau + false_low + 1  # measured: 16 (the degree-0 series short among them)
 
 
 @pytest.mark.xfail(
@@ -380,6 +403,7 @@ def test_the_nested_ladder_at_the_bounds_budget_reaches_the_degree4_network_boun
 
 
 NETWORK_RESONANCE = ROOT / "results" / "pr_bound_network_resonance"
+NETWORK_GUARDED = ROOT / "results" / "pr_bound_network_guarded"
 
 
 @pytest.mark.skipif(
@@ -415,11 +439,47 @@ def test_the_resonance_searches_reach_the_network_bound_from_every_seed():
         assert runs["objective"].min() == best  # the published bound comes from these runs
         new = cell["dir"] == NETWORK_RESONANCE.name
         assert int((artefact & new).sum()) == 5 - reached, degree
-        if degree == 3:
-            others = real[real["dir"] != NETWORK_RESONANCE.name]
+        if degree == 3:  # every earlier route (the guarded ladder below is this one again)
+            others = real[~real["dir"].isin([NETWORK_RESONANCE.name, NETWORK_GUARDED.name])]
             assert len(others) >= 1 and (others["objective"] > best + 3 * SEED_TOL).all(), others
     for degree, n_runs in ((3, 3), (4, 1)):  # parallel: degree 3 from seeds 0-2, degree 4 from seed 0
         df = _degree4_runs("positive_real", degree)
         cell = df[(df["layout"] == "parallel") & (df["constraints"] == "none") & df["feasible"]]
         runs = cell[cell["dir"] == NETWORK_RESONANCE.name]
         assert len(runs) == n_runs and runs["objective"].max() <= cell["objective"].min() + SEED_TOL, degree
+
+
+@pytest.mark.skipif(
+    not (NETWORK_GUARDED / "jobs.parquet").exists(), reason="results/pr_bound_network_guarded not committed"
+)
+def test_the_guarded_ladder_reaches_the_series_bound_from_every_seed():
+    """Issue 10, series layout, with the ``exact-guarded`` evaluator (configs/pr_bound_network_guarded.yaml:
+    the resonance ladder again, with the fast-pole guard against defect (4)). Without constraints the
+    degree-3 row is reached from 5 of 5 seeds (under exact-checked seed 1 ended on the artefact,
+    4.771492), and the best guarded run is the published bound within SEED_TOL. Under Eq. 15 every
+    degree-4 run ends feasible on the passive plateau by the optimiser's own evaluator: none below 5 by
+    more than the dense grid's error (1e-6), where 6 of the 8 earlier runs (exact, exact-checked) ended
+    more than 1e-5 below it, down to 8.4e-5.
+    Every guarded optimum is confirmed by the dense grid within GRID_TOL (the second route)."""
+    from suspbench.report import ranking
+
+    guarded = results.load_results(NETWORK_GUARDED).done
+    assert len(guarded) == 10
+    grid = {
+        r.job_id: _dense_grid_objective(car, exp)
+        for d, r, _, exp, car in _committed_bound_cars("positive_real")
+        if r.layout == "series" and (d == NETWORK_GUARDED or r.pr_degree == 3)
+    }
+    assert all(abs(grid[r.job_id] - r.objective) <= ranking.GRID_TOL for r in guarded.itertuples())
+    df = _degree4_runs("positive_real", 3)
+    cell = df[(df["layout"] == "series") & (df["constraints"] == "none") & df["feasible"]]
+    confirmed = cell[(cell["job_id"].map(grid) - cell["objective"]).abs() <= ranking.GRID_TOL]
+    assert len(confirmed) == len(cell) - 1  # the artefact of exact-checked (resonance dir, seed 1)
+    best = confirmed["objective"].min()
+    runs = cell[cell["dir"] == NETWORK_GUARDED.name]
+    assert runs["seed"].nunique() == 5
+    assert (runs["objective"] <= best + SEED_TOL).all(), runs["objective"].tolist()
+    eq15 = _degree4_runs("positive_real", 4)
+    eq15 = eq15[(eq15["dir"] == NETWORK_GUARDED.name) & (eq15["constraints"] == "paper")]
+    assert len(eq15) == 5 and eq15["feasible"].all()
+    assert (eq15["objective"] > 5.0 - 1e-6).all() and (eq15["objective"] < 5.0 + SEED_TOL).all()

@@ -254,6 +254,57 @@ def test_exact_checked_gives_the_plateau_at_a_nearly_shorted_port():
     assert abs(_objective(out, exact.rms(exp.passive, exp.road)) - 5.0) < 1e-4
 
 
+#: The series / no constraints / degree-3 network-bound optimum from seed 0
+#: (results/pr_bound_network_resonance, job 0ab71652261c, f = 4.995117).
+ORDINARY = {
+    "g": 0.5307699040288304, "num1_s2": 0.002616270402262639, "num1_s1": 0.007931580264464189,
+    "num1_s0": 1.0, "num2_s1": 0.0, "num2_s0": 0.9578542053444061, "den1_s2": 0.0025576574088411043,
+    "den1_s1": 0.007928763379237898, "den1_s0": 0.9996630580315227, "den2_s1": 0.9816039033674231,
+    "den2_s0": 0.0,
+}  # fmt: skip
+
+
+def test_exact_guarded_gives_the_plateau_at_a_nearly_shorted_port():
+    """Defect (4) under ``exact-guarded``: FALSE_LOW's strut has a pole at 8.1e16 rad/s (a numerically
+    near-shorted port), above FAST_POLE_LIMIT, so the member goes to the dense grid and gets the passive
+    car, f = 5 (the dense grid's own error against the exact passive reference: 9e-7), where
+    exact-checked gives 4.771492. In a batch with an ordinary member (ORDINARY: the committed degree-3
+    optimum, poles below 135 rad/s), that member keeps exact-checked's value bit for bit."""
+    exp = _network_bound_experiment("series", 3, "none")
+    params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
+    reals = exact.strut_realisations(exp.car, params, spectral.strut_polys(exp.car, params))
+    assert exact.strut_pole_speed(reals)[0] > 1e6 * exact.FAST_POLE_LIMIT  # measured 8.1e16
+    ref = exact.rms(exp.passive, exp.road)
+    checked, _ = exact.checked_rms(exp.car, exp.road, params)
+    assert _objective(checked, ref) < 4.8  # the artefact, without the guard
+    out, suspect = exact.checked_rms(exp.car, exp.road, params, fast_pole_limit=exact.FAST_POLE_LIMIT)
+    assert bool(suspect[0]) and abs(_objective(out, ref) - 5.0) < 2e-6
+    # batch independence: the other member is untouched; the dispatch gives the same numbers
+    both = {n: np.array([ORDINARY[n], FALSE_LOW[n]]) for n in FALSE_LOW}
+    plain, _ = exact.checked_rms(exp.car, exp.road, both)
+    guarded, flags = exact.checked_rms(exp.car, exp.road, both, fast_pole_limit=exact.FAST_POLE_LIMIT)
+    speeds = exact.strut_pole_speed(
+        exact.strut_realisations(exp.car, both, spectral.strut_polys(exp.car, both))
+    )
+    assert speeds[0] < 1e3 and list(flags) == [False, True]
+    assert abs(_objective(guarded, ref) - 4.995117) < 1e-6
+    assert all(guarded[t][0] == plain[t][0] for t in guarded)
+    assert all(guarded[t][1] == out[t][0] for t in guarded)
+    dispatched = exact.stationary_rms(exp.car, exp.road, both, evaluator="exact-guarded")
+    assert all(np.array_equal(dispatched[t], guarded[t]) for t in guarded)
+
+
+def test_exact_guarded_needs_a_rational_road():
+    from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    from suspbench.physics.vehicle import passive_car
+
+    iso = RoadSpec("iso8608", gd0=ISO_CLASSES["C"], speed=20.0)
+    with pytest.raises(ValueError, match="exact-guarded"):
+        exact.stationary_rms(passive_car(), iso, evaluator="exact-guarded")
+    assert exact.fast_pole_limit("exact-guarded") == exact.FAST_POLE_LIMIT
+    assert exact.fast_pole_limit("exact-checked") is None
+
+
 def test_a_realised_pole_on_a_check_frequency_is_nan_not_an_error():
     """One member of a batch with s I - A exactly singular at a check frequency (a lossless pair at
     +-j w, w on the check grid) made the whole batched solve raise, and a degree-4 network-bound job with

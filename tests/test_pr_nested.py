@@ -315,10 +315,11 @@ def test_nested_searches_misuse_is_a_one_line_error(optimise_opts, path):
     assert path in str(err.value) and "\n" not in str(err.value)
 
 
-def test_exact_checked_needs_a_rational_road():
+@pytest.mark.parametrize("evaluator", ["exact-checked", "exact-guarded"])
+def test_exact_checked_needs_a_rational_road(evaluator):
     with pytest.raises(UserError) as err:
-        validate_config({"evaluator": "exact-checked", "road": {"model": "iso8608", "class": "C"}})
-    assert "road.model" in str(err.value) and "exact-checked" in str(err.value) and "\n" not in str(err.value)
+        validate_config({"evaluator": evaluator, "road": {"model": "iso8608", "class": "C"}})
+    assert "road.model" in str(err.value) and evaluator in str(err.value) and "\n" not in str(err.value)
 
 
 @pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])

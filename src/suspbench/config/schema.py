@@ -651,7 +651,7 @@ RoadClass = Annotated[
     ),
 ]
 RearDelay = Literal["wheelbase", "track", "none"]
-Evaluator = Literal["auto", "exact", "exact-checked", "grid"]
+Evaluator = Literal["auto", "exact", "exact-checked", "exact-guarded", "grid"]
 
 Gd0 = _quantity("psd_displacement", optional=True, what="Gd(n0) at n0 = 0.1 cycles/m, overriding the class")
 Coherence = _quantity("dimensionless", low=0.0, high=1.0, what="a left/right coherence in [0, 1]")
@@ -1161,7 +1161,8 @@ class Config(_Model):
         ),
     ] = None
     #: stationary-RMS evaluator: auto (exact for filtered/eq17, grid for iso8608) | exact | exact-checked
-    #: (exact, with members it cannot vouch for re-evaluated on a dense grid) | grid (README)
+    #: (exact, with members it cannot vouch for re-evaluated on a dense grid) | exact-guarded
+    #: (exact-checked, and members with a strut pole above exact.FAST_POLE_LIMIT on the grid) | grid (README)
     evaluator: Evaluator = "auto"
 
     _source: dict[str, Any] | None = PrivateAttr(default=None)
@@ -1197,7 +1198,7 @@ class Config(_Model):
 
     @model_validator(mode="after")
     def _exact_needs_rational_road(self) -> Config:
-        if self.evaluator in ("exact", "exact-checked"):
+        if self.evaluator in ("exact", "exact-checked", "exact-guarded"):
             roads = [("road.model", self.road.model)] + [
                 (f"evaluate.{i}.road.model", c.road.model)
                 for i, c in enumerate(self.evaluate)

@@ -59,7 +59,7 @@ class Objective:
     #: the passive car: on the grid, ratios are then integrated on the same nodes as the candidate
     #: (spectral.rms_ratio); the exact evaluator needs no such care
     reference: CarModel | None = None
-    #: auto (exact on a rational road) | exact | exact-checked | grid
+    #: auto (exact on a rational road) | exact | exact-checked | exact-guarded | grid
     evaluator: str = "auto"
     evaluations: int = 0
     #: violations up to this count as 0 (default 0: none). The nested positive-real search sets 1e-12:
@@ -81,8 +81,9 @@ class Objective:
 
     def ratios(self, X: np.ndarray, polys=None) -> dict[str, np.ndarray]:
         params = self.params(X)
-        if self.evaluator == "exact-checked":
-            r = exact.checked_rms(self.car, self.road, params, polys=polys)[0]
+        if self.evaluator in ("exact-checked", "exact-guarded"):
+            limit = exact.fast_pole_limit(self.evaluator)
+            r = exact.checked_rms(self.car, self.road, params, polys=polys, fast_pole_limit=limit)[0]
             return {t: r[t] / p for t, _, p in self._terms}
         if self.exact:
             r = exact.rms(self.car, self.road, params, polys=polys)

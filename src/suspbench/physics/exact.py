@@ -492,6 +492,15 @@ def part_variance(part: PartModel, alpha, beta, mix, tau, fallback: bool = True)
     return var, suspect
 
 
+def _method(car, method: str) -> str:
+    """``split`` or ``full`` for ``method`` (``auto``: the split for a left/right-symmetric car)."""
+    if method == "auto":
+        return "split" if car.symmetric else "full"
+    if method not in ("split", "full"):
+        raise ValueError(f"method {method!r}: expected auto, split or full")
+    return method
+
+
 def modes(car, params: Mapping[str, object] | None = None, method: str = "auto") -> np.ndarray:
     """The car's modes: the eigenvalues (rad/s) of its state matrix, (B, N) complex.
 
@@ -515,14 +524,8 @@ def modes(car, params: Mapping[str, object] | None = None, method: str = "auto")
     >>> [round(float(f), 1) for f in hz]  # body (heave, pitch, roll), then the wheels
     [1.1, 1.1, 1.1, 10.6, 10.7, 11.2, 11.2]
     """
-    if method == "auto":
-        method = "split" if car.symmetric else "full"
-    if method == "split":
-        parts = symmetric_parts(car, params)
-    elif method == "full":
-        parts = (full_model(car, params),)
-    else:
-        raise ValueError(f"method {method!r}: expected auto, split or full")
+    method = _method(car, method)
+    parts = symmetric_parts(car, params) if method == "split" else (full_model(car, params),)
     out = []
     for part in parts:
         lam = np.linalg.eigvals(part.A).astype(complex) if part.A.shape[-1] else np.zeros((len(part.bad), 0))
@@ -550,8 +553,7 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
     alpha, beta = road.ou_parameters()
     rho = float(road.coherence)
     tau = float(road.delay)
-    if method == "auto":
-        method = "split" if car.symmetric else "full"
+    method = _method(car, method)
     out: dict[str, np.ndarray] = {}
     fell_back = None
     if method == "split":
@@ -571,15 +573,13 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
         for side in ("f", "r"):
             for kind in ("sws", "dtl"):
                 out[f"{kind}_r{side}"] = out[f"{kind}_l{side}"]
-    elif method == "full":
+    else:
         part = full_model(car, params, polys, reals)
         # left/right channels with correlation rho: u = mix @ (independent unit tracks)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
         mix = np.array([[s, d], [s, -d]])
         var, fell_back = part_variance(part, alpha, beta, mix, tau)
         out = {name: var[:, j] for j, name in enumerate(part.outputs)}
-    else:
-        raise ValueError(f"method {method!r}: expected auto, split or full")
     bsz = len(out[METRICS[0]])
     fell_back = np.zeros(bsz, dtype=bool) if fell_back is None else fell_back
     return {name: out[name] for name in METRICS}, fell_back
@@ -650,6 +650,14 @@ REALISATION_TOL = 1e-9
 #: exact route cannot be trusted for: converged to 1e-6 against 200,000 points up to 1e8 Hz on the
 #: members that failed the check (tests/test_exact_checked.py).
 DENSE_GRID_HZ = (1e-4, 1e5, 20000)
+#: ``exact-guarded``: a member with a strut pole faster than this (rad/s) is re-evaluated on the dense
+#: grid. Such a pole is a numerically near-shorted port (|Y_e| ~ 1e12 S and more): its modes sit 10 or
+#: more decades above the car's (1-100 rad/s), and next to them the modal sum and the Schur solve lose
+#: the slow modes' digits, in the favourable direction (README, "Known defects" (4)). Measured on the
+#: 145 committed bound runs: every optimum whose exact value the dense grid moves by more than 1e-6 has a
+#: strut pole at or above 5.2e13 rad/s, and every other one has none above 1.7e8 rad/s
+#: (tests/test_bound_seeds.py; the FALSE_LOW point: tests/test_exact_checked.py).
+FAST_POLE_LIMIT = 1e10
 
 
 def realisation_error(
@@ -696,6 +704,34 @@ def realisation_error(
     return err
 
 
+def strut_pole_speed(reals: Mapping[str, StrutRealisation]) -> np.ndarray:
+    """The largest |pole| (rad/s) of the struts' realisations ``reals`` (:func:`strut_realisations`), per
+    member (B,); 0 for a strut with no filter state or an unrealisable member (flagged otherwise).
+
+    Examples
+    --------
+    A damper in series with a spring k (k(s) = c k / (c s + k)): one pole at k / c rad/s.
+
+    >>> real = realise_strut(np.array([[1500.0 * 3.0e4]]), np.array([[1500.0, 3.0e4]]))
+    >>> float(strut_pole_speed({"lr": real})[0])
+    20.0
+    """
+    speed = None
+    seen: set[int] = set()
+    for real in reals.values():
+        if id(real) in seen:
+            continue
+        seen.add(id(real))
+        if real.order:
+            with np.errstate(all="ignore"):
+                lam = np.linalg.eigvals(np.where(np.isfinite(real.A), real.A, 0.0))
+            v = np.where(real.bad, 0.0, np.max(np.abs(lam), axis=1))
+        else:
+            v = np.zeros(real.bad.shape)
+        speed = v if speed is None else np.maximum(speed, v)
+    return speed
+
+
 def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
     """The members ``idx`` of a batched parameter mapping (None stays None: the car's own values)."""
     if params is None:
@@ -705,10 +741,16 @@ def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
     }
 
 
-def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=None):
+def checked_rms(
+    car, road, params: Mapping[str, object] | None = None, polys=None, fast_pole_limit: float | None = None
+):
     """The ``exact-checked`` evaluator: :func:`rms`, without its two known failure modes. Returns
     (rms dict as :func:`rms`, suspect (B,) bool: the members not given :func:`rms`'s value in the
     batch: re-evaluated on the dense grid, solved again alone, or invalid).
+
+    ``fast_pole_limit`` (rad/s; the ``exact-guarded`` evaluator: :data:`FAST_POLE_LIMIT`): a member
+    with a strut pole faster than this (:func:`strut_pole_speed`: a nearly shorted port, README "Known
+    defects" (4)) also goes to the dense grid. None (``exact-checked``): no such guard.
 
     1. A member whose strut realisation misses its admittance by more than :data:`REALISATION_TOL`
        (:func:`realisation_error`: poles spanning many decades) is integrated by
@@ -740,6 +782,8 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
     var = {name: np.array(v, dtype=float) for name, v in var.items()}
     bsz = len(fell_back)
     unrealised = np.broadcast_to(realisation_error(polys, reals) > REALISATION_TOL, (bsz,))
+    if fast_pole_limit is not None:
+        unrealised = unrealised | (strut_pole_speed(reals) > fast_pole_limit)
     resolved = fell_back & ~unrealised & (bsz > 1)  # alone, a member is already solved alone
     for i in np.flatnonzero(resolved):
         alone = variances(car, road, _subset(params, np.array([i])))
@@ -760,8 +804,17 @@ def checked_rms(car, road, params: Mapping[str, object] | None = None, polys=Non
 
 # ---------------------------------------------------------------------------------- dispatch
 #: ``evaluator`` options: ``auto`` (exact for rational roads, the grid for ``iso8608``), ``exact``,
-#: ``exact-checked`` (:func:`checked_rms`) and ``grid``.
-EVALUATORS: tuple[str, ...] = ("auto", "exact", "exact-checked", "grid")
+#: ``exact-checked`` (:func:`checked_rms`), ``exact-guarded`` (:func:`checked_rms` with
+#: :data:`FAST_POLE_LIMIT`) and ``grid``.
+EVALUATORS: tuple[str, ...] = ("auto", "exact", "exact-checked", "exact-guarded", "grid")
+#: The evaluators that need a rational road.
+EXACT_EVALUATORS: tuple[str, ...] = ("exact", "exact-checked", "exact-guarded")
+
+
+def fast_pole_limit(evaluator: str) -> float | None:
+    """The ``fast_pole_limit`` of :func:`checked_rms` for ``evaluator``: :data:`FAST_POLE_LIMIT` for
+    ``exact-guarded``, else None."""
+    return FAST_POLE_LIMIT if evaluator == "exact-guarded" else None
 
 
 def use_exact(road, evaluator: str = "auto") -> bool:
@@ -772,7 +825,7 @@ def use_exact(road, evaluator: str = "auto") -> bool:
         return False
     if supports(road):
         return True
-    if evaluator in ("exact", "exact-checked"):
+    if evaluator in EXACT_EVALUATORS:
         raise ValueError(
             f"evaluator {evaluator!r} needs a rational road ({', '.join(RATIONAL_MODELS)}), "
             f"got {road.model!r}"
@@ -787,10 +840,11 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ----------
     car, road, params, polys
         As in :func:`rms`.
-    evaluator : {"auto", "exact", "exact-checked", "grid"}
+    evaluator : {"auto", "exact", "exact-checked", "exact-guarded", "grid"}
         ``auto``: :func:`rms` for a rational road (``filtered``, ``eq17``) and the frequency grid
         (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact-checked``: :func:`checked_rms`;
-        ``exact`` or ``exact-checked`` on ``iso8608`` is an error.
+        ``exact-guarded``: :func:`checked_rms` with :data:`FAST_POLE_LIMIT`; any exact evaluator on
+        ``iso8608`` is an error.
 
     Returns
     -------
@@ -819,8 +873,8 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ValueError: evaluator 'exact' needs a rational road (filtered, eq17), got 'iso8608'
     """
     if use_exact(road, evaluator):
-        if evaluator == "exact-checked":
-            return checked_rms(car, road, params, polys)[0]
+        if evaluator in ("exact-checked", "exact-guarded"):
+            return checked_rms(car, road, params, polys, fast_pole_limit=fast_pole_limit(evaluator))[0]
         return rms(car, road, params, polys)
     from suspbench.physics import spectral
 

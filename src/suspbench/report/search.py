@@ -499,15 +499,19 @@ def build_search_report(
             "network-level values below 5 are artefacts of the exact route at a nearly shorted port: on "
             'the dense grid each of those optima is the passive car, f = 5 (README, "Known defects" '
             "(4); the next section, and `tests/test_bound_seeds.py`, which checks every network-level "
-            "optimum against the grid).",
+            "optimum against the grid). The series rows where that artefact captured a run (degree 3 "
+            "without constraints, degree 4 under Eq. 15) run again with the same ladder and the "
+            "`exact-guarded` evaluator, whose optimiser sees no such artefact: a member with a strut "
+            "pole above 1e10 rad/s (a near short) is evaluated on the dense grid "
+            "(`configs/pr_bound_network_guarded.yaml`).",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
             "`configs/pr_bound_seeds.yaml`, `configs/pr_bound_budget.yaml`, "
             "`configs/pr_bound_multistart.yaml`, `configs/pr_bound_nested.yaml`, "
             "`configs/pr_bound_network_seeds.yaml`, `configs/pr_bound_network_nested.yaml`, "
-            "`configs/pr_bound_network_nested_budget.yaml` and `configs/pr_bound_network_resonance.yaml`), "
-            "then `make search`.",
+            "`configs/pr_bound_network_nested_budget.yaml`, `configs/pr_bound_network_resonance.yaml` and "
+            "`configs/pr_bound_network_guarded.yaml`), then `make search`.",
             "",
         ]
     if bound is not None:
