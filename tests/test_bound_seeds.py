@@ -360,7 +360,8 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
     reason="known defect (4) of the exact route, also under exact-checked (session 22): at a nearly "
     "shorted port the strut keeps near-cancelling factors (fast poles ~1e13-1e16 rad/s, lightly damped "
     "pairs); the realisation is right in band (error ~1e-15) but the variance is not: f = 4.999916 where "
-    "the car is the passive one (5); fixing it changes committed numbers (PHYSICS_VERSION)",
+    "the car is the passive one (5); fixing it changes committed numbers (PHYSICS_VERSION); "
+    "the opt-in exact-guarded evaluator handles it (test_exact_guarded_*)",
 )
 def test_the_exact_route_gives_the_plateau_at_a_nearly_shorted_port():
     from suspbench.physics import exact

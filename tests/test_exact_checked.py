@@ -245,7 +245,8 @@ def test_the_dense_grid_gives_the_plateau_at_a_nearly_shorted_port():
     strict=True,
     reason="known defect (4) of the exact route, also under exact-checked (session 22): a nearly shorted "
     "port leaves near-cancelling fast and slow modes whose variance the exact route gets wrong (f = 4.771 "
-    "against the passive 5); fixing it changes committed numbers (PHYSICS_VERSION)",
+    "against the passive 5); fixing it changes committed numbers (PHYSICS_VERSION); "
+    "the opt-in exact-guarded evaluator handles it (test_exact_guarded_*)",
 )
 def test_exact_checked_gives_the_plateau_at_a_nearly_shorted_port():
     exp = _network_bound_experiment("series", 3, "none")

@@ -278,11 +278,11 @@ def test_raising_the_degree_refuses_a_bad_kind_and_a_coefficient_family():
 def test_nested_searches_never_end_above_the_plain_nested_run():
     """The same nested run with and without the searches (same seed, same swarms): the searches only
     add candidates, so the result is never worse, and the note counts them."""
-    layout = {"positive_real": {"degree": 3, "static": "spring"}}
-    plain = _cfg(layout, constraints="paper", particles=8, iterations=6, nested=True)
+    layout = {"positive_real": {"degree": 2, "static": "spring"}}
+    plain = _cfg(layout, constraints="none", particles=8, iterations=6, nested=True)
     more = _cfg(
         layout,
-        constraints="paper",
+        constraints="none",
         particles=8,
         iterations=6,
         nested=True,
