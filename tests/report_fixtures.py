@@ -27,6 +27,7 @@ BOUND_RESULTS: tuple[str, ...] = (
     "pr_bound_network_nested_budget",
     "pr_bound_network_resonance",
     "pr_bound_network_guarded",
+    "pr_bound_network_seeds_guarded",
 )
 
 #: (condition, excitation, speed m/s) evaluated for every job

@@ -40,7 +40,7 @@ def _with_seed(res: results.Results, seed: int, shift: dict[int, float], infeasi
     return replace(res, jobs=pd.concat([jobs, strut], ignore_index=True))
 
 
-RESTARTS, PER_SEED, SPREAD, AT_BEST, REACHED = 4, 5, 7, 8, 9  # columns of bound_seed_table
+RESTARTS, PER_SEED, SPREAD, GAP, AT_BEST, REACHED = 4, 5, 7, 8, 9, 10  # columns of bound_seed_table
 
 
 def _rows(table):
@@ -84,7 +84,7 @@ def test_committed_seed_runs_are_the_strut_bound_jobs_of_other_seeds():
         assert r[PER_SEED].count(":") == 5, r  # seeds 0 to 4
         assert r[RESTARTS] == "PSO: 8 restarts"  # the bound's own budget
         spread_ok = r[SPREAD] <= SEED_TOL
-        assert (r[REACHED] == "yes") == spread_ok
+        assert (r[REACHED] == "yes") == (spread_ok and not r[GAP] > SEED_TOL)
         assert (r[AT_BEST] == "5 of 5") == spread_ok
 
 
@@ -105,6 +105,33 @@ def test_each_budget_is_a_row_of_its_own():
     assert (
         by_budget["PSO: 24 restarts"][REACHED] == "yes" and by_budget["PSO: 24 restarts"][AT_BEST] == "2 of 2"
     )
+
+
+def test_seeds_that_agree_above_the_bound_have_not_reached_it():
+    """A row whose seeds agree (spread 0) on a value that another route beats by more than SEED_TOL is
+    not "reached": at 8 restarts both seeds end on seed 0's value, at 24 restarts both end 5 SEED_TOL
+    lower; the 8-restart row says so and gives the gap, the 24-restart row is the bound (gap 0)."""
+    base = results.load_results(BOUND)
+    res = _with_seed(base, 1, {})
+    strut = base.jobs[base.jobs["family"] == "positive_real_strut"]
+    at24 = [
+        strut.assign(
+            job_id=strut["job_id"] + f"-r24s{sd}",
+            seed=sd,
+            restarts=24,
+            objective=strut["objective"] - 5 * SEED_TOL,
+        )
+        for sd in (0, 1)
+    ]
+    t = bound_seed_table(replace(res, jobs=pd.concat([res.jobs, *at24], ignore_index=True)))
+    lab = ranking.bound_label("strut_spring", 3)
+    by_budget = {r[RESTARTS]: r for r in t.rows if r[0] == lab and r[3] == "none"}
+    eight, many = by_budget["PSO: 8 restarts"], by_budget["PSO: 24 restarts"]
+    assert eight[SPREAD] == 0.0 and eight[GAP] == pytest.approx(5 * SEED_TOL, rel=1e-9)
+    assert eight[REACHED].startswith("no") and eight[AT_BEST] == "2 of 2"
+    assert many[GAP] == 0.0 and many[REACHED] == "yes"
+    infeasible = [r for r in t.rows if r[5].count("(infeasible)") == r[5].count(":")]
+    assert all(np.isnan(r[GAP]) for r in infeasible)  # no feasible run: no bound to compare with
 
 
 BOUND_RUNS = [ROOT / "results" / d for d in BOUND_RESULTS]  # results/pr_bound and every other bound run
@@ -233,9 +260,11 @@ def test_the_nested_searches_reach_the_degree4_strut_bound_from_every_seed():
 #: route: on the dense grid each of them is the passive car (README, "Known defects" (4)).
 PLATEAU_CELLS = {("series", "paper")}
 #: How close to the passive plateau (f = 5) the dense grid puts those optima: within 1e-9 for every run of
-#: exact-checked; a run of exact-guarded (configs/pr_bound_network_guarded.yaml, seed 4) ends 8.9e-9
-#: below it, where the two evaluators agree to 1e-11: a real, negligible difference from the passive car.
-PLATEAU_TOL = 1e-8
+#: exact and exact-checked; runs of exact-guarded end up to 1.1e-8 below it (measured:
+#: configs/pr_bound_network_guarded.yaml seed 4, 8.9e-9; configs/pr_bound_network_seeds_guarded.yaml,
+#: degree 3, seed 1, 1.1e-8), where the two evaluators agree to 1e-11: a real, negligible difference
+#: from the passive car, 1e4 times below the rankings' tolerance.
+PLATEAU_TOL = 1e-7
 
 
 def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
@@ -484,3 +513,44 @@ def test_the_guarded_ladder_reaches_the_series_bound_from_every_seed():
     eq15 = eq15[(eq15["dir"] == NETWORK_GUARDED.name) & (eq15["constraints"] == "paper")]
     assert len(eq15) == 5 and eq15["feasible"].all()
     assert (eq15["objective"] > 5.0 - 1e-6).all() and (eq15["objective"] < 5.0 + SEED_TOL).all()
+
+
+NETWORK_SEEDS_GUARDED = ROOT / "results" / "pr_bound_network_seeds_guarded"
+
+
+@pytest.mark.skipif(
+    not (NETWORK_SEEDS_GUARDED / "jobs.parquet").exists(),
+    reason="results/pr_bound_network_seeds_guarded not committed",
+)
+def test_the_degree1_and_degree3_network_rows_from_three_seeds():
+    """Issue 10, the network rows that configs/pr_bound.yaml ran from seed 0 only (degrees 1 and 3, both
+    layouts, with and without Eq. 15), from seeds 0-2 with exact-guarded
+    (configs/pr_bound_network_seeds_guarded.yaml): every optimum is confirmed by the dense grid within
+    GRID_TOL; at degree 1 every feasible cell is reached from 3 of 3 seeds, within SEED_TOL of the seed-0
+    run of the other evaluator (exact); no run beats the best of every other route by more than SEED_TOL
+    (the published bound stands); in parallel under Eq. 15 no run of any seed is feasible."""
+    from suspbench.report import ranking
+
+    new = results.load_results(NETWORK_SEEDS_GUARDED).done
+    assert len(new) == 24
+    grid = {
+        r.job_id: _dense_grid_objective(car, exp)
+        for d, r, _, exp, car in _committed_bound_cars("positive_real")
+        if d == NETWORK_SEEDS_GUARDED
+    }
+    assert all(abs(grid[r.job_id] - r.objective) <= ranking.GRID_TOL for r in new.itertuples())
+    for degree in (1, 3):
+        df = _degree4_runs("positive_real", degree)
+        for (layout, cons), cell in df.groupby(["layout", "constraints"]):
+            mine = cell[cell["dir"] == NETWORK_SEEDS_GUARDED.name]
+            others = cell[cell["dir"] != NETWORK_SEEDS_GUARDED.name]
+            assert sorted(mine["seed"]) == [0, 1, 2] and len(others) >= 1, (degree, layout, cons)
+            if layout == "parallel" and cons == "paper":
+                assert not cell["feasible"].any(), (degree, layout, cons)
+                continue
+            assert mine["feasible"].all(), (degree, layout, cons)
+            rest = others[others["feasible"]]["objective"]
+            assert mine["objective"].min() >= rest.min() - SEED_TOL, (degree, layout, cons)
+            if degree == 1:
+                spread = mine["objective"].max() - mine["objective"].min()
+                assert spread <= SEED_TOL and abs(mine["objective"].min() - rest.min()) <= SEED_TOL

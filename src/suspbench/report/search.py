@@ -273,8 +273,11 @@ def bound_seed_table(res: results.Results) -> Table | None:
 
     One row per (level, layout, b, constraints, degree, restarts per job: the budget); ``seeds at
     best`` counts the seeds that ended within :data:`SEED_TOL` of the best (feasible ones, when any is:
-    an estimate of how often one seed reaches the bound at this budget); ``reached`` says whether every
-    seed did (every seed feasible, or every seed infeasible). None when no bound has more than one seed.
+    an estimate of how often one seed reaches the bound at this budget); ``best - bound`` is the row's
+    best minus the best feasible run of that bound by every route (runs the dense grid rejects left out);
+    ``reached`` says whether every seed did: the spread within :data:`SEED_TOL` (every seed feasible, or
+    every seed infeasible) and, where a run is feasible, the row's best within :data:`SEED_TOL` of the
+    bound. None when no bound has more than one seed.
     """
     jobs = ranking.job_frame(res)
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
@@ -291,6 +294,9 @@ def bound_seed_table(res: results.Results) -> Table | None:
         _f=jobs["objective"].where(~rejected, jobs.get("grid_objective")),
     )
     keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
+    # the bound: the best feasible run of each (level, layout, b, constraints, degree), by every route
+    ok = jobs[jobs["feasible"].astype(bool) & ~rejected]
+    bound = ok.groupby(keys[:5], dropna=False)["objective"].min().to_dict()
     rows = []
     for key, g in jobs.groupby(keys, sort=True, dropna=False):
         if g["seed"].nunique() < 2:
@@ -302,6 +308,14 @@ def bound_seed_table(res: results.Results) -> Table | None:
         pool = f[feas] if feas.any() else f
         at_best = int((pool <= pool.min() + SEED_TOL).sum())
         level, layout, b, cons, deg, _, _, budget = key
+        best = float(f[feas].min()) if feas.any() else math.nan
+        gap = best - bound[key[:5]] if feas.any() and key[:5] in bound else math.nan
+        if spread > SEED_TOL:
+            reached = "no"
+        elif gap > SEED_TOL:
+            reached = "no (the seeds agree, above the bound)"
+        else:
+            reached = "yes"
         rows.append(
             [
                 ranking.bound_label(level, int(deg)),
@@ -314,10 +328,11 @@ def bound_seed_table(res: results.Results) -> Table | None:
                     + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
                     for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
                 ),
-                float(f[feas].min()) if feas.any() else math.nan,
+                best,
                 spread,
+                gap,
                 f"{at_best} of {len(g)}",
-                "yes" if spread <= SEED_TOL else "no",
+                reached,
             ]
         )
     if not rows:
@@ -330,8 +345,9 @@ def bound_seed_table(res: results.Results) -> Table | None:
         Column("objective per seed", "text"),
         Column("best"),
         Column("spread"),
+        Column("best - bound"),
         Column(f"seeds at best (<= {SEED_TOL:g})", "text"),
-        Column(f"reached (spread <= {SEED_TOL:g})", "text"),
+        Column(f"reached (spread and best - bound <= {SEED_TOL:g})", "text"),
     ]
     notes = [
         "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
@@ -339,6 +355,9 @@ def bound_seed_table(res: results.Results) -> Table | None:
         "swarms per job; a row per optimiser and budget (multistart: suspbench.optimise.multistart, a "
         "second route with no swarm)",
         "spread = worst minus best seed (inf when some seeds are feasible and some not)",
+        "best - bound = this row's best minus the best feasible run of the same bound by every route and "
+        "budget (the published value; '-' where no run is feasible); seeds that agree on a value above "
+        "the bound have not reached it",
         "a run whose optimum the dense grid puts more than "
         f"{ranking.GRID_TOL:g} above the exact route's value counts with the grid's value, marked "
         '"rejected" (the next section)',
@@ -503,15 +522,18 @@ def build_search_report(
             "without constraints, degree 4 under Eq. 15) run again with the same ladder and the "
             "`exact-guarded` evaluator, whose optimiser sees no such artefact: a member with a strut "
             "pole above 1e10 rad/s (a near short) is evaluated on the dense grid "
-            "(`configs/pr_bound_network_guarded.yaml`).",
+            "(`configs/pr_bound_network_guarded.yaml`). The network rows of degree 1 and 3, which no "
+            "other config runs from a second seed, run from seeds 0-2 with that evaluator "
+            "(`configs/pr_bound_network_seeds_guarded.yaml`).",
             "",
             _md(seeds_t),
             "Command: `make bound` (`suspbench optimise configs/pr_bound.yaml`, then "
             "`configs/pr_bound_seeds.yaml`, `configs/pr_bound_budget.yaml`, "
             "`configs/pr_bound_multistart.yaml`, `configs/pr_bound_nested.yaml`, "
             "`configs/pr_bound_network_seeds.yaml`, `configs/pr_bound_network_nested.yaml`, "
-            "`configs/pr_bound_network_nested_budget.yaml`, `configs/pr_bound_network_resonance.yaml` and "
-            "`configs/pr_bound_network_guarded.yaml`), then `make search`.",
+            "`configs/pr_bound_network_nested_budget.yaml`, `configs/pr_bound_network_resonance.yaml`, "
+            "`configs/pr_bound_network_guarded.yaml` and `configs/pr_bound_network_seeds_guarded.yaml`), "
+            "then `make search`.",
             "",
         ]
     if bound is not None:
