@@ -654,9 +654,10 @@ DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 #: grid. Such a pole is a numerically near-shorted port (|Y_e| ~ 1e12 S and more): its modes sit 10 or
 #: more decades above the car's (1-100 rad/s), and next to them the modal sum and the Schur solve lose
 #: the slow modes' digits, in the favourable direction (README, "Known defects" (4)). Measured on the
-#: 145 committed bound runs: every optimum whose exact value the dense grid moves by more than 1e-6 has a
-#: strut pole at or above 5.2e13 rad/s, and every other one has none above 1.7e8 rad/s
-#: (tests/test_bound_seeds.py; the FALSE_LOW point: tests/test_exact_checked.py).
+#: committed network-level bound runs: every optimum with a strut pole above this limit has one at
+#: 3.2e12 rad/s or more and is the passive car on the dense grid (a near short); every optimum whose
+#: exact value the grid moves by more than 1e-6 is one of them (poles at 5.2e13 rad/s or more); no other
+#: optimum has a pole above 3.5e8 rad/s (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_checked.py).
 FAST_POLE_LIMIT = 1e10
 
 
