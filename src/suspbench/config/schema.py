@@ -44,6 +44,7 @@ from suspbench.config.quantities import (
 )
 from suspbench.errors import ConfigError, UserError
 from suspbench.physics import library
+from suspbench.physics.exact import EXACT_EVALUATORS
 from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import Netlist, parse_netlist
 from suspbench.physics.road import PulseSpec
@@ -1198,7 +1199,7 @@ class Config(_Model):
 
     @model_validator(mode="after")
     def _exact_needs_rational_road(self) -> Config:
-        if self.evaluator in ("exact", "exact-checked", "exact-guarded"):
+        if self.evaluator in EXACT_EVALUATORS:
             roads = [("road.model", self.road.model)] + [
                 (f"evaluate.{i}.road.model", c.road.model)
                 for i, c in enumerate(self.evaluate)

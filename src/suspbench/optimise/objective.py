@@ -81,12 +81,8 @@ class Objective:
 
     def ratios(self, X: np.ndarray, polys=None) -> dict[str, np.ndarray]:
         params = self.params(X)
-        if self.evaluator in ("exact-checked", "exact-guarded"):
-            limit = exact.fast_pole_limit(self.evaluator)
-            r = exact.checked_rms(self.car, self.road, params, polys=polys, fast_pole_limit=limit)[0]
-            return {t: r[t] / p for t, _, p in self._terms}
-        if self.exact:
-            r = exact.rms(self.car, self.road, params, polys=polys)
+        if self.exact:  # exact, exact-checked or exact-guarded: the one dispatch of exact.stationary_rms
+            r = exact.stationary_rms(self.car, self.road, params, evaluator=self.evaluator, polys=polys)
             return {t: r[t] / p for t, _, p in self._terms}
         if self.reference is not None:
             r = spectral.rms_ratio(self.car, self.reference, self.road, params, grid=self.grid, polys=polys)

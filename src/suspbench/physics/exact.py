@@ -782,10 +782,11 @@ def checked_rms(
     var, fell_back = _variances_flagged(car, road, params, polys, reals=reals)
     var = {name: np.array(v, dtype=float) for name, v in var.items()}
     bsz = len(fell_back)
-    unrealised = np.broadcast_to(realisation_error(polys, reals) > REALISATION_TOL, (bsz,))
+    # members for the dense grid: a realisation off its admittance, or (exact-guarded) a near short
+    to_grid = np.broadcast_to(realisation_error(polys, reals) > REALISATION_TOL, (bsz,))
     if fast_pole_limit is not None:
-        unrealised = unrealised | (strut_pole_speed(reals) > fast_pole_limit)
-    resolved = fell_back & ~unrealised & (bsz > 1)  # alone, a member is already solved alone
+        to_grid = to_grid | (strut_pole_speed(reals) > fast_pole_limit)
+    resolved = fell_back & ~to_grid & (bsz > 1)  # alone, a member is already solved alone
     for i in np.flatnonzero(resolved):
         alone = variances(car, road, _subset(params, np.array([i])))
         for name in var:
@@ -794,13 +795,13 @@ def checked_rms(
     for v in var.values():
         negative |= v < 0.0
     out = {name: np.where(negative, np.nan, np.sqrt(np.maximum(v, 0.0))) for name, v in var.items()}
-    if np.any(unrealised):
-        idx = np.flatnonzero(unrealised)
+    if np.any(to_grid):
+        idx = np.flatnonzero(to_grid)
         lo, hi, n = DENSE_GRID_HZ
         dense = spectral.rms(car, road, _subset(params, idx), grid=spectral.log_grid(lo, hi, int(n)))
         for name in out:
             out[name][idx] = dense[name]
-    return out, unrealised | negative | resolved
+    return out, to_grid | negative | resolved
 
 
 # ---------------------------------------------------------------------------------- dispatch
