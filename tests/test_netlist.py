@@ -9,6 +9,7 @@ from suspbench.physics import library
 from suspbench.physics.netlist import (
     NetlistError,
     Rational,
+    admittance_polys,
     impedance,
     impedance_nodal,
     parse_netlist,
@@ -274,3 +275,126 @@ def test_precomputed_monomial_sums_equal_the_tree_sum_on_every_small_network():
         assert "_monomial_sums" in net.__dict__
         assert fast[0].shape == slow[0].shape and fast[1].shape == slow[1].shape, text
         assert _rel(fast[0], slow[0]) < 1e-14 and _rel(fast[1], slow[1]) < 1e-14, text
+
+
+# --------------------------------------------------------------------------- ';' separates elements
+
+
+def _same_network(a, b):
+    """Same elements (name, kind, nodes, value) in the same order, same port, same Y(s) polynomials."""
+    assert a.elements == b.elements and a.port == b.port
+    vals = {"R1": 1e3, "L1": 20e-3, "C1": 8e-3, "R2": 2e3, "R3": 3e3}
+    vals = {k: v for k, v in vals.items() if k in a.names and a.element(k).value is None}
+    (na, da), (nb, db) = admittance_polys(a, vals), admittance_polys(b, vals)
+    np.testing.assert_array_equal(na, nb)
+    np.testing.assert_array_equal(da, db)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "R1 a b 1k; L1 a b 20m",
+        "R1 a b 1k;L1 a b 20m;",
+        "  R1 a b 1k ;; L1 a b 20m  ",
+        "* R || L; a comment line holds no element\nR1 a b 1k; L1 a b 20m\n# L2 a b 1; R9 a b 1",
+    ],
+)
+def test_semicolon_separates_elements_like_a_newline(text):
+    newline = parse_netlist("R1 a b 1k\nL1 a b 20m")
+    net = parse_netlist(text)
+    assert net.names == ("R1", "L1")
+    _same_network(net, newline)
+
+
+def test_semicolon_and_newline_forms_of_the_bridge_give_the_same_impedance():
+    text = library.NETWORKS["bridge_a"].netlist
+    one_line = parse_netlist(text.strip().replace("\n", "; "))
+    _same_network(one_line, parse_netlist(text))
+    np.testing.assert_array_equal(
+        impedance(one_line, TABLE2_A, S), impedance(parse_netlist(text), TABLE2_A, S)
+    )
+
+
+def test_an_error_in_a_semicolon_item_names_its_line_and_item():
+    with pytest.raises(NetlistError) as err:
+        parse_netlist("R1 a b 1k; Q1 a b")
+    assert str(err.value).startswith("line 1 item 2: got 'Q1'")
+
+
+def _structure_key(net):
+    from suspbench.physics.structures import identify
+
+    return identify(net).id, tuple((e.name, e.kind, e.n1, e.n2) for e in net.elements)
+
+
+@pytest.mark.parametrize("name", list(library.NETWORKS))
+def test_network_show_prints_a_netlist_that_parses_back(name):
+    from typer.testing import CliRunner
+
+    from suspbench.cli import app
+
+    res = CliRunner().invoke(app, ["network", "show", name])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.startswith(f"network {name}")) + 1
+    stop = next(i for i, ln in enumerate(lines) if ln.startswith("Z(s)"))
+    printed = parse_netlist("\n".join(lines[start:stop]))
+    nd = library.NETWORKS[name]
+    assert _structure_key(printed) == _structure_key(parse_netlist(nd.netlist, nd.port))
+    # the one-line form of the printed netlist is the same network too
+    _same_network(parse_netlist("; ".join(lines[start:stop])), printed)
+
+
+def test_structures_list_prints_netlists_that_parse_back():
+    from typer.testing import CliRunner
+
+    from suspbench.cli import app
+    from suspbench.physics.structures import enumerate_structures
+
+    res = CliRunner().invoke(app, ["structures", "list", "--elements", "L=1,C=1,R=0..3"])
+    assert res.exit_code == 0, res.output
+    lines = res.output.splitlines()
+    assert lines[0].split()[-1] == "netlist" and lines[-1] == "65 networks"
+    found = {s.id: s for s in enumerate_structures({"L": (1, 1), "C": (1, 1), "R": (0, 3)})}
+    builtins = set()
+    for row in lines[1:-1]:
+        sid, _cls, _r, _l, _c, _degree, _parameters, builtin, text = row.split(maxsplit=8)
+        net = parse_netlist(text)
+        assert _structure_key(net) == _structure_key(found[sid].to_netlist()), row
+        if builtin != "-":
+            builtins.add(builtin)
+            nd = library.NETWORKS[builtin]
+            assert _structure_key(net)[0] == _structure_key(parse_netlist(nd.netlist, nd.port))[0]
+    assert len(lines) - 2 == len(found) and sum(";" in row for row in lines) > 50
+    assert builtins == {"bridge_a", "bridge_b", "bridge_c", "sp_d", "sp_e"}
+
+
+def test_the_readme_network_table_parses_back_to_the_builtins():
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    rows = {}
+    for line in readme.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 3 and cells[0].strip("`") in library.NETWORKS:
+            rows[cells[0].strip("`")] = cells[1].strip("`")
+    assert set(rows) == set(library.NETWORKS)
+    netlists = {k: v for k, v in rows.items() if ";" in v}  # the others are printed as formulas
+    assert {"bridge_a", "bridge_b", "bridge_c"} <= set(netlists)
+    for name, text in netlists.items():
+        nd = library.NETWORKS[name]
+        assert _structure_key(parse_netlist(text, nd.port)) == _structure_key(
+            parse_netlist(nd.netlist, nd.port)
+        )
+
+
+def test_a_semicolon_netlist_through_set_is_the_newline_netlist():
+    from suspbench.config.loader import loads_config
+
+    base = 'name: x\nsuspension: {layout: series, network: {netlist: "R9 a b 5"}}\n'
+    one = loads_config(base, ["suspension.network.netlist=R1 a b 1k; L1 a b 20m"])
+    two = loads_config(base, ['suspension.network.netlist="R1 a b 1k\\nL1 a b 20m"'])
+    assert one.suspension.network_name == two.suspension.network_name
+    _same_network(one.suspension.network_netlist(), two.suspension.network_netlist())
+    layout = loads_config(base, ["suspension.layout={netlist: 'k w v; c w x; b x v; m x v'}"])
+    assert [e.name for e in layout.suspension.layout_netlist().elements] == ["k", "c", "b", "m"]

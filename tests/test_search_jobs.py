@@ -23,7 +23,9 @@ def test_unnamed_inline_netlists_get_distinct_labels_named_ones_their_name():
     b = load(f"suspension: {{network: {{netlist: {RL}}}}}").suspension.network_name
     assert a.startswith("inline-") and b.startswith("inline-") and a != b
     # comments and spacing are not part of the network; a value is
-    a2 = load('suspension: {network: {netlist: "* rc\\nR1   a c\\n C1 c b ; x"}}').suspension.network_name
+    a2 = load(
+        'suspension: {network: {netlist: "* rc; x\\nR1   a c;  C1 c b;\\n# x"}}'
+    ).suspension.network_name
     assert a2 == a
     a3 = load('suspension: {network: {netlist: "R1 a c 1k\\nC1 c b"}}').suspension.network_name
     assert a3 != a

@@ -46,7 +46,7 @@ from suspbench.errors import ConfigError, UserError
 from suspbench.physics import library
 from suspbench.physics.exact import EXACT_EVALUATORS
 from suspbench.physics.metrics import METRICS
-from suspbench.physics.netlist import Netlist, parse_netlist
+from suspbench.physics.netlist import Netlist, element_items, parse_netlist
 from suspbench.physics.road import PulseSpec
 from suspbench.physics.vehicle import PAPER_VEHICLE, VEHICLE_FIELDS
 
@@ -436,7 +436,7 @@ MAX_ELEMENTS = 16
 
 
 def _parse_checked(text: str, port: tuple[str, str], domain: str) -> Netlist:
-    n = sum(1 for ln in text.splitlines() if (t := ln.split(";", 1)[0].strip()) and t[0] not in "*#")
+    n = len(element_items(text)) if isinstance(text, str) else 0
     if n > MAX_ELEMENTS:
         raise ConfigError("netlist", f"{n} element lines", f"at most {MAX_ELEMENTS} elements")
     try:

@@ -158,6 +158,27 @@ class Netlist:
         return _Topology.build(self)
 
 
+def element_items(text: str) -> list[tuple[str, str]]:
+    """The element items of netlist text as ``(where, item)``, comments and blanks left out.
+
+    Items are separated by newlines and by ``;``; a line whose first non-blank character is ``*`` or
+    ``#`` is a comment. ``where`` is ``line N``, or ``line N item K`` on a line holding several items.
+
+    >>> element_items("* rc\\nR1 a c; C1 c b;\\n\\nL1 a b")
+    [('line 2 item 1', 'R1 a c'), ('line 2 item 2', 'C1 c b'), ('line 4', 'L1 a b')]
+    """
+    out: list[tuple[str, str]] = []
+    for lineno, raw in enumerate(text.splitlines(), start=1):
+        line = raw.strip()
+        if not line or line[0] in "*#":
+            continue
+        items = [item.strip() for item in line.split(";")]
+        several = sum(1 for item in items if item) > 1
+        for k, item in enumerate((i for i in items if i), start=1):
+            out.append((f"line {lineno} item {k}" if several else f"line {lineno}", item))
+    return out
+
+
 def parse_netlist(
     text: str,
     port: tuple[str, str] | list[str] = ("a", "b"),
@@ -169,8 +190,10 @@ def parse_netlist(
     Parameters
     ----------
     text : str
-        One element a line. Electrical names start with R, L or C (case-insensitive); mechanical names
-        with k, c, b or m. Comments start with ``*`` or ``#`` (whole line) or ``;`` (rest of line).
+        One element a line, or several on one line separated by ``;`` (``"R1 a b 1k; L1 a b 20m"`` is
+        the same netlist as the two lines). Electrical names start with R, L or C (case-insensitive);
+        mechanical names with k, c, b or m. A comment is a whole line whose first non-blank character is
+        ``*`` or ``#`` (a ``;`` inside it separates nothing); blank lines and empty ``;`` items are skipped.
     port : pair of str
         The two terminal nodes (default ``("a", "b")``).
     domain : {"electrical", "mechanical"}
@@ -193,7 +216,7 @@ def parse_netlist(
 
     Examples
     --------
-    >>> net = parse_netlist("R1 a x 2.9k\\nC1 x b 8m  ; a series RC")
+    >>> net = parse_netlist("* a series RC\\nR1 a x 2.9k; C1 x b 8m")
     >>> net.names, net.nodes, net.element("C1").value
     (('R1', 'C1'), ('a', 'b', 'x'), 0.008)
     >>> parse_netlist("R1 a b\\nQ1 a b")
@@ -212,11 +235,7 @@ def parse_netlist(
         raise NetlistError("port", list(port), "two different node names")
     elements: list[Element] = []
     seen: set[str] = set()
-    for lineno, raw in enumerate(text.splitlines(), start=1):
-        line = raw.split(";", 1)[0].strip()
-        if not line or line[0] in "*#":
-            continue
-        path = f"line {lineno}"
+    for path, line in element_items(text):
         parts = line.split()
         if len(parts) < 3:
             raise NetlistError(path, line, "'NAME NODE1 NODE2 [VALUE]'")
