@@ -5,6 +5,9 @@
 * ``evaluate CONFIG [--set ...] [--json] [--job ID]``: the passive baseline against the configured strut
   (:mod:`suspbench.report.evaluate`). A config with a sweep evaluates every job (or the one picked with
   ``--job``).
+* ``evaluate CONFIG --points FILE [--json] [--job ID]``: many parameter sets (a CSV or Parquet file, a
+  column per tuned parameter) in one batched evaluation, with the optimiser's objective
+  (:mod:`suspbench.report.points`).
 """
 
 from __future__ import annotations
@@ -84,18 +87,37 @@ def evaluate_command(
         typer.Option("--job", help="With a sweep: evaluate only the job with this id (or id prefix)."),
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print the metrics as JSON (SI units).")] = False,
+    points: Annotated[
+        Path | None,
+        typer.Option(
+            "--points",
+            help="CSV or Parquet file, a row per parameter set, a column per tuned parameter (SI, or "
+            "strings with units): RMS on `road` of every row in one batch, and the optimiser's objective.",
+        ),
+    ] = None,
 ) -> None:
     """Evaluate the passive baseline and the configured strut: RMS on `road`, peak-to-peak on `pulse`."""
     from suspbench.report import evaluate, plan
     from suspbench.report.tables import render
 
     cfg, jobs = _jobs(config, overrides)
+    ids = ", ".join(j.job_id for j in jobs[:10]) + (" ..." if len(jobs) > 10 else "")
     if job is not None:
         picked = [j for j in jobs if j.job_id.startswith(job)]
         if len(picked) != 1:
-            ids = ", ".join(j.job_id for j in jobs[:10]) + (" ..." if len(jobs) > 10 else "")
             raise UsageError("--job", job, f"the id (or a unique prefix) of one job: {ids}")
         jobs = picked
+    if points is not None:
+        from suspbench.report.points import evaluate_points_file
+
+        if len(jobs) != 1:
+            raise UsageError("--points", str(points), f"one job: pick it with --job ({ids})")
+        result, table = evaluate_points_file(jobs[0].config, points)
+        if as_json:
+            print_json(result)
+        else:
+            typer.echo(render(table), nl=False)
+        return
     results = [(j, evaluate.evaluate_experiment(j.config)) for j in jobs]
     if as_json:
         if len(results) == 1:
