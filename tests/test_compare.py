@@ -232,14 +232,17 @@ def test_sweep_variants_become_groups(tmp_path):
     assert list(groups["group"]) == ["bridge_a [road.class=C]", "bridge_a [road.class=D]"]
 
 
-def test_latest_results(tmp_path):
+def test_default_results_is_recorded_not_by_mtime(tmp_path):
     a = synthetic_results(tmp_path, name="a")
     b = synthetic_results(tmp_path, name="b")
     os.utime(a / "jobs.parquet", (2e9, 2e9))
     os.utime(b / "jobs.parquet", (1e9, 1e9))
-    assert results.latest_results(tmp_path) == a
     with pytest.raises(UserError, match="run `suspbench optimise` first"):
-        results.latest_results(tmp_path / "nothing")
+        results.default_results(tmp_path)  # neither recorded nor paper/: no guess by modification time
+    results.record_last(b)
+    assert results.default_results(tmp_path)[0] == b
+    with pytest.raises(UserError, match="run `suspbench optimise` first"):
+        results.default_results(tmp_path / "nothing")
 
 
 def test_formats(one_seed):
@@ -293,6 +296,7 @@ def test_cli(tmp_path, three_seeds):
     r = runner.invoke(app, ["compare", str(three_seeds), "--excitation", "pulse", "--format", "json"])
     assert r.exit_code == 0, r.output
     assert "pulse_20kmh" in json.loads(r.stdout)["title"]
+    results.record_last(three_seeds)  # as `optimise` does: the folder compare reads by default
     r = runner.invoke(
         app,
         [

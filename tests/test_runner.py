@@ -66,15 +66,20 @@ def test_skip_on_rerun_and_force(tmp_path):
     forced = run_jobs(jobs, tmp_path, fn=DET, workers=1, quiet=True, force=True)
     assert (forced.done, forced.skipped) == (4, 0)
     after = pq.read_table(tmp_path / "jobs.parquet").column("started").to_pylist()
-    assert len(after) == 4 and all(a > b for a, b in zip(after, before, strict=True))
+    # the tables keep the two jobs of the bigger matrix; the four forced ones were run again
+    assert len(after) == 6 and all(a > b for a, b in zip(after[:4], before, strict=True))
 
 
-def test_tables_only_hold_this_runs_jobs(tmp_path, capsys):
+def test_tables_keep_the_jobs_of_earlier_runs(tmp_path, capsys):
     run_jobs(jobs_(3), tmp_path, fn=DET, workers=1, quiet=True)
     run_jobs(jobs_(2), tmp_path, fn=DET, workers=1)
-    assert pq.read_table(tmp_path / "jobs.parquet").num_rows == 2
+    assert pq.read_table(tmp_path / "jobs.parquet").column("job_id").to_pylist() == [
+        "job000",
+        "job001",
+        "job002",
+    ]
     err = capsys.readouterr().err
-    assert "2 jobs: 0 run, 2 already done, 0 failed" in err and "1 parts" in err
+    assert "2 jobs: 0 run, 2 already done, 0 failed" in err and "also keep 1 job of earlier runs" in err
 
 
 def test_one_vs_two_workers_identical(tmp_path):

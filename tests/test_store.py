@@ -224,13 +224,48 @@ def test_sweep_values_come_from_the_current_jobs(tmp_path):
     assert store.assemble(tmp_path)["jobs"].column("sweep.constraints").to_pylist() == [None, "paper"]
 
 
-def test_assemble_restricted_to_jobs(tmp_path):
+def test_assemble_keeps_the_jobs_of_earlier_runs(tmp_path):
+    """Results accumulate: parts of jobs outside this run's matrix stay in the tables, with their own
+    swept values; this run's jobs set the sweep columns."""
     jobs = [fake.make_job(i) for i in range(3)]
     _write_jobs(tmp_path, jobs)
     t = store.assemble(tmp_path, jobs[:2])
-    assert t["jobs"].column("job_id").to_pylist() == ["job000", "job001"]
-    assert set(t["metrics"].column("job_id").to_pylist()) == {"job000", "job001"}
+    assert t["jobs"].column("job_id").to_pylist() == ["job000", "job001", "job002"]
+    assert set(t["metrics"].column("job_id").to_pylist()) == {"job000", "job001", "job002"}
+    assert t["jobs"].column("sweep.road.speed").to_pylist() == [20.0, 21.0, 22.0]
     assert store.assemble(tmp_path)["jobs"].num_rows == 3
+
+
+def test_assemble_keeps_table_rows_without_parts(tmp_path):
+    """Tables checked out or copied without their parts keep their jobs when new jobs are added."""
+    jobs = [fake.make_job(i) for i in range(3)]
+    _write_jobs(tmp_path, jobs[:2])
+    before = store.assemble(tmp_path, jobs[:2])
+    for p in (tmp_path / "parts").iterdir():
+        p.unlink()
+    _write_jobs(tmp_path, jobs[2:])
+    after = store.assemble(tmp_path, jobs[2:])
+    assert after["jobs"].column("job_id").to_pylist() == ["job000", "job001", "job002"]
+    for name in store.TABLES:
+        old = before[name].to_pylist()
+        assert [r for r in after[name].to_pylist() if r["job_id"] != "job002"] == old, name
+    # a part of a job replaces its row
+    _write_jobs(tmp_path, jobs[:1])
+    again = store.assemble(tmp_path, jobs[:1])
+    assert again["jobs"].column("job_id").to_pylist() == ["job000", "job001", "job002"]
+    assert again["metrics"].to_pylist() == after["metrics"].to_pylist()
+
+
+def test_assemble_warns_when_jobs_of_two_physics_versions_mix(tmp_path):
+    jobs = [fake.make_job(i) for i in range(2)]
+    _write_jobs(tmp_path, jobs)
+    path = store.part_path(tmp_path, "job001")
+    part = json.loads(path.read_text())
+    part["provenance"]["physics_version"] = "0-old"
+    path.write_text(json.dumps(part))
+    with pytest.warns(store.MixedPhysicsWarning, match="1 of version 0-old"):
+        t = store.assemble(tmp_path, jobs[:1])
+    assert t["jobs"].column("job_id").to_pylist() == ["job000", "job001"]  # kept, not dropped
 
 
 def test_normalise_result_coerces_and_rejects():

@@ -57,6 +57,7 @@ def optimise_command(
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand_jobs
     from suspbench.report.plan import plan_cost
+    from suspbench.report.results import record_last
     from suspbench.report.summary import job_summaries, summary_text
     from suspbench.runner.executors import default_workers
     from suspbench.runner.run import run_jobs
@@ -100,6 +101,7 @@ def optimise_command(
         )
     except ConnectionError as err:
         raise UsageError("--scheduler", scheduler, f"a reachable dask scheduler ({err})") from None
+    record_last(out_dir)  # what `suspbench compare` reads by default
     if summary.interrupted:
         raise typer.Exit(130)
     if as_json or not quiet:

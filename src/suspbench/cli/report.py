@@ -79,7 +79,8 @@ def compare_cmd(
     dirs: Annotated[
         list[Path] | None,
         typer.Argument(
-            help="Results directories (default: the most recent under results/). Two or more: side by side."
+            help="Results directories (default: the folder `optimise` last wrote under --root, else "
+            "results/paper). Two or more: side by side."
         ),
     ] = None,
     table: Annotated[
@@ -107,7 +108,9 @@ def compare_cmd(
     case: Annotated[
         str, typer.Option(help="optimised | configured (the config's own values, e.g. Table 2).")
     ] = "optimised",
-    root: Annotated[Path, typer.Option(help="Where to look for the most recent results.")] = Path("results"),
+    root: Annotated[
+        Path, typer.Option(help="Where the default folder is looked for (its .last, else its paper/).")
+    ] = Path("results"),
     digits: Annotated[
         int | None, typer.Option(min=0, max=12, help="Decimals of percentages in text formats (default 2).")
     ] = None,
@@ -117,7 +120,12 @@ def compare_cmd(
     from suspbench.report.tables import emit
 
     check_format(fmt)
-    paths = list(dirs or []) or [results.latest_results(root)]
+    if dirs:
+        paths = list(dirs)
+    else:
+        chosen, why = results.default_results(root)
+        typer.echo(f"reading {chosen}: {why}", err=True)
+        paths = [chosen]
     loaded = [results.load_results(p) for p in paths]
     kind = table or ("p2p" if excitation == "pulse" else "rms")
     tables = compare.compare_tables(

@@ -17,7 +17,9 @@ lay out:
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import json
 import math
 import re
 from collections.abc import Sequence
@@ -132,16 +134,47 @@ def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
     return Results(parts[0].path, cat("jobs"), cat("metrics"), cat("parameters"), cat("history"))
 
 
-def latest_results(root: str | Path = "results") -> Path:
-    """The most recently written results directory under ``root`` (by the mtime of its jobs.parquet)."""
+#: The file in a results root that names the folder ``suspbench optimise`` last wrote there.
+LAST_POINTER = ".last"
+#: The folder under the results root that is read when ``optimise`` has recorded none.
+PAPER_FOLDER = "paper"
+
+
+def record_last(out_dir: str | Path) -> Path | None:
+    """Record ``out_dir`` as the last folder written by ``optimise``: its name in ``<parent>/.last``.
+
+    Returns the pointer file, or None if it could not be written (never raises: a results folder that
+    was written is not undone by a pointer that was not).
+    """
+    from suspbench.runner.store import atomic_write_bytes
+
+    out_dir = Path(out_dir)
+    pointer = out_dir.parent / LAST_POINTER
+    try:
+        atomic_write_bytes(pointer, (out_dir.name + "\n").encode())
+    except OSError:
+        return None
+    return pointer
+
+
+def default_results(root: str | Path = "results") -> tuple[Path, str]:
+    """The results folder read when none is named, and why: the folder ``optimise`` last wrote under
+    ``root`` (named in ``root/.last``), else the paper's results ``root/paper``."""
     root = Path(root)
-    cands = [p for p in root.glob("*/jobs.parquet")] if root.is_dir() else []
-    if not cands:
-        raise ResultsError(
-            str(root), "no results", "a results/<name>/jobs.parquet; run `suspbench optimise` first"
-        )
-    best = max(cands, key=lambda p: (p.stat().st_mtime_ns, str(p)))
-    return best.parent
+    pointer = root / LAST_POINTER
+    with contextlib.suppress(OSError, UnicodeDecodeError):
+        name = pointer.read_text(encoding="utf-8").strip()
+        if name and "/" not in name and name not in (".", "..") and (root / name / "jobs.parquet").is_file():
+            return root / name, f"the folder last written by `suspbench optimise` (recorded in {pointer})"
+    paper_dir = root / PAPER_FOLDER
+    if (paper_dir / "jobs.parquet").is_file():
+        return paper_dir, "the paper's results (no other folder recorded by `suspbench optimise`)"
+    raise ResultsError(
+        str(root),
+        "no results",
+        f"a folder recorded in {pointer} by `suspbench optimise`, or {paper_dir}/jobs.parquet; "
+        "run `suspbench optimise` first or name a results folder",
+    )
 
 
 # ----------------------------------------------------------------------------------------------- grouping
@@ -204,6 +237,55 @@ def swept_text(path: str, value: object) -> str:
     return f"{path}={shown}" + (f" {unit}" if unit and unit != "1" else "")
 
 
+def _flat_config(text: object) -> dict[str, str]:
+    """A job's resolved config (``config_json``) as dotted path -> JSON text of the leaf value."""
+    try:
+        cfg = json.loads(text) if isinstance(text, str) else None
+    except ValueError:
+        cfg = None
+    out: dict[str, str] = {}
+
+    def walk(node: object, prefix: str) -> None:
+        if isinstance(node, dict) and node:
+            for k, v in node.items():
+                walk(v, f"{prefix}.{k}" if prefix else str(k))
+        elif prefix:
+            out[prefix] = json.dumps(node, sort_keys=True)
+
+    walk(cfg, "")
+    return out
+
+
+def _add_config_variants(done: pd.DataFrame) -> pd.DataFrame:
+    """``done`` plus a ``sweep.<path>`` column for each config field, other than seeds and the name, that
+    differs between done jobs of the same network without being swept: jobs run into one directory with
+    other ``--set`` values stay apart in the tables instead of passing for seeds of one network. Only when
+    no swept column tells such jobs apart already (a sweep labels its own jobs)."""
+    if "config_json" not in done or done.empty or _variant_columns(done):
+        return done
+    flat = [_flat_config(t) for t in done["config_json"]]
+    nets = done["network"].astype(str).tolist()
+    swept = {swept_path(c) for c in done.columns if swept_path(c)}
+    seen: dict[tuple[str, str], set[str | None]] = {}
+    for net, f in zip(nets, flat, strict=True):
+        for path, value in f.items():
+            seen.setdefault((net, path), set()).add(value)
+    count = pd.Series(nets).value_counts().to_dict()
+    for net, f in zip(nets, flat, strict=True):  # a field missing from some jobs differs too
+        for path in {p for (n, p) in seen if n == net} - set(f):
+            seen[(net, path)].add(None)
+    paths = dict.fromkeys(sorted(p for (n, p), vals in seen.items() if count[n] > 1 and len(vals) > 1))
+    done = done.copy()
+    for path in paths:
+        if path in swept or path == "name" or path.split(".")[-1].endswith("seed"):
+            continue
+        if any(path.startswith(f"{s}.") for s in swept):
+            continue
+        values = [json.loads(f[path]) if path in f else None for f in flat]
+        done[f"sweep.{path}"] = [v if isinstance(v, str | int | float) else json.dumps(v) for v in values]
+    return done
+
+
 def _variant_columns(done: pd.DataFrame) -> list[str]:
     """Swept columns, other than seeds, that vary between done jobs of the same network.
 
@@ -237,6 +319,7 @@ def job_groups(res: Results, networks: list[str] | None = None) -> pd.DataFrame:
                 f"networks in {res.path}: {', '.join(sorted(set(done['network'])))}",
             )
         done = done[done["network"].isin(networks)]
+    done = _add_config_variants(done)
     variants = _variant_columns(done)
 
     def label(row: pd.Series) -> str:

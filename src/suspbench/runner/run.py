@@ -2,7 +2,9 @@
 
 Each finished job is written as its own part as soon as it arrives, so a run stopped at any moment (Ctrl-C,
 SIGTERM, SIGKILL) loses at most the jobs in flight; re-running the same jobs skips those already done.
-The Parquet tables are (re)assembled from the parts at the end of every run, including an interrupted one.
+The Parquet tables are (re)assembled from the parts at the end of every run, including an interrupted one;
+they hold every job ever finished in the directory (results accumulate: a run of another config, or with
+other ``--set`` values, adds its jobs under their own ids and drops none).
 """
 
 from __future__ import annotations
@@ -27,7 +29,6 @@ from suspbench.runner.store import (
     atomic_write_bytes,
     atomic_write_json,
     check_job_id,
-    iter_part_paths,
     load_parts,
     make_part,
     parts_dir,
@@ -206,7 +207,16 @@ def run_jobs(
     tables = assemble(out_dir, jobs)
     _write_run_json(out_dir, summary, ex, fn, started)
 
-    have = tables["jobs"].column("status").to_pylist().count("done")  # what is on disk, not a tally
+    ids = {j["job_id"] for j in jobs}
+    have = sum(  # what is on disk, not a tally
+        1
+        for jid, status in zip(
+            tables["jobs"].column("job_id").to_pylist(),
+            tables["jobs"].column("status").to_pylist(),
+            strict=True,
+        )
+        if jid in ids and status == "done"
+    )
     if summary.interrupted:
         left = len(jobs) - have
         _say(
@@ -214,15 +224,17 @@ def run_jobs(
             f"job{'s' if left != 1 else ''} then run from the start (a job stopped mid-way is not resumed)"
         )
     elif not quiet:
-        ids = {j["job_id"] for j in jobs}
-        others = sum(1 for p in iter_part_paths(out_dir) if p.stem not in ids)
+        others = tables["jobs"].num_rows - sum(
+            1 for jid in tables["jobs"].column("job_id").to_pylist() if jid in ids
+        )
         _say(
             f"{len(jobs)} jobs: {summary.done} run, {summary.skipped} already done, "
             f"{len(summary.failed)} failed -> {out_dir}"
         )
         if others:
             _say(
-                f"note: {others} parts in {parts_dir(out_dir)} belong to other jobs and are not in the tables"
+                f"note: the tables also keep {others} job{'s' if others != 1 else ''} of earlier runs in "
+                f"{out_dir} (other configs or --set values), each under its own id"
             )
     return summary
 

@@ -611,20 +611,20 @@ def build_tables(
 ) -> dict[str, pa.Table]:
     """The four tables from parts (pure; nothing is written).
 
-    With ``jobs``, only parts of those jobs are used and the sweep columns (and their types) come from all
-    of the jobs' ``swept`` dicts, so a partial run has the same columns as a complete one; each row's swept
-    values are those of its job in ``jobs`` (a part computed under an earlier config whose sweep had
-    other axes keeps its id, hence its config, and gets this config's sweep values). Rows are sorted
-    by job id, then by each table's natural keys (metric names in canonical order); never by completion.
+    Every part is a row: results accumulate in a directory, so jobs of earlier runs (another config,
+    other ``--set`` values) stay in the tables under their own ids next to the jobs of this run. With
+    ``jobs`` (this run's jobs), the sweep columns (and their types) also come from all of the jobs'
+    ``swept`` dicts, so a partial run has the same columns as a complete one, and a part of one of these
+    jobs gets its job's swept values (a part computed under an earlier config whose sweep had other axes
+    keeps its id, hence its config, and gets this config's sweep values); a part of another job keeps
+    the swept values stored with it. Rows are sorted by job id, then by each table's natural keys (metric
+    names in canonical order); never by completion.
     """
     current: dict[str, Mapping[str, Any]] = {}
     if jobs is not None:
-        jobs = list(jobs)
         current = {j["job_id"]: j.get("swept") or {} for j in jobs}
-        parts = {k: v for k, v in parts.items() if k in current}
-        sweep = sweep_columns(j.get("swept") or {} for j in jobs)
-    else:
-        sweep = sweep_columns(p.get("swept") or {} for _, p in sorted(parts.items()))
+    others = [p.get("swept") or {} for k, p in sorted(parts.items()) if k not in current]
+    sweep = sweep_columns([*current.values(), *others])
     ordered = [parts[k] for k in sorted(parts)]
     unknown: dict[str, set[str]] = {t: set() for t in TABLES}
 
@@ -669,15 +669,84 @@ def assemble(
 ) -> dict[str, pa.Table]:
     """Build ``jobs/metrics/parameters/history.parquet`` in ``out_dir`` from its parts (atomically).
 
-    See :func:`build_tables` for ``jobs``. Tables are written even when empty (with their full schema).
+    Every part in ``out_dir/parts`` becomes rows (results accumulate), and so does every job of the
+    tables already there that has no part (tables copied or checked out without their parts keep their
+    jobs). Jobs of different physics versions give a :class:`MixedPhysicsWarning`, since their results do
+    not compare. See :func:`build_tables` for ``jobs``.
+    Tables are written even when empty (with their full schema).
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    tables = build_tables(load_parts(out_dir), jobs)
+    parts = load_parts(out_dir)
+    parts = {**table_parts(out_dir, exclude=parts), **parts}
+    warn_mixed_physics(parts)
+    tables = build_tables(parts, jobs)
     for name, table in tables.items():
         with atomic_open(out_dir / f"{name}.parquet") as fh:
             pq.write_table(table, fh)
     return tables
+
+
+class MixedPhysicsWarning(UserWarning):
+    """A results directory holds jobs computed by different physics versions."""
+
+
+def table_parts(out_dir: str | os.PathLike[str], exclude: Iterable[str] = ()) -> dict[str, dict[str, Any]]:
+    """The jobs of the assembled tables in ``out_dir`` as parts, by job id (those in ``exclude`` left out).
+
+    Empty if the tables are missing or cannot be read. The inverse of :func:`build_tables` up to the
+    columns the tables hold: part keys the schema does not know (e.g. tracebacks) are not in tables.
+    """
+    out_dir = Path(out_dir)
+    try:
+        tables = {t: pq.read_table(out_dir / f"{t}.parquet").to_pylist() for t in TABLES}
+    except (OSError, ValueError, pa.ArrowException):
+        return {}
+    skip = set(exclude)
+    out: dict[str, dict[str, Any]] = {}
+    for row in tables["jobs"]:
+        jid = row.get("job_id")
+        if not isinstance(jid, str) or jid in skip or row.get("status") not in ("done", "failed"):
+            continue
+        config = row.get("config_json")
+        try:
+            config = json.loads(config) if config is not None else None
+        except ValueError:
+            config = None
+        out[jid] = {
+            "format": PART_FORMAT,
+            "job_id": jid,
+            "swept": {
+                k[len("sweep.") :]: v for k, v in row.items() if k.startswith("sweep.") and v is not None
+            },
+            "config": config,
+            "provenance": {k: row.get(k) for k in PROVENANCE_KEYS},
+            "job": {c.name: row.get(c.name) for c in _JOB_RESULT_COLUMNS},
+            **{t: [] for t in _ROW_TABLES},
+        }
+    for table in _ROW_TABLES:
+        for r in tables[table]:
+            if r.get("job_id") in out:
+                out[r["job_id"]][table].append({k: v for k, v in r.items() if k != "job_id"})
+    return out
+
+
+def warn_mixed_physics(parts: Mapping[str, Mapping[str, Any]]) -> None:
+    """A :class:`MixedPhysicsWarning` if the parts were computed by more than one physics version (their
+    results do not compare; the jobs stay, each under its own id)."""
+    by: dict[str, int] = {}
+    for part in parts.values():
+        v = (part.get("provenance") or {}).get("physics_version")
+        if v is not None:
+            by[str(v)] = by.get(str(v), 0) + 1
+    if len(by) > 1:
+        shown = ", ".join(f"{n} of version {v}" for v, n in sorted(by.items()))
+        warnings.warn(
+            f"the tables hold jobs of {len(by)} physics versions ({shown}); their results do not compare: "
+            "use another --out (or remove the folder) to start afresh",
+            MixedPhysicsWarning,
+            stacklevel=3,
+        )
 
 
 def read_tables(out_dir: str | os.PathLike[str]) -> dict[str, pa.Table]:
