@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from suspbench.physics import library
+from suspbench.physics import netlist as nl
 from suspbench.physics.netlist import (
     NetlistError,
     Rational,
@@ -260,8 +261,7 @@ def test_precomputed_monomial_sums_equal_the_tree_sum_on_every_small_network():
         vals[last][[1, 2]] = 0.0
         fast, slow = nl.admittance_polys(net, vals), _general_tree_sum(net, vals)
         assert "_monomial_sums" in net.__dict__  # the fast path was taken
-        assert fast[0].shape == slow[0].shape and fast[1].shape == slow[1].shape, net.text
-        assert _rel(fast[0], slow[0]) < 1e-14 and _rel(fast[1], slow[1]) < 1e-14, net.text
+        _same_admittance(fast, slow, net.text)
     for text in LAYOUTS.values():
         net = nl.parse_netlist(text, port=LAYOUT_PORT, domain="mechanical")
         vals = {e.name: rng.uniform(0.1, 10, 4) for e in net.elements if e.kind != "m"}
@@ -273,8 +273,21 @@ def test_precomputed_monomial_sums_equal_the_tree_sum_on_every_small_network():
         }
         fast, slow = nl.admittance_polys(net, vals, extra), _general_tree_sum(net, vals, extra)
         assert "_monomial_sums" in net.__dict__
-        assert fast[0].shape == slow[0].shape and fast[1].shape == slow[1].shape, text
-        assert _rel(fast[0], slow[0]) < 1e-14 and _rel(fast[1], slow[1]) < 1e-14, text
+        _same_admittance(fast, slow, text)
+
+
+def _same_admittance(fast, slow, text):
+    """Members 3 and up (no element at 0): the same cleared polynomials to rounding. Members 0-2 (shorts
+    and opens, solved on the reduced network): the same Y(s) at test frequencies (or both infinite /
+    both 0), from polynomials of no higher degree."""
+    assert _rel(fast[0][3:], slow[0][3:]) < 1e-14 and _rel(fast[1][3:], slow[1][3:]) < 1e-14, text
+    s = 1j * np.geomspace(0.1, 100, 7)
+    with np.errstate(all="ignore"):
+        yf = nl.polyval(fast[0][:3], s) / nl.polyval(fast[1][:3], s)
+        ys = nl.polyval(slow[0][:3], s) / nl.polyval(slow[1][:3], s)
+    finite = np.isfinite(ys)
+    assert np.array_equal(finite, np.isfinite(yf)), text
+    np.testing.assert_allclose(yf[finite], ys[finite], rtol=1e-12, atol=1e-300, err_msg=text)
 
 
 # --------------------------------------------------------------------------- ';' separates elements

@@ -543,9 +543,90 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
     return _variances_flagged(car, road, params, polys, method)[0]
 
 
+def _part_specs(car, method: str):
+    """The parts to solve: [(name, kernel arguments, output names, mix weight or mix matrix)]."""
+    v = car.vehicle
+    if method == "split":
+        half = 0.5 * v.track
+        return [
+            (
+                np.array([v.ms / 2, v.Iy / 2, v.mu_f, v.mu_r]),
+                np.array([[-1.0, v.l1, 1.0, 0.0], [-1.0, -v.l2, 0.0, 1.0]]),
+                np.array([2, 3]),
+                np.array([0, 0]),
+                np.array([False, True]),
+                np.array([0, 1]),
+                ("lf", "lr"),
+                ("body_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
+                "sym",
+            ),
+            (
+                np.array([v.Ix / 2, v.mu_f, v.mu_r]),
+                np.array([[half, 1.0, 0.0], [half, 0.0, 1.0]]),
+                np.array([1, 2]),
+                np.array([0, 0]),
+                np.array([False, True]),
+                np.array([0]),
+                ("lf", "lr"),
+                ("roll_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
+                "anti",
+            ),
+        ]
+    levers = np.zeros((4, 7))
+    for i, c in enumerate(CORNERS):
+        side, axle = v.lever(c)
+        levers[i, :3] = (-1.0, -side, -axle)
+        levers[i, 3 + i] = 1.0
+    outs = ["body_acc", "roll_acc", "pitch_acc"]
+    for c in CORNERS:
+        outs += [f"sws_{c}", f"dtl_{c}"]
+    return [
+        (
+            np.array([v.ms, v.Ix, v.Iy] + [v.unsprung(c) for c in CORNERS]),
+            levers,
+            np.array([3, 4, 5, 6]),
+            np.array([0, 1, 0, 1]),
+            np.array([False, False, True, True]),
+            np.array([0, 1, 2]),
+            tuple(CORNERS),
+            tuple(outs),
+            "full",
+        )
+    ]
+
+
+def _stack_polys(polys, corners):
+    """(S, B, L) num and den arrays of the distinct struts at ``corners`` and each corner's index."""
+    ids: list[int] = []
+    pairs = []
+    for c in corners:
+        num, den = polys[c]
+        if id(num) not in ids:
+            ids.append(id(num))
+            pairs.append(
+                (np.atleast_2d(np.asarray(num, dtype=float)), np.atleast_2d(np.asarray(den, dtype=float)))
+            )
+    strut_of = np.array([ids.index(id(polys[c][0])) for c in corners])
+    bsz = max(max(n.shape[0], d.shape[0]) for n, d in pairs)
+    width = max(max(n.shape[1], d.shape[1]) for n, d in pairs)
+    nums = np.zeros((len(pairs), bsz, width))
+    dens = np.zeros((len(pairs), bsz, width))
+    for j, (n, d) in enumerate(pairs):
+        nums[j, :, width - n.shape[1] :] = n
+        dens[j, :, width - d.shape[1] :] = d
+    return nums, dens, strut_of
+
+
+#: Status of a member after :func:`_variances_flagged`: solved by the modal sum, re-solved by the
+#: Schur / Lyapunov route, re-solved on the dense frequency grid.
+MODAL, LYAPUNOV, DENSE_GRID = 0, 1, 2
+
+
 def _variances_flagged(car, road, params=None, polys=None, method: str = "auto", reals=None):
-    """:func:`variances`, plus (B,) bool: the members whose modal sum fell back to the Lyapunov solve.
-    ``reals``: the struts' realisations if already made (:func:`strut_realisations`)."""
+    """:func:`variances`, plus (B,) int: the route each member was solved by (:data:`MODAL`,
+    :data:`LYAPUNOV`, :data:`DENSE_GRID`). ``reals`` is accepted for compatibility and unused."""
+    from suspbench.physics import kernel, spectral
+
     if not supports(road):
         raise ValueError(
             f"the exact evaluator needs a rational road ({', '.join(RATIONAL_MODELS)}), got {road.model!r}"
@@ -554,35 +635,116 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
     rho = float(road.coherence)
     tau = float(road.delay)
     method = _method(car, method)
+    polys = polys if polys is not None else spectral.strut_polys(car, params)
     out: dict[str, np.ndarray] = {}
-    fell_back = None
+    status = None
+    specs = _part_specs(car, method)
+    for masses, levers, corners, channel, rear, acc, struts, names, kind in specs:
+        nums, dens, strut_of = _stack_polys(polys, struts)
+        if kind == "full":
+            s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
+            mix = np.array([[s, d], [s, -d]])
+        else:
+            w = 0.5 * (1.0 + rho) if kind == "sym" else 0.5 * (1.0 - rho)
+            mix = np.array([[np.sqrt(w)]])
+        var, st = kernel.part_variances(
+            nums,
+            dens,
+            strut_of,
+            masses,
+            levers,
+            corners,
+            float(car.vehicle.kt),
+            channel,
+            rear,
+            acc,
+            int(channel.max()) + 1,
+            mix,
+            float(alpha),
+            float(beta),
+            tau,
+            ZERO_TOL,
+            AMPLIFICATION_LIMIT,
+            FAST_POLE_LIMIT,
+            MARGINAL,
+            REALISATION_TOL,
+            CHECK_FREQUENCIES_HZ,
+        )
+        if mix[0, 0] == 0.0 and mix.shape == (1, 1):  # a part with no input: no variance
+            var = np.where(np.isnan(var), np.nan, 0.0)
+            st = np.where(st == kernel.UNREALISABLE, st, kernel.OK)
+        status = st if status is None else np.maximum(status, st)
+        for j, name in enumerate(names):
+            out[name] = out.get(name, 0.0) + var[:, j]
+    bsz = len(status)
     if method == "split":
-        sym, anti = symmetric_parts(car, params, polys, reals)
-        bsz = sym.A.shape[0]
-        for part, w in ((sym, 0.5 * (1.0 + rho)), (anti, 0.5 * (1.0 - rho))):
-            if w == 0.0:
-                var = np.zeros((bsz, len(part.outputs)))
-                var[part.bad] = np.nan
-            else:
-                var, fb = part_variance(part, alpha, beta, np.array([[np.sqrt(w)]]), tau)
-                fell_back = fb if fell_back is None else fell_back | fb
-            for j, name in enumerate(part.outputs):
-                out[name] = out.get(name, 0.0) + var[:, j]
-        for name in ("roll_acc", "body_acc", "pitch_acc"):
-            out.setdefault(name, np.zeros(bsz))
+        out.setdefault("roll_acc", np.zeros(bsz))
+    route = np.full(bsz, MODAL)
+    for i in np.flatnonzero((status == kernel.ILL_CONDITIONED) | (status == kernel.NEGATIVE)):
+        alone = _lyapunov_member(car, road, params, polys, int(i), method)
+        route[i] = LYAPUNOV
+        for name in out:
+            out[name][i] = alone[name]
+    to_grid = np.flatnonzero(status == kernel.FAST_MODE)
+    if len(to_grid):
+        lo, hi, n = DENSE_GRID_HZ
+        sub = _subset(params, to_grid)
+        dense = spectral.rms(car, road, sub, grid=spectral.log_grid(lo, hi, int(n)))
+        route[to_grid] = DENSE_GRID
+        for name in out:
+            if name in dense:
+                out[name][to_grid] = dense[name] ** 2
+    if method == "split":
         for side in ("f", "r"):
             for kind in ("sws", "dtl"):
                 out[f"{kind}_r{side}"] = out[f"{kind}_l{side}"]
+    return {name: out[name] for name in METRICS}, route
+
+
+def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str, float]:
+    """Variances of member ``i`` alone by the Schur / Bartels-Stewart Lyapunov solve; NaN where it too
+    gives a negative variance (a failed solve is never clipped)."""
+    alpha, beta = road.ou_parameters()
+    rho = float(road.coherence)
+    tau = float(road.delay)
+    sub = {
+        c: (
+            np.atleast_2d(n)[min(i, np.atleast_2d(n).shape[0] - 1)][None],
+            np.atleast_2d(d)[min(i, np.atleast_2d(d).shape[0] - 1)][None],
+        )
+        for c, (n, d) in polys.items()
+    }
+    # keep the identity of shared struts (one realisation per distinct strut)
+    seen: dict[int, tuple] = {}
+    for c, (n, _) in polys.items():
+        seen.setdefault(id(n), sub[c])
+        sub[c] = seen[id(n)]
+    reals = {}
+    done: dict[int, StrutRealisation] = {}
+    for c, (n, d) in sub.items():
+        if id(n) not in done:
+            done[id(n)] = realise_strut(n, d)
+        reals[c] = done[id(n)]
+    out: dict[str, float] = {}
+    if method == "split":
+        parts = symmetric_parts(car, None, None, reals)
+        for part, w in zip(parts, (0.5 * (1.0 + rho), 0.5 * (1.0 - rho)), strict=True):
+            var = (
+                np.zeros(len(part.outputs))
+                if w == 0.0
+                else lyapunov_variance(part, 0, alpha, beta, np.array([[np.sqrt(w)]]), tau)
+            )
+            for j, name in enumerate(part.outputs):
+                out[name] = out.get(name, 0.0) + float(var[j])
+        out.setdefault("roll_acc", 0.0)
     else:
-        part = full_model(car, params, polys, reals)
-        # left/right channels with correlation rho: u = mix @ (independent unit tracks)
+        part = full_model(car, None, None, reals)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
-        mix = np.array([[s, d], [s, -d]])
-        var, fell_back = part_variance(part, alpha, beta, mix, tau)
-        out = {name: var[:, j] for j, name in enumerate(part.outputs)}
-    bsz = len(out[METRICS[0]])
-    fell_back = np.zeros(bsz, dtype=bool) if fell_back is None else fell_back
-    return {name: out[name] for name in METRICS}, fell_back
+        var = lyapunov_variance(part, 0, alpha, beta, np.array([[s, d], [s, -d]]), tau)
+        out = {name: float(var[j]) for j, name in enumerate(part.outputs)}
+    if any(v < 0.0 for v in out.values()):
+        return {name: np.nan for name in out}
+    return out
 
 
 def rms(car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto"):
@@ -634,7 +796,8 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
     True
     """
     var = variances(car, road, params, polys, method)
-    return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
+    with np.errstate(invalid="ignore"):
+        return {name: np.where(v < 0.0, np.nan, np.sqrt(np.abs(v))) for name, v in var.items()}
 
 
 # ------------------------------------------------------------------------- the checked evaluator
@@ -659,6 +822,9 @@ DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 #: exact value the grid moves by more than 1e-6 is one of them (poles at 5.2e13 rad/s or more); no other
 #: optimum has a pole above 3.5e8 rad/s (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_checked.py).
 FAST_POLE_LIMIT = 1e10
+#: A mode with Re(lambda) >= -MARGINAL |lambda|_max is marginal (indistinguishable from an undamped or
+#: growing mode at double precision): the RMS is infinite.
+MARGINAL = 1e-13
 
 
 def realisation_error(

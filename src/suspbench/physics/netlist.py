@@ -450,6 +450,9 @@ def admittance_polys(
     """
     extra = dict(extra or {})
     vals = _values_for(net, values, skip=set(extra))
+    zeros = _zero_elements(net, vals, extra)
+    if zeros is not None:
+        return _reduced_polys(net, vals, extra, zeros)
     polys = None
     if len(extra) <= 1 and all(e.kind in _MONOMIAL or e.name in extra for e in net.elements):
         num, den = _monomial_polys(net, vals, extra)
@@ -460,6 +463,130 @@ def admittance_polys(
     if np.any(bad):
         polys = polys if polys is not None else _element_pairs(net, vals, extra)
         num, den = _repair_degenerate(net, polys, num, den, np.flatnonzero(bad))
+    return num, den
+
+
+#: Element kinds that are a short at value 0 (y = 1/R, 1/(s L)) and an open at value 0 (y = s C, c, b s,
+#: k / s).
+_SHORT_AT_ZERO = frozenset("RL")
+_OPEN_AT_ZERO = frozenset("Ccbk")
+
+
+def _zero_elements(net: Netlist, vals: Mapping[str, np.ndarray], extra: Mapping[str, PolyPair]):
+    """(B, E) int codes (0 none, 1 short, 2 open) of the elements that are exactly a short or an open in
+    each member (an element at 0; an ``extra`` admittance with an identically zero den or num), or None
+    when no member has one."""
+    cols = []
+    bsz = 1
+    for e in net.elements:
+        if e.name in extra:
+            n, d = (np.atleast_2d(x) for x in extra[e.name])
+            short = ~np.any(d != 0, axis=1)
+            code = np.where(short, 1, np.where(~np.any(n != 0, axis=1), 2, 0))
+        else:
+            v = vals[e.name]
+            at0 = v == 0.0
+            code = np.where(at0, 1 if e.kind in _SHORT_AT_ZERO else 2 if e.kind in _OPEN_AT_ZERO else 0, 0)
+        cols.append(code)
+        bsz = max(bsz, code.shape[0])
+    if not any(np.any(c) for c in cols):
+        return None
+    return np.stack([np.broadcast_to(c, (bsz,)) for c in cols], axis=1)
+
+
+def _port_paths(net: Netlist, keep: list[int], parent: dict[str, str]) -> set[int]:
+    """The elements among ``keep`` (indices, nodes merged by ``parent``) that lie on a simple path
+    between the port's two nodes: the only ones that carry the port's current."""
+    find = lambda x: _find(parent, x)  # noqa: E731
+    a, b = find(net.port[0]), find(net.port[1])
+    adj: dict[str, list[tuple[int, str]]] = {}
+    for k in keep:
+        u, v = find(net.elements[k].n1), find(net.elements[k].n2)
+        if u != v:
+            adj.setdefault(u, []).append((k, v))
+            adj.setdefault(v, []).append((k, u))
+    used: set[int] = set()
+
+    def walk(node: str, seen: set[str], path: list[int]) -> None:
+        if node == b:
+            used.update(path)
+            return
+        for k, nxt in adj.get(node, ()):
+            if nxt not in seen:
+                seen.add(nxt)
+                path.append(k)
+                walk(nxt, seen, path)
+                path.pop()
+                seen.discard(nxt)
+
+    walk(a, {a}, [])
+    return used
+
+
+def _reduced_polys(net: Netlist, vals, extra, zeros: np.ndarray) -> PolyPair:
+    """:func:`admittance_polys` of a batch in which some members have exact shorts or opens: each such
+    member is solved on its reduced network (shorts merged, opens removed, and only the elements on a
+    path between the port's nodes kept). Its polynomials are then the limit with no cancelled factor
+    left over: a part of the network that the port does not see (a loop left hanging from one node by a
+    short) would otherwise stay as a common factor of num and den, an exactly cancelled mode."""
+    bsz = zeros.shape[0]
+    rows_of: dict[bytes, list[int]] = {}
+    for i in range(bsz):
+        rows_of.setdefault(zeros[i].tobytes(), []).append(i)
+    parts = []
+    for rows in rows_of.values():
+        idx = np.array(rows)
+        code = zeros[rows[0]]
+        sub_vals = {k: (v[idx] if v.shape[0] > 1 else v) for k, v in vals.items()}
+        sub_extra = {
+            k: tuple(
+                np.atleast_2d(x)[idx] if np.atleast_2d(x).shape[0] > 1 else np.atleast_2d(x) for x in pair
+            )
+            for k, pair in extra.items()
+        }
+        if not code.any():
+            num, den = admittance_polys(net, sub_vals, sub_extra)
+        else:
+            parent = {n: n for n in net.nodes}
+            keep = []
+            for k, e in enumerate(net.elements):
+                if code[k] == 1:
+                    parent[_find(parent, e.n1)] = _find(parent, e.n2)
+                elif code[k] == 0:
+                    keep.append(k)
+            a, b = _find(parent, net.port[0]), _find(parent, net.port[1])
+            if a == b:  # the port is shorted: Y infinite
+                num, den = np.ones((1, 1)), np.zeros((1, 1))
+            else:
+                on_path = sorted(_port_paths(net, keep, parent))
+                if not on_path:  # the port is open: Y = 0
+                    num, den = np.zeros((1, 1)), np.ones((1, 1))
+                else:
+                    els = tuple(
+                        Element(
+                            net.elements[k].name,
+                            net.elements[k].kind,
+                            _find(parent, net.elements[k].n1),
+                            _find(parent, net.elements[k].n2),
+                            net.elements[k].value,
+                        )
+                        for k in on_path
+                    )
+                    sub = Netlist(els, (a, b), net.domain)
+                    names = {e.name for e in els}
+                    num, den = admittance_polys(
+                        sub,
+                        {k: v for k, v in sub_vals.items() if k in names},
+                        {k: v for k, v in sub_extra.items() if k in names},
+                    )
+        parts.append((idx, np.atleast_2d(num), np.atleast_2d(den)))
+    wn = max(p[1].shape[1] for p in parts)
+    wd = max(p[2].shape[1] for p in parts)
+    num = np.zeros((bsz, wn))
+    den = np.zeros((bsz, wd))
+    for idx, n, d in parts:
+        num[idx, wn - n.shape[1] :] = n
+        den[idx, wd - d.shape[1] :] = d
     return num, den
 
 

@@ -162,7 +162,7 @@ class StrutModel:
             # Y_m = K / (Z_e + R_w + s L_w) = K ny / (dy + (R_w + s L_w) ny)
             zw = np.array([[self.winding_l, self.winding_r]])
             den = polyadd(dy, polymul(np.broadcast_to(zw, (ny.shape[0], 2)), ny))
-            m_poly = (self.motor_gain * ny, den)
+            m_poly = _exact_limits(self.motor_gain * ny, den)
             extra = {e.name: m_poly for e in self.layout.elements if e.kind == "m"}
         return admittance_polys(self.layout, mech, extra)
 
@@ -189,6 +189,26 @@ class StrutModel:
         merged = dict(self.values)
         merged.update(values)
         return replace(self, values=merged)
+
+
+def _exact_limits(num: np.ndarray, den: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The mechatronic element's admittance K / Z_port with its exact limits: a member whose port is
+    exactly shorted (den identically 0: Y_m infinite, the element is a rigid link) becomes (1, 0), one
+    whose port is exactly open (num identically 0) becomes (0, 1).
+
+    Left as they are, the cleared form keeps the network's polynomial as a common factor of the whole
+    strut's numerator and denominator (an exactly cancelled, possibly undamped mode), e.g. the L-C loop
+    left when both resistors of ``R1 a c; R2 b c; L1 a d; C1 c d`` are 0."""
+    short = ~np.any(den != 0, axis=1)
+    opened = ~np.any(num != 0, axis=1) & ~short
+    if not (short.any() or opened.any()):
+        return num, den
+    num, den = num.copy(), den.copy()
+    num[short], den[short] = 0.0, 0.0
+    num[short, -1] = 1.0
+    num[opened], den[opened] = 0.0, 0.0
+    den[opened, -1] = 1.0
+    return num, den
 
 
 @dataclass(frozen=True)

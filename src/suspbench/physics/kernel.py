@@ -1,0 +1,785 @@
+"""The compiled core of the exact evaluator: strut realisation, assembly and modal variance per set.
+
+One call of :func:`part_variances` solves one track part (or the whole car) for a batch of parameter
+sets, each set on its own, at its own state dimension: no padding, no shared work, so a set's numbers
+do not depend on the rest of its batch (the batch loop is a plain loop over independent sets).
+
+Per parameter set and part:
+
+1. each corner's strut admittance Y = num/den becomes k(s) = s Y(s) = a2 s^2 + a1 s + a0 + R(s)/D(s)
+   (common powers of s cancelled exactly, D monic, a controllable-form filter scaled by
+   omega = |D(0)|^(1/n));
+2. the part's state matrix A, inputs B_F, B_R and outputs C, D_F, D_R are assembled;
+3. the eigenvalues lambda_k of A come from LAPACK's real ``dgeev`` (eigenvalues only, called through
+   ``scipy.linalg.cython_lapack``); each mode's right and left eigenvectors from one complex LU of
+   (A - lambda_k I) (inverse iteration with an exact shift);
+4. the variance is the modal double sum with the Cauchy matrix P_kl = -1 / (mu_k + mu_l) and the rear
+   delay as e^{mu tau} (see :mod:`suspbench.physics.exact`).
+
+Each set also gets a status (:data:`OK`, :data:`UNREALISABLE`, :data:`UNSTABLE`, :data:`ILL_CONDITIONED`,
+:data:`FAST_MODE`, :data:`NEGATIVE`); the caller re-solves the last three by a robust route. The
+functions are compiled by numba with ``cache=True``: the first call in a fresh environment compiles them
+(tens of seconds) and stores the machine code next to this file (or in ``NUMBA_CACHE_DIR``), where every
+later process, worker processes included, loads it in well under a second.
+"""
+
+from __future__ import annotations
+
+import llvmlite.binding as llvm
+import numba as nb
+import numpy as np
+from numba import types
+from numba.extending import get_cython_function_address
+
+#: Status codes of a parameter set (the kernel's second output).
+OK, UNREALISABLE, UNSTABLE, ILL_CONDITIONED, FAST_MODE, NEGATIVE = 0, 1, 2, 3, 4, 5
+
+# LAPACK's dgeev by symbol name (not a ctypes pointer, which numba cannot cache): the address of
+# scipy's Cython export is registered with LLVM under a private name at import.
+_SYMBOL = "suspbench_dgeev"
+llvm.add_symbol(_SYMBOL, get_cython_function_address("scipy.linalg.cython_lapack", "dgeev"))
+_dgeev = types.ExternalFunction(_SYMBOL, types.void(*([types.voidptr] * 14)))
+
+
+@nb.njit(cache=True)
+def eigenvalues(a, wr, wi, work):
+    """Eigenvalues of the real square matrix ``a`` (overwritten) into ``wr``, ``wi``; LAPACK's info."""
+    n = a.shape[0]
+    at = np.empty((n, n))
+    for i in range(n):  # LAPACK is column-major: pass the transpose's C layout
+        for j in range(n):
+            at[j, i] = a[i, j]
+    nn = np.array([n], np.int32)
+    one = np.array([1], np.int32)
+    lw = np.array([work.size], np.int32)
+    info = np.zeros(1, np.int32)
+    dummy = np.zeros(1)
+    job = np.full(1, 78, np.int8)  # "N": eigenvalues only
+    _dgeev(
+        job.ctypes,
+        job.ctypes,
+        nn.ctypes,
+        at.ctypes,
+        nn.ctypes,
+        wr.ctypes,
+        wi.ctypes,
+        dummy.ctypes,
+        one.ctypes,
+        dummy.ctypes,
+        one.ctypes,
+        work.ctypes,
+        lw.ctypes,
+        info.ctypes,
+    )
+    return info[0]
+
+
+# ------------------------------------------------------------------------- eigenvalues (own)
+@nb.njit(cache=True)
+def balance(a):
+    """Diagonal similarity scaling (powers of 2) of ``a`` in place (Parlett-Reinsch, as EISPACK's
+    ``balanc``); returns the scale d with a_new = D^-1 a D."""
+    n = a.shape[0]
+    d = np.ones(n)
+    radix = 2.0
+    sqrdx = radix * radix
+    done = False
+    sweeps = 0
+    while not done and sweeps < 100:
+        done = True
+        sweeps += 1
+        for i in range(n):
+            r = 0.0
+            c = 0.0
+            for j in range(n):
+                if j != i:
+                    c += abs(a[j, i])
+                    r += abs(a[i, j])
+            if c != 0.0 and r != 0.0:
+                g = r / radix
+                f = 1.0
+                tot = c + r
+                while c < g:
+                    f *= radix
+                    c *= sqrdx
+                g = r * radix
+                while c > g:
+                    f /= radix
+                    c /= sqrdx
+                if (c + r) / f < 0.95 * tot:
+                    done = False
+                    g = 1.0 / f
+                    d[i] *= f
+                    for j in range(n):
+                        a[i, j] *= g
+                    for j in range(n):
+                        a[j, i] *= f
+    return d
+
+
+@nb.njit(cache=True)
+def hessenberg_eigenvalues(a0, wr, wi):
+    """Eigenvalues of the real matrix ``a0`` (not modified) into ``wr``, ``wi``: reduction to upper
+    Hessenberg form by stabilised elementary similarity transforms, then the Francis double-shift QR
+    iteration (EISPACK's ``elmhes`` and ``hqr``). Complex pairs come in adjacent positions. Returns
+    0, or 1 if an eigenvalue did not converge in 60 iterations."""
+    n = a0.shape[0]
+    a = np.zeros((n + 1, n + 1))  # 1-based, as the classical formulation
+    for i in range(n):
+        for j in range(n):
+            a[i + 1, j + 1] = a0[i, j]
+    for m in range(2, n):  # elmhes
+        x = 0.0
+        i = m
+        for j in range(m, n + 1):
+            if abs(a[j, m - 1]) > abs(x):
+                x = a[j, m - 1]
+                i = j
+        if i != m:
+            for j in range(m - 1, n + 1):
+                a[i, j], a[m, j] = a[m, j], a[i, j]
+            for j in range(1, n + 1):
+                a[j, i], a[j, m] = a[j, m], a[j, i]
+        if x != 0.0:
+            for i in range(m + 1, n + 1):
+                y = a[i, m - 1]
+                if y != 0.0:
+                    y /= x
+                    a[i, m - 1] = y
+                    for j in range(m, n + 1):
+                        a[i, j] -= y * a[m, j]
+                    for j in range(1, n + 1):
+                        a[j, m] += y * a[j, i]
+    for i in range(3, n + 1):
+        for j in range(1, i - 1):
+            a[i, j] = 0.0
+    anorm = 0.0
+    for i in range(1, n + 1):
+        for j in range(max(i - 1, 1), n + 1):
+            anorm += abs(a[i, j])
+    nn = n
+    t = 0.0
+    x = y = z = w = p = q = r = 0.0
+    while nn >= 1:
+        its = 0
+        while True:
+            l = 1
+            for ll in range(nn, 1, -1):
+                s = abs(a[ll - 1, ll - 1]) + abs(a[ll, ll])
+                if s == 0.0:
+                    s = anorm
+                if abs(a[ll, ll - 1]) + s == s:
+                    a[ll, ll - 1] = 0.0
+                    l = ll
+                    break
+            x = a[nn, nn]
+            if l == nn:
+                wr[nn - 1] = x + t
+                wi[nn - 1] = 0.0
+                nn -= 1
+            else:
+                y = a[nn - 1, nn - 1]
+                w = a[nn, nn - 1] * a[nn - 1, nn]
+                if l == nn - 1:
+                    p = 0.5 * (y - x)
+                    q = p * p + w
+                    z = np.sqrt(abs(q))
+                    x += t
+                    if q >= 0.0:
+                        z = p + (z if p >= 0.0 else -z)
+                        wr[nn - 2] = wr[nn - 1] = x + z
+                        if z != 0.0:
+                            wr[nn - 1] = x - w / z
+                        wi[nn - 2] = wi[nn - 1] = 0.0
+                    else:
+                        wr[nn - 2] = wr[nn - 1] = x + p
+                        wi[nn - 2] = -z
+                        wi[nn - 1] = z
+                    nn -= 2
+                else:
+                    if its == 60:
+                        return 1
+                    if its == 10 or its == 20 or its == 40:
+                        t += x
+                        for i in range(1, nn + 1):
+                            a[i, i] -= x
+                        s = abs(a[nn, nn - 1]) + abs(a[nn - 1, nn - 2])
+                        y = x = 0.75 * s
+                        w = -0.4375 * s * s
+                    its += 1
+                    m = nn - 2
+                    while m >= l:
+                        z = a[m, m]
+                        r = x - z
+                        s = y - z
+                        p = (r * s - w) / a[m + 1, m] + a[m, m + 1]
+                        q = a[m + 1, m + 1] - z - r - s
+                        r = a[m + 2, m + 1]
+                        s = abs(p) + abs(q) + abs(r)
+                        p /= s
+                        q /= s
+                        r /= s
+                        if m == l:
+                            break
+                        u = abs(a[m, m - 1]) * (abs(q) + abs(r))
+                        v = abs(p) * (abs(a[m - 1, m - 1]) + abs(z) + abs(a[m + 1, m + 1]))
+                        if u + v == v:
+                            break
+                        m -= 1
+                    for i in range(m + 2, nn + 1):
+                        a[i, i - 2] = 0.0
+                        if i != m + 2:
+                            a[i, i - 3] = 0.0
+                    for k in range(m, nn):
+                        if k != m:
+                            p = a[k, k - 1]
+                            q = a[k + 1, k - 1]
+                            r = 0.0
+                            if k != nn - 1:
+                                r = a[k + 2, k - 1]
+                            x = abs(p) + abs(q) + abs(r)
+                            if x != 0.0:
+                                p /= x
+                                q /= x
+                                r /= x
+                        s = np.sqrt(p * p + q * q + r * r)
+                        if p < 0.0:
+                            s = -s
+                        if s != 0.0:
+                            if k == m:
+                                if l != m:
+                                    a[k, k - 1] = -a[k, k - 1]
+                            else:
+                                a[k, k - 1] = -s * x
+                            p += s
+                            x = p / s
+                            y = q / s
+                            z = r / s
+                            q /= p
+                            r /= p
+                            for j in range(k, nn + 1):
+                                p = a[k, j] + q * a[k + 1, j]
+                                if k != nn - 1:
+                                    p += r * a[k + 2, j]
+                                    a[k + 2, j] -= p * z
+                                a[k + 1, j] -= p * y
+                                a[k, j] -= p * x
+                            mmin = nn if nn < k + 3 else k + 3
+                            for i in range(l, mmin + 1):
+                                p = x * a[i, k] + y * a[i, k + 1]
+                                if k != nn - 1:
+                                    p += z * a[i, k + 2]
+                                    a[i, k + 2] -= p * r
+                                a[i, k + 1] -= p * q
+                                a[i, k] -= p
+            if not (l < nn - 1):
+                break
+    return 0
+
+
+# ---------------------------------------------------------------------------------- realisation
+@nb.njit(cache=True)
+def _low_zeros(p, tol):
+    big = 0.0
+    for x in p:
+        big = max(big, abs(x))
+    for i in range(p.size):
+        if abs(p[i]) > tol * big:
+            return i
+    return p.size
+
+
+@nb.njit(cache=True)
+def _degree(p):
+    for i in range(p.size - 1, -1, -1):
+        if p[i] != 0.0:
+            return i
+    return -1
+
+
+@nb.njit(cache=True)
+def realise(num, den, zero_tol):
+    """k(s) = s num/den (coefficients highest power first) as (ok, a2, a1, a0, A, b, c).
+
+    ``ok`` False: not realisable (non-finite coefficients, an identically zero denominator, a pole of
+    k at s = 0, or Y growing faster than s)."""
+    width = max(num.size, den.size) + 1
+    kn = np.zeros(width + 3)  # ascending coefficients of s * num, with room for the quotient
+    kd = np.zeros(width + 3)
+    for i in range(num.size):
+        kn[1 + i] = num[num.size - 1 - i]
+    for i in range(den.size):
+        kd[i] = den[den.size - 1 - i]
+    empty = np.zeros((0, 0))
+    none = np.zeros(0)
+    for i in range(width):
+        if not (np.isfinite(kn[i]) and np.isfinite(kd[i])):
+            return False, 0.0, 0.0, 0.0, empty, none, none
+    zn = _low_zeros(kn[:width], zero_tol)
+    zd = _low_zeros(kd[:width], zero_tol)
+    if zd >= width or zd > zn:  # a rigid strut, or k(s) with a pole at s = 0
+        return False, 0.0, 0.0, 0.0, empty, none, none
+    t = min(zn, zd)
+    if t:
+        for i in range(width):
+            kn[i] = kn[i + t] if i + t < width else 0.0
+            kd[i] = kd[i + t] if i + t < width else 0.0
+    dd = _degree(kd[:width])
+    dn = _degree(kn[:width])
+    if dn > dd + 2:
+        return False, 0.0, 0.0, 0.0, empty, none, none
+    n = dd
+    lead = kd[n]
+    for i in range(width + 3):
+        kn[i] /= lead
+        kd[i] /= lead
+    quo = np.zeros(3)
+    for j in (2, 1, 0):
+        q = kn[n + j]
+        quo[j] = q
+        for i in range(n + 1):
+            kn[j + i] -= q * kd[i]
+    A = np.zeros((n, n))
+    b = np.zeros(n)
+    c = np.zeros(n)
+    if n:
+        omega = abs(kd[0]) ** (1.0 / n)
+        if not (np.isfinite(omega) and omega > 0.0):
+            omega = 1.0
+        for i in range(n - 1):
+            A[i, i + 1] = omega
+        for i in range(n):
+            pw = omega ** (i - n)
+            A[n - 1, i] = -kd[i] * pw * omega
+            c[i] = kn[i] * pw
+        b[n - 1] = omega
+    return True, quo[2], quo[1], quo[0], A, b, c
+
+
+@nb.njit(cache=True)
+def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
+    """Largest relative error of the realisation against s num(s)/den(s) at ``freqs_hz``."""
+    n = A.shape[0]
+    err = 0.0
+    for f in freqs_hz:
+        s = 2j * np.pi * f
+        pn = 0j
+        for x in num:
+            pn = pn * s + x
+        pd = 0j
+        for x in den:
+            pd = pd * s + x
+        direct = s * pn / pd
+        if not np.isfinite(direct.real) or not np.isfinite(direct.imag) or direct == 0:
+            continue
+        real = a2 * s * s + a1 * s + a0
+        if n:
+            m = -A.astype(np.complex128)
+            for i in range(n):
+                m[i, i] += s
+            x = _csolve(m, b.astype(np.complex128))
+            for i in range(n):
+                real += c[i] * x[i]
+        e = abs(real / direct - 1.0)
+        if not np.isfinite(e):
+            return np.inf
+        err = max(err, e)
+    return err
+
+
+# -------------------------------------------------------------------------------- small algebra
+@nb.njit(cache=True)
+def _clu(m):
+    """In-place complex LU with partial pivoting; returns the pivot rows. A zero pivot is replaced by
+    a tiny one (the matrix is singular by design in inverse iteration)."""
+    n = m.shape[0]
+    piv = np.empty(n, np.int64)
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale = max(scale, abs(m[i, j]))
+    tiny = 1e-300 if scale == 0.0 else scale * 1e-17
+    for k in range(n):
+        p = k
+        best = abs(m[k, k])
+        for i in range(k + 1, n):
+            v = abs(m[i, k])
+            if v > best:
+                best, p = v, i
+        piv[k] = p
+        if p != k:
+            for j in range(n):
+                m[k, j], m[p, j] = m[p, j], m[k, j]
+        if abs(m[k, k]) < tiny:
+            m[k, k] = tiny
+        inv = 1.0 / m[k, k]
+        for i in range(k + 1, n):
+            f = m[i, k] * inv
+            m[i, k] = f
+            if f != 0:
+                for j in range(k + 1, n):
+                    m[i, j] -= f * m[k, j]
+    return piv
+
+
+@nb.njit(cache=True)
+def _clu_solve(lu, piv, rhs):
+    n = lu.shape[0]
+    x = rhs.copy()
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            x[k], x[p] = x[p], x[k]
+    for i in range(n):
+        for j in range(i):
+            x[i] -= lu[i, j] * x[j]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            x[i] -= lu[i, j] * x[j]
+        x[i] /= lu[i, i]
+    return x
+
+
+@nb.njit(cache=True)
+def _clu_solve_h(lu, piv, rhs):
+    """Solve M^H y = rhs given the LU of M (P M = L U): U^H L^H P y = rhs."""
+    n = lu.shape[0]
+    z = rhs.copy()
+    for i in range(n):  # U^H z = rhs (lower triangular)
+        for j in range(i):
+            z[i] -= np.conj(lu[j, i]) * z[j]
+        z[i] /= np.conj(lu[i, i])
+    for i in range(n - 1, -1, -1):  # L^H w = z (unit upper triangular)
+        for j in range(i + 1, n):
+            z[i] -= np.conj(lu[j, i]) * z[j]
+    for k in range(n - 1, -1, -1):  # y = P^T w
+        p = piv[k]
+        if p != k:
+            z[k], z[p] = z[p], z[k]
+    return z
+
+
+@nb.njit(cache=True)
+def _csolve(m, rhs):
+    lu = m.copy()
+    piv = _clu(lu)
+    return _clu_solve(lu, piv, rhs)
+
+
+@nb.njit(cache=True)
+def _inverse(m):
+    """Inverse of a small real matrix by Gauss-Jordan with partial pivoting."""
+    n = m.shape[0]
+    a = m.copy()
+    inv = np.eye(n)
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+                inv[k, j], inv[p, j] = inv[p, j], inv[k, j]
+        d = a[k, k]
+        for j in range(n):
+            a[k, j] /= d
+            inv[k, j] /= d
+        for i in range(n):
+            if i != k and a[i, k] != 0.0:
+                f = a[i, k]
+                for j in range(n):
+                    a[i, j] -= f * a[k, j]
+                    inv[i, j] -= f * inv[k, j]
+    return inv
+
+
+# ---------------------------------------------------------------------------------- the part
+@nb.njit(cache=True)
+def assemble(masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, fA, fb, fc, order):
+    """A, BF, BR, C, DF, DR of one part for one parameter set.
+
+    ``masses`` (nq,), ``levers`` (nc, nq), ``corners`` (nc,) wheel coordinate of each corner,
+    ``channel`` (nc,) road channel, ``rear`` (nc,) bool, ``acc`` (na,) coordinates whose acceleration is
+    an output; per corner the strut terms ``a2, a1, a0`` (nc,) and its filter ``fA`` (nc, N, N), ``fb``,
+    ``fc`` (nc, N) of ``order`` (nc,). Outputs: accelerations, then per corner (sws, dtl)."""
+    nq = masses.size
+    nc = corners.size
+    mass = np.zeros((nq, nq))
+    damp = np.zeros((nq, nq))
+    stiff = np.zeros((nq, nq))
+    for i in range(nq):
+        mass[i, i] = masses[i]
+    for j in range(nc):
+        for u in range(nq):
+            for v in range(nq):
+                e = levers[j, u] * levers[j, v]
+                mass[u, v] += a2[j] * e
+                damp[u, v] += a1[j] * e
+                stiff[u, v] += a0[j] * e
+        stiff[corners[j], corners[j]] += kt
+    minv = _inverse(mass)
+    n = 2 * nq
+    for j in range(nc):
+        n += order[j]
+    A = np.zeros((n, n))
+    for i in range(nq):
+        A[i, nq + i] = 1.0
+    for u in range(nq):
+        for v in range(nq):
+            sk = 0.0
+            sc = 0.0
+            for w in range(nq):
+                sk += minv[u, w] * stiff[w, v]
+                sc += minv[u, w] * damp[w, v]
+            A[nq + u, v] = -sk
+            A[nq + u, nq + v] = -sc
+    ml = np.zeros((nq, nc))
+    for u in range(nq):
+        for j in range(nc):
+            for w in range(nq):
+                ml[u, j] += minv[u, w] * levers[j, w]
+    k = 2 * nq
+    for j in range(nc):
+        o = order[j]
+        for r in range(o):
+            for v in range(nq):
+                A[k + r, v] = fb[j, r] * levers[j, v]
+            for s in range(o):
+                A[k + r, k + s] = fA[j, r, s]
+        for u in range(nq):
+            for s in range(o):
+                A[nq + u, k + s] = -ml[u, j] * fc[j, s]
+        k += o
+    BF = np.zeros((n, nch))
+    BR = np.zeros((n, nch))
+    for j in range(nc):
+        for u in range(nq):
+            if rear[j]:
+                BR[nq + u, channel[j]] += kt * minv[u, corners[j]]
+            else:
+                BF[nq + u, channel[j]] += kt * minv[u, corners[j]]
+    na = acc.size
+    p = na + 2 * nc
+    C = np.zeros((p, n))
+    DF = np.zeros((p, nch))
+    DR = np.zeros((p, nch))
+    for i in range(na):
+        C[i, :] = A[nq + acc[i], :]
+        DF[i, :] = BF[nq + acc[i], :]
+        DR[i, :] = BR[nq + acc[i], :]
+    for j in range(nc):
+        C[na + 2 * j, :nq] = levers[j]
+        C[na + 2 * j + 1, corners[j]] = -kt
+        if rear[j]:
+            DR[na + 2 * j + 1, channel[j]] = kt
+        else:
+            DF[na + 2 * j + 1, channel[j]] = kt
+    return A, BF, BR, C, DF, DR
+
+
+@nb.njit(cache=True)
+def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal):
+    """Output variances (p,) and a status for one part: the modal double sum."""
+    n = A.shape[0]
+    m = BF.shape[1]
+    p = C.shape[0]
+    var = np.zeros(p)
+    # a diagonal similarity first (stiff strut poles make the raw system badly scaled): D^-1 A D, D^-1 B, C D
+    A = A.copy()
+    d = balance(A)
+    BF = BF.copy()
+    BR = BR.copy()
+    C = C.copy()
+    for i in range(n):
+        BF[i, :] /= d[i]
+        BR[i, :] /= d[i]
+        C[:, i] *= d[i]
+    wr = np.empty(n)
+    wi = np.empty(n)
+    if n and hessenberg_eigenvalues(A, wr, wi) != 0:
+        work = np.empty(max(1, 4 * n))
+        if eigenvalues(A.copy(), wr, wi, work) != 0:
+            return var, ILL_CONDITIONED
+    lam = np.empty(n, np.complex128)
+    big = 0.0
+    for k in range(n):
+        lam[k] = complex(wr[k], wi[k])
+        big = max(big, abs(lam[k]))
+    if big > fast_limit:  # checked first: next to such a mode no slow mode's damping is resolved
+        return var, FAST_MODE
+    for k in range(n):
+        if not (wr[k] < -marginal * big):
+            return var, UNSTABLE
+    # residues: r[p, c, k] = beta (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear
+    r = np.zeros((p, 2 * m, n + 1), np.complex128)
+    ac = A.astype(np.complex128)
+    ones = np.ones(n, np.complex128)
+    k = 0
+    while k < n:
+        mm = ac.copy()
+        for i in range(n):
+            mm[i, i] -= lam[k]
+        piv = _clu(mm)
+        x = _clu_solve(mm, piv, ones)  # right eigenvector (unnormalised)
+        y = _clu_solve_h(mm, piv, ones)  # left eigenvector u, u^H A = lambda u^H
+        yx = 0j
+        for i in range(n):
+            yx += np.conj(y[i]) * x[i]
+        cv = np.zeros(p, np.complex128)
+        for q in range(p):
+            for i in range(n):
+                cv[q] += C[q, i] * x[i]
+        den = yx * (lam[k] + alpha)
+        for c in range(2 * m):
+            wb = 0j
+            for i in range(n):
+                wb += np.conj(y[i]) * (BF[i, c] if c < m else BR[i, c - m])
+            wb /= den
+            for q in range(p):
+                r[q, c, k] = cv[q] * wb
+        pair = wi[k] != 0.0 and k + 1 < n and wi[k + 1] == -wi[k] and wr[k + 1] == wr[k]
+        if pair:  # the conjugate mode: conjugate residues
+            for q in range(p):
+                for c in range(2 * m):
+                    r[q, c, k + 1] = np.conj(r[q, c, k])
+            k += 2
+        else:
+            k += 1
+    mu = np.empty(n + 1, np.complex128)
+    mu[:n] = lam
+    mu[n] = -alpha
+    for q in range(p):
+        for c in range(2 * m):
+            s = 0j
+            for kk in range(n):
+                s += r[q, c, kk]
+            d = DF[q, c] if c < m else DR[q, c - m]
+            r[q, c, n] = d - s
+    for q in range(p):
+        for c in range(2 * m):
+            for kk in range(n + 1):
+                r[q, c, kk] *= beta
+    P = np.empty((n + 1, n + 1), np.complex128)
+    for a in range(n + 1):
+        for b in range(n + 1):
+            P[a, b] = -1.0 / (mu[a] + mu[b])
+    E = np.empty(n + 1, np.complex128)
+    half = np.empty(n + 1)
+    for a in range(n + 1):
+        E[a] = np.exp(mu[a] * tau)
+        half[a] = (0.5 / abs(mu[a].real)) ** 0.5
+    status = OK
+    for q in range(p):
+        total = 0.0
+        bound = 0.0
+        for c in range(m):
+            pf = r[q, c] @ P
+            pr = r[q, m + c] @ P
+            t = 0j
+            for a in range(n + 1):
+                rf = r[q, c, a]
+                rr = r[q, m + c, a]
+                t += rf * pf[a] + rr * pr[a] + 2.0 * (E[a] * rf) * pr[a]
+            total += t.real
+            w = 0.0
+            for a in range(n + 1):
+                w += (abs(r[q, c, a]) + abs(r[q, m + c, a])) * half[a]
+            bound += w * w
+        var[q] = total
+        if not np.isfinite(total) or not (bound <= amp_limit * abs(total)):
+            if total != 0.0 or bound != 0.0:
+                status = ILL_CONDITIONED
+    return var, status
+
+
+@nb.njit(cache=True)
+def part_variances(
+    nums,
+    dens,
+    strut_of,
+    masses,
+    levers,
+    corners,
+    kt,
+    channel,
+    rear,
+    acc,
+    nch,
+    mix,
+    alpha,
+    beta,
+    tau,
+    zero_tol,
+    amp_limit,
+    fast_limit,
+    marginal,
+    real_tol,
+    check_hz,
+):
+    """Variances (B, p) and status (B,) of one part for a batch.
+
+    ``nums``, ``dens`` (S, B, L) the admittance coefficients of S distinct struts (highest power
+    first, zero-padded on the left); ``strut_of`` (nc,) the strut of each corner; ``mix`` (nch, nind)
+    the road channels in terms of independent unit tracks."""
+    bsz = nums.shape[1]
+    nc = corners.size
+    na = acc.size
+    p = na + 2 * nc
+    var = np.zeros((bsz, p))
+    status = np.zeros(bsz, np.int64)
+    nstrut = nums.shape[0]
+    for i in range(bsz):
+        a2 = np.zeros(nc)
+        a1 = np.zeros(nc)
+        a0 = np.zeros(nc)
+        order = np.zeros(nc, np.int64)
+        reals = []
+        ok = True
+        worst = 0.0
+        for s in range(nstrut):
+            good, q2, q1, q0, fa, fb, fc = realise(nums[s, i], dens[s, i], zero_tol)
+            if not good:
+                ok = False
+            else:
+                worst = max(
+                    worst, realisation_error(nums[s, i], dens[s, i], q2, q1, q0, fa, fb, fc, check_hz)
+                )
+            reals.append((q2, q1, q0, fa, fb, fc))
+        if not ok:
+            status[i] = UNREALISABLE
+            var[i, :] = np.nan
+            continue
+        nmax = 0
+        for j in range(nc):
+            q2, q1, q0, fa, fb, fc = reals[strut_of[j]]
+            a2[j], a1[j], a0[j] = q2, q1, q0
+            order[j] = fa.shape[0]
+            nmax = max(nmax, fa.shape[0])
+        fA = np.zeros((nc, nmax, nmax))
+        fB = np.zeros((nc, nmax))
+        fC = np.zeros((nc, nmax))
+        for j in range(nc):
+            q2, q1, q0, fa, fb, fc = reals[strut_of[j]]
+            o = fa.shape[0]
+            fA[j, :o, :o] = fa
+            fB[j, :o] = fb
+            fC[j, :o] = fc
+        A, BF, BR, C, DF, DR = assemble(
+            masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, fA, fB, fC, order
+        )
+        v, st = modal_variance(
+            A, BF @ mix, BR @ mix, C, DF @ mix, DR @ mix, alpha, beta, tau, amp_limit, fast_limit, marginal
+        )
+        if st == OK and worst > real_tol:
+            st = FAST_MODE
+        if st == OK:
+            for q in range(p):
+                if v[q] < 0.0:
+                    st = NEGATIVE
+        status[i] = st
+        if st == UNSTABLE:
+            var[i, :] = np.inf
+        else:
+            var[i, :] = v
+    return var, status
