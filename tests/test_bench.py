@@ -64,3 +64,138 @@ def test_bench_command_shows_progress_within_a_part(monkeypatch):
     assert r.exit_code == 0, r.output
     assert r.stderr.splitlines() == ["[1/1] sweep ...", "      step one ..."]
     assert '"speedup_2_workers": 1.9' in r.stdout
+
+
+# ------------------------------------------------------------------------ the exact part (no timing)
+
+BATCH_KEYS = [str(b) for b in bench.EXACT_BATCHES]
+
+
+def test_exact_batches_are_the_documented_ones():
+    assert BATCH_KEYS == ["1", "6", "40", "640"]
+    assert bench.BASELINE_COMMIT == "8c858e1"
+
+
+def test_exact_rate_summary_gives_medians_ranges_and_speedups():
+    cur = [{"1": 10.0, "6": 60.0}, {"1": 30.0, "6": 50.0}, {"1": 20.0, "6": 70.0}]
+    base = [{"1": 10.0, "6": 20.0}, {"1": 5.0, "6": 30.0}, {"1": 20.0, "6": 10.0}]
+    s = bench.exact_rate_summary({"current": cur, "baseline": base}, "abc")
+    assert s["exact_evals_per_s"] == {"1": 20.0, "6": 60.0}
+    assert s["exact_evals_per_s_range"] == {"1": [10.0, 30.0], "6": [50.0, 70.0]}
+    assert s["baseline_exact_evals_per_s"] == {"1": 10.0, "6": 20.0}
+    assert s["exact_speedup"] == {"1": 2.0, "6": 3.0}
+    assert s["exact_speedup_range"]["6"] == pytest.approx([50 / 30, 70 / 10])
+    assert s["baseline_commit"] == "abc" and s["exact_repeats"] == 3
+    only = bench.exact_rate_summary({"current": cur})
+    assert set(only) == {"exact_evals_per_s", "exact_evals_per_s_range", "exact_repeats"}
+
+
+def test_the_timing_workload_is_configs_bridge_a():
+    """The timing program builds bridge (a), series, Table 2, on this road: configs/bridge_a.yaml's."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import load_config
+    from suspbench.physics.library import PAPER_VALUES
+    from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
+    from suspbench.physics.vehicle import PAPER_VEHICLE as V
+
+    exp = build_experiment(load_config(ROOT / "configs" / "bridge_a.yaml"))
+    u = 20.0 / 3.6
+    assert exp.road == RoadSpec(
+        "filtered",
+        ISO_CLASSES["C"],
+        u,
+        coherence=0.0,
+        delay=resolve_delay("wheelbase", V.l1, V.l2, V.track, u),
+    )
+    assert (exp.network, exp.layout, exp.vehicle) == ("bridge_a", "series", V)
+    assert dict(exp.config.suspension.values) == pytest.approx(PAPER_VALUES["bridge_a"])
+    for text in (
+        'build_car(V, "series", "bridge_a", table2)',
+        "rng.uniform(0.5, 1.5, b)",
+        "exact.rms(car, road",
+    ):
+        assert text in bench._EXACT_PROGRAM
+
+
+def test_an_unknown_baseline_commit_is_a_one_line_error_before_anything_runs(monkeypatch):
+    from typer.testing import CliRunner
+
+    from suspbench.cli import app
+
+    def no(*a, **k):
+        raise AssertionError("nothing may be measured")
+
+    monkeypatch.setattr(bench, "bench_exact_rates", no)
+    res = CliRunner().invoke(app, ["bench", "--only", "exact", "--baseline", "no-such-commit-0"])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "--baseline" in lines[0] and "no-such-commit-0" in lines[0]
+    assert "Traceback" not in res.output
+
+
+@pytest.fixture(scope="module")
+def baseline_src():
+    """The baseline worktree (made once, reused; the real cache place unless SUSPBENCH_BENCH_CACHE)."""
+    sha, path = bench.baseline_tree(bench.BASELINE_COMMIT)
+    assert sha.startswith("8c858e1") and (path / "src" / "suspbench" / "physics" / "exact.py").is_file()
+    assert bench.baseline_tree(bench.BASELINE_COMMIT) == (sha, path)  # reused
+    return path / "src"
+
+
+def test_the_baseline_path_works_on_a_tiny_repeat_count(monkeypatch, baseline_src):
+    """Both timers run (here both on the baseline tree, which needs no numba compilation), in turns;
+    each subprocess imports the tree it was given, and the JSON has every key, per batch size."""
+    monkeypatch.setattr(bench, "_current_src", lambda: baseline_src)
+    notes = []
+    out = bench.bench_exact_rates(repeats=2, min_time=0.0, note=notes.append)
+    assert notes[0] == "starting the timers (current and baseline)" and len(notes) == 3
+    for key in ("exact_evals_per_s", "baseline_exact_evals_per_s", "exact_speedup"):
+        assert list(out[key]) == BATCH_KEYS and all(v > 0 for v in out[key].values())
+    for key in ("exact_evals_per_s_range", "baseline_exact_evals_per_s_range", "exact_speedup_range"):
+        assert list(out[key]) == BATCH_KEYS and all(lo <= hi for lo, hi in out[key].values())
+    assert out["baseline_commit"].startswith("8c858e1") and len(out["baseline_commit"]) == 40
+    assert out["exact_repeats"] == 2
+
+
+def test_a_timer_refuses_a_tree_it_did_not_import(tmp_path):
+    with pytest.raises(RuntimeError, match="timer"):
+        bench._ExactTimer(tmp_path / "src", [1], 0, 0.0)
+
+
+def test_bench_only_exact_json_keys(monkeypatch, baseline_src):
+    """``bench --only exact --json --no-baseline``: the rates keyed by batch size and the compile keys
+    (the current tree swapped for the baseline's so that nothing compiles; one repeat each)."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from suspbench.cli import app
+
+    monkeypatch.setattr(bench, "_current_src", lambda: baseline_src)
+    monkeypatch.setattr(bench, "EXACT_MIN_TIME", 0.0)
+    monkeypatch.setattr(bench, "COMPILE_REPEATS", 1)
+    real = bench.bench_exact
+    monkeypatch.setitem(
+        bench.BENCHMARKS,
+        "exact",
+        lambda note, **opts: real(note=note, **{**opts, "exact_min_time": 0.0, "compile_repeats": 1}),
+    )
+    res = CliRunner().invoke(app, ["bench", "--only", "exact", "--json", "--no-baseline", "--repeats", "1"])
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout[res.stdout.index("{") :])
+    assert list(out["exact_evals_per_s"]) == BATCH_KEYS
+    assert "baseline_exact_evals_per_s" not in out and "exact_speedup" not in out
+    for kind in ("cold", "warm"):
+        assert out[f"exact_compile_{kind}_s"] > 0 and len(out[f"exact_compile_{kind}_s_range"]) == 2
+        assert set(out["exact_compile_detail"][kind]) == {"import_s", "first_call_s", "second_call_s"}
+
+
+def test_the_search_job_is_the_series_eq15_c_tuned_cell_of_configs_search():
+    job = bench.search_job()
+    cfg = job["config"]
+    assert job["swept"] == {"suspension.network": "bridge_a"}
+    assert (cfg["suspension"]["layout"], cfg["suspension"]["network"]) == ("series", "bridge_a")
+    opt = cfg["optimise"]
+    assert opt["constraints"] == "paper" and opt["profile"] == "c" and opt["polish"] is True
+    assert opt["bounds"]["c"] == pytest.approx([100.0, 10_000.0]) and opt["restarts"] == 2
+    assert "search_job" in bench.PARTS and "exact" in bench.PARTS

@@ -10,12 +10,24 @@ spectral      ``spectral_evals_per_s``: stationary RMS evaluations per second by
               evaluator, bridge (a) series, batches of 40; ``grid_evals_per_s`` the same by the
               frequency grid, ``spectral_over_grid`` their ratio, ``eig_bound_evals_per_s`` the rate of
               ``numpy.linalg.eig`` alone on the same part matrices (the modal method's ceiling)
+exact         ``exact_evals_per_s``: ``{"1": ..., "6": ..., "40": ..., "640": ...}``, exact-evaluator
+              (``exact.rms``) evaluations per second per batch size on a fixed workload (bridge (a),
+              series, the optimisation road, Table 2's values x uniform [0.5, 1.5], seed 0), the median
+              of ``exact_repeats`` (5) measurements, ``exact_evals_per_s_range`` their [min, max];
+              ``baseline_exact_evals_per_s`` (and ``_range``) the same on ``baseline_commit``'s evaluator
+              (``--baseline``, default 8c858e1, a git worktree in ~/.cache/suspbench-bench; timed in
+              turns with this tree's), ``exact_speedup`` the ratio of the medians per batch size (and
+              ``exact_speedup_range``); ``exact_compile_cold_s`` / ``exact_compile_warm_s``: a fresh
+              process's import of the evaluator plus its first call, NUMBA_CACHE_DIR empty / filled
+              (medians of 3, ``_range`` keys, ``exact_compile_detail`` the split)
 time          ``time_evals_per_s``: 10 s time-domain random-road simulations per second
 solve_ivp     ``solve_ivp_evals_per_s`` (and the ratios ``time_over_solve_ivp``, ``spectral_over_time``)
 pso           ``pso_40x100_s``: wall time of a 40-particle, 100-iteration PSO on bridge (a)
 optimum       ``pso_default_s``: wall time of the default optimisation (restarts and polish included) on
               bridge (a), series, ``constraints: none``; ``optimum_gap``: its objective minus the long DE
               reference (:mod:`suspbench.optimise.reference`; within 1e-4 is the accuracy target)
+search_job    ``search_job_s``: wall time of one polish-heavy job of configs/search.yaml (series, Eq. 15,
+              c_r tuned: profiled c, 2 restarts, each polished) for bridge (a); ``search_job_objective``
 sweep         ``paper_sweep_s``; ``speedup_2_workers``: the median over ``speedup_2_workers_runs`` (3) runs
               of the 1- over the 2-worker wall time of a 6-job matrix, ``speedup_2_workers_min`` and
               ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times
@@ -26,10 +38,16 @@ structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
+import subprocess
+import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -218,6 +236,48 @@ def bench_search() -> float:
     return time.perf_counter() - t0
 
 
+#: The search job of ``search_job_s``: configs/search.yaml's cell "series layout, Eq. 15 constraints,
+#: c_r tuned" (its zip column: a profiled c, 2 restarts, each polished), for one network.
+SEARCH_JOB_NETWORK = "bridge_a"
+
+
+def search_job(network: str = SEARCH_JOB_NETWORK) -> dict[str, Any]:
+    """The job dict of configs/search.yaml's series / Eq. 15 / c_r-tuned cell for ``network`` alone:
+    the config's settings with that zip column applied, no other sweep axis (the paper's inertance)
+    and ``structures: {networks: [network]}`` in place of the enumerated class."""
+    from suspbench.config.loader import read_yaml, set_path, validate_config
+    from suspbench.config.sweep import expand
+
+    path = os.path.join(os.getcwd(), "configs", "search.yaml")
+    with open(path, encoding="utf-8") as fh:
+        raw = read_yaml(fh.read(), path)
+    (group,) = raw["zip"]
+    cells = [
+        i
+        for i, layout in enumerate(group["suspension.layout"])
+        if layout == "series"
+        and group["optimise.constraints"][i] == "paper"
+        and group["optimise.bounds.c"][i] is not None
+    ]
+    data = {k: v for k, v in raw.items() if k not in ("zip", "sweep")}
+    for key, values in group.items():
+        set_path(data, key, values[cells[0]])
+    data["structures"] = {"networks": [network]}
+    data["name"] = "bench_search_job"
+    (job,) = expand(validate_config(data, path))
+    return job.to_dict()
+
+
+def bench_search_job() -> dict[str, float]:
+    """Wall time of one polish-heavy search job (:func:`search_job`, bridge (a)) in this process."""
+    from suspbench.optimise.job import run_job
+
+    job = search_job()
+    t0 = time.perf_counter()
+    res = run_job(job)
+    return {"search_job_s": time.perf_counter() - t0, "search_job_objective": float(res["job"]["objective"])}
+
+
 def bench_structures() -> dict[str, float]:
     """Cold enumeration (caches cleared) of Morelli & Smith's class: 148 networks of <= 5 elements."""
     from suspbench.physics import structures
@@ -228,6 +288,348 @@ def bench_structures() -> dict[str, float]:
     return {"structures_148_s": time.perf_counter() - t0}
 
 
+# ------------------------------------------------------------------------------ exact evaluator rates
+
+#: Batch sizes of the exact-evaluator rates (``exact_evals_per_s`` is keyed by ``str(batch)``).
+EXACT_BATCHES: tuple[int, ...] = (1, 6, 40, 640)
+#: Seed of the workload's random parameter sets.
+EXACT_SEED = 0
+#: Measurements per batch size; the medians and their [min, max] ranges are reported.
+EXACT_REPEATS = 5
+#: Seconds each measurement of one batch size lasts (at least one call).
+EXACT_MIN_TIME = 0.5
+#: Fresh processes timed for each of the cold- and warm-cache compile times.
+COMPILE_REPEATS = 3
+#: The baseline evaluator (``--baseline``): the exact evaluator before the numba rewrite.
+BASELINE_COMMIT = "8c858e1"
+#: Distinct parameter sets cycled through per batch size (no evaluation sees the same set twice running).
+_EXACT_SETS = 4
+
+#: The timing program, run as ``python -c`` in a subprocess with ``PYTHONPATH=<tree>/src``, so that one
+#: and the same workload is timed on this tree's evaluator and on a baseline commit's. It uses only
+#: APIs both have. The workload is configs/bridge_a.yaml's: bridge (a), series layout, Table 2's values
+#: scaled by independent uniform factors in [0.5, 1.5] (``seed``), the optimisation road (ISO class C,
+#: filtered, 20 km/h, independent tracks, wheelbase delay).
+#:
+#: ``argv[1]`` is JSON ``{"mode", "batches", "seed", "min_time"}``. Mode ``"rate"``: build and warm up,
+#: print ``{"ready": true, "exact_file": ...}``, then for each line read from stdin one measurement
+#: ``{"<batch>": evals/s, ...}`` (one JSON line each) until stdin closes. Mode ``"compile"``: time the
+#: import of ``suspbench.physics.exact`` and its first and second ``exact.rms`` calls (40 sets).
+_EXACT_PROGRAM = r"""
+import json, sys, time
+import numpy as np
+import scipy.linalg
+import suspbench
+
+args = json.loads(sys.argv[1])
+t0 = time.perf_counter()
+from suspbench.physics import exact
+t_import = time.perf_counter() - t0
+from suspbench.physics.library import PAPER_VALUES
+from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
+from suspbench.physics.vehicle import PAPER_VEHICLE as V
+from suspbench.physics.vehicle import build_car
+
+table2 = PAPER_VALUES["bridge_a"]
+u = 20.0 / 3.6
+car = build_car(V, "series", "bridge_a", table2)
+road = RoadSpec("filtered", ISO_CLASSES["C"], u, coherence=0.0,
+                delay=resolve_delay("wheelbase", V.l1, V.l2, V.track, u))
+rng = np.random.default_rng(args["seed"])
+sets = {b: [{k: v * rng.uniform(0.5, 1.5, b) for k, v in table2.items()} for _ in range(args["sets"])]
+        for b in args["batches"]}
+
+def say(obj):
+    sys.stdout.write(json.dumps(obj) + "\n")
+    sys.stdout.flush()
+
+if args["mode"] == "compile":
+    params = sets[args["batches"][0]][0]
+    t0 = time.perf_counter()
+    exact.rms(car, road, params)
+    t1 = time.perf_counter()
+    exact.rms(car, road, params)
+    t2 = time.perf_counter()
+    say({"import_s": t_import, "first_call_s": t1 - t0, "second_call_s": t2 - t1,
+         "exact_file": exact.__file__})
+    sys.exit(0)
+
+def rate(b):
+    todo = sets[b]
+    n = i = 0
+    t0 = time.perf_counter()
+    while True:
+        exact.rms(car, road, todo[i % len(todo)])
+        n += b
+        i += 1
+        el = time.perf_counter() - t0
+        if el >= args["min_time"]:
+            return n / el
+
+for b in args["batches"]:  # warm-up: compilation, caches
+    for p in sets[b]:
+        exact.rms(car, road, p)
+say({"ready": True, "exact_file": exact.__file__})
+for line in sys.stdin:
+    say({str(b): rate(b) for b in args["batches"]})
+"""
+
+
+def _repo_root() -> Path:
+    """The git work tree this package was imported from (the checkout ``suspbench bench`` measures)."""
+    return Path(__file__).resolve().parents[2]
+
+
+def _current_src() -> Path:
+    """The ``src`` folder whose evaluator is "this tree's" in the exact part."""
+    return _repo_root() / "src"
+
+
+def _git(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        ["git", *args], cwd=cwd or _repo_root(), capture_output=True, text=True, check=False
+    )
+
+
+def bench_cache_dir() -> Path:
+    """Where baseline worktrees are kept: ``$SUSPBENCH_BENCH_CACHE``, else ``~/.cache/suspbench-bench``."""
+    env = os.environ.get("SUSPBENCH_BENCH_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "suspbench-bench"
+
+
+def resolve_commit(commit: str) -> str:
+    """The full hash of ``commit`` in this repository; a one-line :class:`UsageError` if there is none."""
+    from suspbench.errors import UsageError
+
+    if not commit or commit.startswith("-"):
+        raise UsageError("--baseline", commit, "a commit of this repository")
+    res = _git("rev-parse", "--verify", "--quiet", f"{commit}^{{commit}}")
+    if res.returncode != 0 or not res.stdout.strip():
+        raise UsageError(
+            "--baseline", commit, f"a commit of the git repository at {_repo_root()} (not found there)"
+        )
+    return res.stdout.strip()
+
+
+def baseline_tree(commit: str) -> tuple[str, Path]:
+    """``(full hash, path)`` of a detached git worktree of ``commit`` under :func:`bench_cache_dir`,
+    created on first use (``git worktree add --detach``) and reused afterwards."""
+    from suspbench.errors import UsageError
+
+    sha = resolve_commit(commit)
+    path = bench_cache_dir() / sha[:12]
+    if path.exists():
+        head = _git("rev-parse", "HEAD", cwd=path)
+        if head.returncode == 0 and head.stdout.strip() == sha and (path / "src" / "suspbench").is_dir():
+            return sha, path
+        raise UsageError(
+            "--baseline", commit, f"{path} to be a worktree of {sha[:12]} (it exists but is not; remove it)"
+        )
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _git("worktree", "prune")  # a worktree of this commit deleted by hand leaves a stale entry
+    res = _git("worktree", "add", "--detach", str(path), sha)
+    if res.returncode != 0:
+        last = (res.stderr.strip().splitlines() or ["git worktree add failed"])[-1]
+        raise UsageError("--baseline", commit, f"a commit git can check out at {path} ({last})")
+    return sha, path
+
+
+class _ExactTimer:
+    """A subprocess running :data:`_EXACT_PROGRAM` (mode ``"rate"``) on the tree ``src``; each
+    :meth:`measure` is one measurement of every batch size. Use as a context manager."""
+
+    def __init__(self, src: Path, batches: Sequence[int], seed: int, min_time: float):
+        self.src = Path(src)
+        args = {"mode": "rate", "batches": list(batches), "seed": seed, "min_time": min_time}
+        args["sets"] = _EXACT_SETS
+        self._err = tempfile.TemporaryFile(mode="w+")
+        self.proc = subprocess.Popen(
+            [sys.executable, "-c", _EXACT_PROGRAM, json.dumps(args)],
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            stderr=self._err,
+            text=True,
+            env=_tree_env(self.src),
+            cwd=self.src.parent,
+        )
+        self.ready = self._read()
+        _check_tree(self.ready, self.src)
+
+    def _read(self) -> dict[str, Any]:
+        assert self.proc.stdout is not None
+        line = self.proc.stdout.readline()
+        if not line:
+            self.proc.wait()
+            self._err.seek(0)
+            lines = [ln for ln in self._err.read().strip().splitlines() if ln.strip()]
+            raise RuntimeError(
+                f"the exact-evaluator timer on {self.src} failed: {lines[-1] if lines else 'no output'}"
+            )
+        return json.loads(line)
+
+    def measure(self) -> dict[str, float]:
+        assert self.proc.stdin is not None
+        self.proc.stdin.write("\n")
+        self.proc.stdin.flush()
+        return self._read()
+
+    def __enter__(self) -> _ExactTimer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
+        try:
+            self.proc.wait(10)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self._err.close()
+
+
+def _tree_env(src: Path, **extra: str) -> dict[str, str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(src)  # only this tree's suspbench, not the one this process imported
+    env.update(extra)
+    return env
+
+
+def _check_tree(reply: Mapping[str, Any], src: Path) -> None:
+    """The subprocess must have imported the evaluator of ``src`` (not an installed copy)."""
+    got = Path(str(reply.get("exact_file", ""))).resolve()
+    if Path(src).resolve() not in got.parents:
+        raise RuntimeError(f"the timer imported {got}, not the exact evaluator under {src}")
+
+
+def median_range(values: Sequence[float]) -> tuple[float, list[float]]:
+    """The median of ``values`` and their ``[min, max]``."""
+    return float(np.median(values)), [float(min(values)), float(max(values))]
+
+
+def exact_rate_summary(
+    runs: Mapping[str, Sequence[Mapping[str, float]]], baseline: str | None = None
+) -> dict[str, Any]:
+    """The JSON keys of the exact-evaluator rates from the measurements per evaluator.
+
+    ``runs["current"]`` (and ``runs["baseline"]`` if measured) is one ``{"<batch>": evals/s}`` per
+    repeat. Gives ``exact_evals_per_s`` (median per batch) and ``exact_evals_per_s_range`` ([min, max]),
+    the same with ``baseline_`` in front, ``exact_speedup`` (ratio of the medians per batch) and
+    ``exact_speedup_range`` (ratio of the ranges' ends, [min current / max baseline, max / min]),
+    ``baseline_commit`` and ``exact_repeats``.
+    """
+    out: dict[str, Any] = {}
+    keys = list(runs["current"][0])
+    for name, prefix in (("current", ""), ("baseline", "baseline_")):
+        if name not in runs:
+            continue
+        stats = {k: median_range([r[k] for r in runs[name]]) for k in keys}
+        out[f"{prefix}exact_evals_per_s"] = {k: m for k, (m, _) in stats.items()}
+        out[f"{prefix}exact_evals_per_s_range"] = {k: r for k, (_, r) in stats.items()}
+    if "baseline" in runs:
+        cur, base = out["exact_evals_per_s"], out["baseline_exact_evals_per_s"]
+        cr, br = out["exact_evals_per_s_range"], out["baseline_exact_evals_per_s_range"]
+        out["exact_speedup"] = {k: cur[k] / base[k] for k in keys}
+        out["exact_speedup_range"] = {k: [cr[k][0] / br[k][1], cr[k][1] / br[k][0]] for k in keys}
+        out["baseline_commit"] = baseline
+    out["exact_repeats"] = len(runs["current"])
+    return out
+
+
+def bench_exact_rates(
+    baseline: str | None = BASELINE_COMMIT,
+    repeats: int = EXACT_REPEATS,
+    min_time: float = EXACT_MIN_TIME,
+    batches: Sequence[int] = EXACT_BATCHES,
+    seed: int = EXACT_SEED,
+    note: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Exact-evaluator rates per batch size on this tree and, unless ``baseline`` is None, on the
+    baseline commit's worktree (:func:`baseline_tree`), each in its own subprocess. The two are measured
+    in turns, alternating which goes first, so that a drift in the machine's load favours neither.
+    See :func:`exact_rate_summary` for the keys."""
+    say = note or (lambda text: None)
+    trees = {"current": _current_src()}
+    sha = None
+    if baseline is not None:
+        sha, path = baseline_tree(baseline)
+        trees["baseline"] = path / "src"
+    runs: dict[str, list[dict[str, float]]] = {name: [] for name in trees}
+    with contextlib.ExitStack() as stack:
+        say("starting the timers (" + " and ".join(trees) + ")")
+        timers = {
+            name: stack.enter_context(_ExactTimer(src, batches, seed, min_time))
+            for name, src in trees.items()
+        }
+        for r in range(repeats):
+            order = list(timers) if r % 2 == 0 else list(reversed(timers))
+            say(f"exact rates, repeat {r + 1}/{repeats}")
+            for name in order:
+                runs[name].append(timers[name].measure())
+    return exact_rate_summary(runs, sha)
+
+
+def _compile_once(src: Path, cache_dir: str) -> dict[str, float]:
+    args = {"mode": "compile", "batches": [40], "seed": EXACT_SEED, "min_time": 0.0, "sets": 1}
+    res = subprocess.run(
+        [sys.executable, "-c", _EXACT_PROGRAM, json.dumps(args)],
+        capture_output=True,
+        text=True,
+        env=_tree_env(src, NUMBA_CACHE_DIR=cache_dir),
+        cwd=src.parent,
+        check=False,
+    )
+    if res.returncode != 0 or not res.stdout.strip():
+        lines = [ln for ln in res.stderr.strip().splitlines() if ln.strip()]
+        raise RuntimeError(f"the compile-time run on {src} failed: {lines[-1] if lines else 'no output'}")
+    reply = json.loads(res.stdout.strip().splitlines()[-1])
+    _check_tree(reply, src)
+    return reply
+
+
+def bench_exact_compile(
+    repeats: int = COMPILE_REPEATS, note: Callable[[str], None] | None = None
+) -> dict[str, Any]:
+    """Time to the first result of a fresh process: ``exact_compile_cold_s`` with ``NUMBA_CACHE_DIR`` a
+    new empty directory, ``exact_compile_warm_s`` with the directory that cold run filled. Each is the
+    import of ``suspbench.physics.exact`` plus its first ``exact.rms`` call (40 parameter sets), so a
+    kernel compiled at import and one compiled at its first call are both counted; without numba the
+    two are the plain first-call times. Medians over ``repeats`` fresh pairs, with ``_range`` keys
+    ([min, max]) and ``exact_compile_detail`` (median import, first and second call per kind)."""
+    say = note or (lambda text: None)
+    src = _current_src()
+    got: dict[str, list[dict[str, float]]] = {"cold": [], "warm": []}
+    for r in range(repeats):
+        say(f"compile time, fresh process pair {r + 1}/{repeats}")
+        with tempfile.TemporaryDirectory(prefix="suspbench-numba-") as cache:
+            got["cold"].append(_compile_once(src, cache))
+            got["warm"].append(_compile_once(src, cache))
+    out: dict[str, Any] = {}
+    detail: dict[str, dict[str, float]] = {}
+    for kind, replies in got.items():
+        total = [g["import_s"] + g["first_call_s"] for g in replies]
+        out[f"exact_compile_{kind}_s"], out[f"exact_compile_{kind}_s_range"] = median_range(total)
+        detail[kind] = {
+            k: float(np.median([g[k] for g in replies]))
+            for k in ("import_s", "first_call_s", "second_call_s")
+        }
+    out["exact_compile_detail"] = detail
+    return out
+
+
+def bench_exact(
+    baseline: str | None = BASELINE_COMMIT,
+    exact_repeats: int = EXACT_REPEATS,
+    exact_min_time: float = EXACT_MIN_TIME,
+    compile_repeats: int = COMPILE_REPEATS,
+    note: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """The ``exact`` part: :func:`bench_exact_rates` (and the baseline unless ``baseline`` is None),
+    then :func:`bench_exact_compile`."""
+    out = bench_exact_rates(baseline, exact_repeats, exact_min_time, note=note)
+    out.update(bench_exact_compile(compile_repeats, note=note))
+    return out
+
+
 #: The README's targets per key.
 TARGETS: dict[str, str] = {
     "spectral_evals_per_s": ">= 15000 /s",
@@ -235,7 +637,7 @@ TARGETS: dict[str, str] = {
     "pso_default_s": "<= 3 s",
     "optimum_gap": "|gap| <= 1e-4",
     "paper_sweep_s": "<= 60 s",
-    "speedup_2_workers": ">= 1.7",
+    "speedup_2_workers": ">= 1.8",
     "search_s": "<= 300 s (aim < 60 s)",
     "structures_148_s": "<= 5 s",
 }
@@ -243,13 +645,16 @@ TARGETS: dict[str, str] = {
 
 #: part -> function returning its measurements. A new benchmark is one entry here (and a row in the
 #: module docstring); ``--only`` and the ``--json`` keys follow.
-#: Each is called with ``note``, a callable that reports progress within a long part (one line).
-BENCHMARKS: dict[str, Callable[[Callable[[str], None]], dict[str, float]]] = {
+#: Each is called with ``note``, a callable that reports progress within a long part (one line); the
+#: ``exact`` part also with the options of :func:`run_benchmarks` as keywords (``baseline``, ...).
+BENCHMARKS: dict[str, Callable[..., dict[str, Any]]] = {
     "spectral": lambda note: _spectral_and_grid(),
+    "exact": lambda note, **opts: bench_exact(note=note, **opts),
     "time": lambda note: {"time_evals_per_s": bench_time()},
     "solve_ivp": lambda note: {"solve_ivp_evals_per_s": bench_solve_ivp()},
     "pso": lambda note: {"pso_40x100_s": bench_pso()},
     "optimum": lambda note: bench_optimum(),
+    "search_job": lambda note: bench_search_job(),
     "sweep": lambda note: bench_sweep(note=note),
     "search": lambda note: {"search_s": bench_search()},
     "structures": lambda note: bench_structures(),
@@ -293,12 +698,18 @@ def run_benchmarks(
     parts: Sequence[str] | None = None,
     progress: Callable[[str, int, int], None] | None = None,
     note: Callable[[str], None] | None = None,
-) -> dict[str, float]:
+    *,
+    baseline: str | None = BASELINE_COMMIT,
+    exact_repeats: int = EXACT_REPEATS,
+    exact_min_time: float = EXACT_MIN_TIME,
+    compile_repeats: int = COMPILE_REPEATS,
+) -> dict[str, Any]:
     """Run the benchmark ``parts`` (default all, in :data:`PARTS` order).
 
     ``progress(part, i, n)`` is called before part ``i`` of ``n``; ``note(text)`` by a long part for each
-    of its steps. Ratios of rates measured in the same
-    run are added: ``time_over_solve_ivp``, ``spectral_over_time``.
+    of its steps. ``baseline`` is the commit whose exact evaluator the ``exact`` part compares with
+    (None: none); a commit that cannot be found fails here, before anything is measured. Ratios of
+    rates measured in the same run are added: ``time_over_solve_ivp``, ``spectral_over_time``.
     """
     from suspbench.errors import UsageError
 
@@ -306,11 +717,20 @@ def run_benchmarks(
         if p not in BENCHMARKS:
             raise UsageError("--only", p, f"one of {', '.join(BENCHMARKS)}")
     todo = [p for p in BENCHMARKS if not parts or p in parts]
-    res: dict[str, float] = {}
+    if "exact" in todo and baseline is not None:
+        resolve_commit(baseline)
+    opts = {
+        "baseline": baseline,
+        "exact_repeats": exact_repeats,
+        "exact_min_time": exact_min_time,
+        "compile_repeats": compile_repeats,
+    }
+    res: dict[str, Any] = {}
     for i, part in enumerate(todo):
         if progress is not None:
             progress(part, i, len(todo))
-        res.update(BENCHMARKS[part](note or (lambda text: None)))
+        say = note or (lambda text: None)
+        res.update(BENCHMARKS[part](say, **opts) if part == "exact" else BENCHMARKS[part](say))
     if "time_evals_per_s" in res and "solve_ivp_evals_per_s" in res:
         res["time_over_solve_ivp"] = res["time_evals_per_s"] / res["solve_ivp_evals_per_s"]
     if "spectral_evals_per_s" in res and "time_evals_per_s" in res:

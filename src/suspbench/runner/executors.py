@@ -10,8 +10,9 @@ in flight the same way.
 Executors:
 
 - :class:`SerialExecutor`: in this process, one job after the other (``workers=1``; easy to debug).
-- :class:`ProcessExecutor`: a ``concurrent.futures.ProcessPoolExecutor`` with the ``"spawn"`` start method
-  and BLAS/OpenMP pinned to one thread per worker (see the class for why spawn).
+- :class:`ProcessExecutor`: a ``concurrent.futures.ProcessPoolExecutor`` whose workers are forked from a
+  fork server that has imported the job function once (``"spawn"`` where there is none), with BLAS,
+  OpenMP and numba pinned to one thread per worker (see the class for why).
 - :class:`DaskExecutor`: ``dask.distributed``; an existing scheduler (``tcp://host:8786``) or a LocalCluster.
 
 Results are yielded in completion order; callers must not rely on it (the tables are sorted).
@@ -47,6 +48,7 @@ THREAD_VARS: tuple[str, ...] = (
     "MKL_NUM_THREADS",
     "VECLIB_MAXIMUM_THREADS",
     "NUMEXPR_NUM_THREADS",
+    "NUMBA_NUM_THREADS",
 )
 THREAD_ENV: dict[str, str] = dict.fromkeys(THREAD_VARS, "1")
 
@@ -162,24 +164,66 @@ class SerialExecutor(Executor):
 # ------------------------------------------------------------------------------------ process pool
 
 
-def _watch_parent(parent_pid: int) -> None:
+def _parent_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # exists, owned by someone else (the pid was reused): treat as gone
+        return False
+    return True
+
+
+def _watch_parent(parent_pid: int, direct_parent: int) -> None:
     while True:
         time.sleep(1.0)
-        if os.getppid() != parent_pid:  # parent died (e.g. SIGKILL): do not linger as an orphan
+        # the run's process died (e.g. SIGKILL), or the process that started us (the fork server, which
+        # exits with the run's process): do not linger as an orphan
+        if os.getppid() != direct_parent or not _parent_alive(parent_pid):
             os._exit(1)
 
 
 def _init_worker(parent_pid: int) -> None:
-    """Initializer of pool workers: pin threads, leave Ctrl-C to the parent, exit with the parent, and
-    print warnings as the CLI does (one line each)."""
+    """Initializer of pool workers: pin threads, leave Ctrl-C to the parent, exit with the parent (the
+    run's process and, with a fork server, the server), and print warnings as the CLI does (one line
+    each)."""
     import warnings
 
     from suspbench.errors import one_line_warning
 
     warnings.showwarning = one_line_warning
+    unpinned = [k for k in THREAD_VARS if os.environ.get(k) != "1"]
     os.environ.update(THREAD_ENV)  # for subprocesses of the job; numpy already saw it at spawn time
+    if unpinned:  # a fork server started by other code, or a parent that did not set them
+        log.warning("worker started without %s = 1: it may use several threads", ", ".join(unpinned))
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and stops us
-    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True, name="parent-watch").start()
+    threading.Thread(
+        target=_watch_parent, args=(parent_pid, os.getppid()), daemon=True, name="parent-watch"
+    ).start()
+
+
+#: Fork servers started by :class:`ProcessExecutor` in this process (at most one: the module's).
+_OWN_FORKSERVER: list[int] = []
+
+
+def _forkserver_pid() -> int | None:
+    from multiprocessing import forkserver
+
+    return getattr(getattr(forkserver, "_forkserver", None), "_forkserver_pid", None)
+
+
+def choose_context(preferred: str | None = None) -> str:
+    """The start method of :class:`ProcessExecutor`: ``preferred`` if given, else ``"forkserver"``
+    where the platform has it and no other code started this process's fork server (whose environment
+    and preloaded modules would then be someone else's), else ``"spawn"``."""
+    if preferred is not None:
+        return preferred
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return "spawn"
+    pid = _forkserver_pid()
+    if pid is not None and pid not in _OWN_FORKSERVER:
+        return "spawn"
+    return "forkserver"
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -203,42 +247,60 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 class ProcessExecutor(Executor):
     """A ``ProcessPoolExecutor`` of ``workers`` processes, one job per process at a time.
 
-    Threads: ``OMP_NUM_THREADS`` / ``OPENBLAS_NUM_THREADS`` / ``MKL_NUM_THREADS`` (and the Accelerate and
-    numexpr equivalents) are set to 1 in ``os.environ`` while the executor is open, i.e. *before* any
-    worker is spawned, and restored on close. BLAS libraries read them once, when numpy is first
-    imported, so they must be in the worker's environment from the start (the worker imports numpy before
-    the initializer runs); the initializer sets them again for any subprocess of a job.
+    Threads: ``OMP_NUM_THREADS`` / ``OPENBLAS_NUM_THREADS`` / ``MKL_NUM_THREADS`` / ``NUMBA_NUM_THREADS``
+    (and the Accelerate and numexpr equivalents) are set to 1 in ``os.environ`` while the executor is
+    open, i.e. *before* any worker (or fork server) is started, and restored on close. BLAS libraries and
+    numba read them once, when first imported, so they must be in the worker's environment from the start;
+    the initializer sets them again for any subprocess of a job (and warns if they were not inherited).
 
-    Start method "spawn": each worker is a fresh interpreter that starts with the pinned environment and
-    imports numpy itself. "fork" would copy this process's already-initialised BLAS thread pool (the env
-    vars would come too late) and forks a process that has threads (tqdm, dask), which is unsafe.
-    "forkserver" is Unix-only, and its server process is started once and reused: if anything started it
-    before the variables were set, every later worker inherits its environment (and preloaded modules); it
-    also makes the server, not this process, the workers' parent, which defeats the exit-with-parent watch.
-    Spawn costs a fraction of a second per worker, once per run, against jobs that take seconds.
+    Start method (``context``; default :func:`choose_context`): "forkserver" where available. The fork
+    server is a fresh interpreter started once per process, with the pinned environment, that imports
+    this module and the job function's module once (``set_forkserver_preload``); each worker is a fork of
+    it, so it starts with numpy, scipy and the job code already imported instead of importing them
+    itself. Measured on a 2-core machine: spawn cost 2.5-5 s per pool before the first job (each worker
+    importing scipy & co. from scratch, ~20 % of the 1- vs 2-worker speed-up of a 6-job matrix); a warm
+    fork server's workers start in ~0.1 s, and a process that runs several matrices (the benchmark, a
+    notebook, a replaced pool after a crash) pays the import once. Nothing is forked from *this* process,
+    which may hold threads (tqdm, dask) and an initialised BLAS pool. The server is the workers' parent,
+    so the exit-with-parent watch checks both it and this process. If other code started the process's
+    fork server first (its environment and preloads are then not ours), or the platform has none, the
+    start method is "spawn": fresh interpreters that import everything themselves.
 
     At most ``window`` jobs (default ``2 * workers``) are submitted ahead, so an interrupt has little to
     cancel. If a worker dies, the pool is replaced and its jobs in flight are recorded as failed.
     """
 
-    def __init__(self, workers: int, *, window: int | None = None, context: str = "spawn"):
+    def __init__(self, workers: int, *, window: int | None = None, context: str | None = None):
         if workers < 1:
             raise ValueError(f"workers: got {workers!r}, expected an integer >= 1")
         self.workers = int(workers)
         self.window = window or 2 * self.workers
         self.context = context
+        self.start_method = choose_context(context)
         self._pool: ProcessPoolExecutor | None = None
         self._saved_env: dict[str, str | None] = {}
         self._pending: dict[Future[Result], tuple[Job, ProcessPoolExecutor]] = {}
         self._aborted = False
 
     def _new_pool(self) -> ProcessPoolExecutor:
+        self.start_method = choose_context(self.context)
         return ProcessPoolExecutor(
             max_workers=self.workers,
-            mp_context=multiprocessing.get_context(self.context),
+            mp_context=multiprocessing.get_context(self.start_method),
             initializer=_init_worker,
             initargs=(os.getpid(),),
         )
+
+    def _preload(self, fn_path: str) -> None:
+        """Before the first worker starts the fork server: have it import this module and the job's."""
+        if self.start_method == "forkserver" and _forkserver_pid() is None:
+            modules = [__name__, fn_path.partition(":")[0]]
+            multiprocessing.get_context("forkserver").set_forkserver_preload(modules)
+
+    def _note_forkserver(self) -> None:
+        pid = _forkserver_pid()
+        if self.start_method == "forkserver" and pid is not None and pid not in _OWN_FORKSERVER:
+            _OWN_FORKSERVER.append(pid)
 
     def start(self) -> None:
         self._saved_env = {k: os.environ.get(k) for k in THREAD_VARS}
@@ -283,10 +345,12 @@ class ProcessExecutor(Executor):
             self._replace_pool(pool)
             pool = self._pool
             fut = pool.submit(execute, fn_path, job)
+        self._note_forkserver()
         self._pending[fut] = (job, pool)
 
     def map_unordered(self, fn_path: str, jobs: Iterable[Job]) -> Iterator[tuple[Job, Result]]:
         load_function(fn_path)  # fail fast on a bad import string, here rather than in every worker
+        self._preload(fn_path)
         todo = iter(jobs)
         pending = self._pending
         exhausted = False
