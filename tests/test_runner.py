@@ -30,7 +30,8 @@ def test_failing_job_is_recorded_and_others_finish(tmp_path, workers):
     assert (s.done, s.skipped, s.interrupted, s.ok) == (4, 0, False, False)
     jt = pq.read_table(tmp_path / "jobs.parquet").to_pandas().set_index("job_id")
     assert jt.loc["job002", "status"] == "failed" and jt.loc["job002", "error"] == msg
-    assert jt.loc["job002", "wall_s"] >= 0 and jt.loc["job002", "started"] <= jt.loc["job002", "finished"]
+    pt = pq.read_table(tmp_path / "provenance.parquet").to_pandas().set_index("job_id")
+    assert pt.loc["job002", "wall_s"] >= 0 and pt.loc["job002", "started"] <= pt.loc["job002", "finished"]
     assert (jt.drop(index="job002").status == "done").all() and jt.drop(index="job002").error.isna().all()
     part = json.loads((tmp_path / "parts" / "job002.json").read_text())
     assert "Traceback" in part["traceback"] and "boom in job002" in part["traceback"]
@@ -57,15 +58,15 @@ def test_skip_on_rerun_and_force(tmp_path):
     jobs = jobs_(4)
     first = run_jobs(jobs, tmp_path, fn=DET, workers=1, quiet=True)
     assert (first.done, first.skipped) == (4, 0)
-    before = pq.read_table(tmp_path / "jobs.parquet").column("started").to_pylist()
+    before = pq.read_table(tmp_path / "provenance.parquet").column("started").to_pylist()
     again = run_jobs(jobs, tmp_path, fn=DET, workers=1, quiet=True)
     assert (again.done, again.skipped, again.failed) == (0, 4, [])
-    assert pq.read_table(tmp_path / "jobs.parquet").column("started").to_pylist() == before
+    assert pq.read_table(tmp_path / "provenance.parquet").column("started").to_pylist() == before
     more = run_jobs(jobs_(6), tmp_path, fn=DET, workers=1, quiet=True)  # a bigger matrix: only new jobs run
     assert (more.done, more.skipped) == (2, 4)
     forced = run_jobs(jobs, tmp_path, fn=DET, workers=1, quiet=True, force=True)
     assert (forced.done, forced.skipped) == (4, 0)
-    after = pq.read_table(tmp_path / "jobs.parquet").column("started").to_pylist()
+    after = pq.read_table(tmp_path / "provenance.parquet").column("started").to_pylist()
     # the tables keep the two jobs of the bigger matrix; the four forced ones were run again
     assert len(after) == 6 and all(a > b for a, b in zip(after[:4], before, strict=True))
 
@@ -181,6 +182,8 @@ def test_provenance_columns(tmp_path):
 
     run_jobs(jobs_(1), tmp_path, fn=DET, workers=1, quiet=True)
     row = pq.read_table(tmp_path / "jobs.parquet").to_pylist()[0]
+    assert not set(store.VOLATILE_COLUMNS) & set(row)  # jobs.parquet is the same on every run
+    row.update(pq.read_table(tmp_path / "provenance.parquet").to_pylist()[0])
     assert row["suspbench_version"] == suspbench.__version__
     assert row["physics_version"] == suspbench.PHYSICS_VERSION
     assert row["numpy_version"] == numpy.__version__ and row["scipy_version"] == scipy.__version__

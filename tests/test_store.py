@@ -118,7 +118,7 @@ def test_assemble_types_units_and_sorting(tmp_path):
     jobs = [fake.make_job(i) for i in (4, 1, 3, 0, 2)]
     _write_jobs(tmp_path, jobs)
     store.assemble(tmp_path, jobs)
-    files = {t: pq.read_table(tmp_path / f"{t}.parquet") for t in store.TABLES}
+    files = {t: pq.read_table(tmp_path / f"{t}.parquet") for t in store.ALL_TABLES}
     jt = files["jobs"]
     expect = {
         "job_id": pa.string(),
@@ -126,18 +126,31 @@ def test_assemble_types_units_and_sorting(tmp_path):
         "sweep.optimise.seed": pa.int64(),
         "sweep.road.speed": pa.float64(),
         "status": pa.string(),
-        "wall_s": pa.float64(),
         "seed": pa.int64(),
         "objective": pa.float64(),
         "feasible": pa.bool_(),
         "evaluations": pa.int64(),
-        "started": pa.timestamp("us", tz="UTC"),
-        "finished": pa.timestamp("us", tz="UTC"),
-        "numpy_version": pa.string(),
+        "physics_version": pa.string(),
         "config_json": pa.string(),
     }
     for name, type_ in expect.items():
         assert jt.schema.field(name).type == type_, name
+    # what differs between two runs of the same job is in provenance.parquet, by job id
+    assert not set(store.VOLATILE_COLUMNS) & set(jt.column_names)
+    pt = files["provenance"]
+    volatile = {
+        "job_id": pa.string(),
+        "wall_s": pa.float64(),
+        "started": pa.timestamp("us", tz="UTC"),
+        "finished": pa.timestamp("us", tz="UTC"),
+        "git_commit": pa.string(),
+        "numpy_version": pa.string(),
+        "platform": pa.string(),
+    }
+    for name, type_ in volatile.items():
+        assert pt.schema.field(name).type == type_, name
+    assert pt.column("job_id").to_pylist() == jt.column("job_id").to_pylist()
+    assert pt.schema.metadata[b"suspbench.table"] == b"provenance"
     assert jt.column_names[:4] == [
         "job_id",
         "sweep.suspension.network",
@@ -164,7 +177,7 @@ def test_assemble_types_units_and_sorting(tmp_path):
     m = files["metrics"]
     assert m.schema.field("speed_mps").metadata[b"unit"] == b"m/s"
     assert m.schema.field("change_pct").metadata[b"unit"] == b"%"
-    assert files["jobs"].schema.field("wall_s").metadata[b"unit"] == b"s"
+    assert files["provenance"].schema.field("wall_s").metadata[b"unit"] == b"s"
     assert m.schema.field("speed_mps").type == pa.float64()
     assert files["history"].schema.field("iteration").type == pa.int64()
 

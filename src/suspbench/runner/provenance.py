@@ -14,7 +14,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
-#: Provenance keys that become columns of ``jobs.parquet`` (all strings, ``None`` when unknown).
+#: Provenance keys stored with every job (all strings, ``None`` when unknown).
 JOB_KEYS: tuple[str, ...] = (
     "suspbench_version",
     "physics_version",
@@ -24,6 +24,17 @@ JOB_KEYS: tuple[str, ...] = (
     "python_version",
     "platform",
 )
+#: The keys that differ between runs of the same job (another commit, machine or environment): columns
+#: of the untracked ``provenance.parquet``. The others (the versions of suspbench and of its physics)
+#: are columns of ``jobs.parquet``.
+VOLATILE_KEYS: tuple[str, ...] = (
+    "git_commit",
+    "numpy_version",
+    "scipy_version",
+    "python_version",
+    "platform",
+)
+assert set(VOLATILE_KEYS) <= set(JOB_KEYS)
 
 
 def utc_now() -> _dt.datetime:

@@ -40,7 +40,9 @@ from suspbench.runner.store import (
 DEFAULT_FN = "suspbench.optimise.job:run_job"
 
 RESUME_HINT = "re-run the same command to resume"
-#: One JSON line per run (``run.json`` is the last run that computed something).
+#: One JSON line per run (``run.json`` is the last run that computed something). Both are logs of when,
+#: where and from which commit a run ran: nothing reads them back (resuming reads ``parts/``), and like
+#: ``provenance.parquet`` they differ on every run, so they are not meant to be committed.
 RUN_HISTORY = "runs.jsonl"
 
 

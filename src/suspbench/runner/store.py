@@ -3,12 +3,19 @@
 Layout of a results directory ``results/<name>/``::
 
     parts/<job_id>.json    one per finished job (done or failed), written atomically
-    jobs.parquet           one row per job: sweep columns, status, timing, provenance, resolved config
+    jobs.parquet           one row per job: sweep columns, status, results, versions, resolved config
     metrics.parquet        long form: one row per (job, case, condition, metric, statistic)
     parameters.parquet     one row per (job, optimised element)
     history.parquet        one row per (job, optimiser iteration)
+    provenance.parquet     one row per job: what changes on every run (wall time, start and end, git
+                           commit, library versions, platform), keyed by job_id
     run.json               provenance and summary of the last run that computed something
     runs.jsonl             one JSON line per run (the history; a re-run that only skips is recorded here)
+
+The four tables ``jobs``/``metrics``/``parameters``/``history`` (:data:`TABLES`) are a deterministic
+function of the jobs: running the same jobs again writes them byte for byte the same. Everything that
+differs between two runs of the same jobs (:data:`VOLATILE_COLUMNS`) is kept out of them, in
+``provenance.parquet``, ``run.json`` and ``runs.jsonl`` (not meant to be committed next to the tables).
 
 Integrity: every file is written to a temporary file in the same directory, flushed, fsync'ed and then
 ``os.replace``'d over its final name, so a reader (or a re-run after SIGKILL) sees either the old file, the
@@ -39,13 +46,19 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from suspbench.runner.provenance import JOB_KEYS as PROVENANCE_KEYS
+from suspbench.runner.provenance import VOLATILE_KEYS as VOLATILE_PROVENANCE_KEYS
 
 #: Bumped when the layout of a part file changes; parts of another format are ignored (and re-run).
 PART_FORMAT = 1
 #: Stored in each table's schema metadata.
 SCHEMA_VERSION = "1"
 
+#: The tables that are a deterministic function of the jobs (the same bytes on every run).
 TABLES: tuple[str, ...] = ("jobs", "metrics", "parameters", "history")
+#: The table of what differs between runs of the same jobs (timing, commit, environment).
+PROVENANCE_TABLE = "provenance"
+#: Every table written by :func:`assemble`.
+ALL_TABLES: tuple[str, ...] = (*TABLES, PROVENANCE_TABLE)
 
 # Unit conventions used in SCHEMA.
 DIMENSIONLESS = "1"  #: a dimensionless number (ratio, fraction, count of iterations)
@@ -63,7 +76,7 @@ _ARROW_TYPES: dict[str, pa.DataType] = {
     TIMESTAMP: pa.timestamp("us", tz="UTC"),
 }
 
-#: Columns that depend on when and how fast a job ran; excluded when comparing two runs.
+#: Columns that depend on when and how fast a job ran (in ``provenance.parquet``).
 TIMING_COLUMNS: tuple[str, ...] = ("wall_s", "started", "finished")
 
 
@@ -158,6 +171,13 @@ _PROVENANCE_COLUMNS = _cols(
 )
 assert tuple(c.name for c in _PROVENANCE_COLUMNS) == PROVENANCE_KEYS
 
+#: Columns that differ between two runs of the same job: they go to ``provenance.parquet``, keyed by
+#: ``job_id``, not to ``jobs.parquet`` (the versions of suspbench and its physics stay there).
+VOLATILE_COLUMNS: tuple[str, ...] = (*TIMING_COLUMNS, *VOLATILE_PROVENANCE_KEYS)
+_STABLE_PROVENANCE = tuple(c for c in _PROVENANCE_COLUMNS if c.name not in VOLATILE_COLUMNS)
+_STABLE_JOB_COLUMNS = tuple(c for c in _JOB_RESULT_COLUMNS if c.name not in VOLATILE_COLUMNS)
+_VOLATILE = {c.name: c for c in (*_JOB_RESULT_COLUMNS, *_PROVENANCE_COLUMNS) if c.name in VOLATILE_COLUMNS}
+
 _JOB_ID = Column("job_id", "string", NO_UNIT, "stable hash of the resolved config and physics version", True)
 
 #: The documented schema of every table: name -> columns in order. ``jobs`` additionally has one column
@@ -166,8 +186,8 @@ _JOB_ID = Column("job_id", "string", NO_UNIT, "stable hash of the resolved confi
 SCHEMA: dict[str, tuple[Column, ...]] = {
     "jobs": (
         _JOB_ID,
-        *_JOB_RESULT_COLUMNS,
-        *_PROVENANCE_COLUMNS,
+        *_STABLE_JOB_COLUMNS,
+        *_STABLE_PROVENANCE,
         Column("config_json", "string", NO_UNIT, "the fully resolved config of the job, as JSON"),
     ),
     "metrics": _cols(
@@ -208,6 +228,10 @@ SCHEMA: dict[str, tuple[Column, ...]] = {
         ("best_violation", "float64", DIMENSIONLESS, "violation of the best point so far (0 = feasible)"),
         ("mean_objective", "float64", DIMENSIONLESS, "mean objective of the batch (swarm or polish)"),
         ("feasible_fraction", "float64", DIMENSIONLESS, "fraction of the batch with zero violation"),
+    ),
+    PROVENANCE_TABLE: (
+        Column("job_id", "string", NO_UNIT, "job id (see jobs.parquet)", True),
+        *(_VOLATILE[name] for name in VOLATILE_COLUMNS),
     ),
 }
 
@@ -609,7 +633,7 @@ def _arrow_value(value: Any, type_: str) -> Any:
 def build_tables(
     parts: Mapping[str, Mapping[str, Any]], jobs: Iterable[Mapping[str, Any]] | None = None
 ) -> dict[str, pa.Table]:
-    """The four tables from parts (pure; nothing is written).
+    """The tables of :data:`ALL_TABLES` from parts (pure; nothing is written).
 
     Every part is a row: results accumulate in a directory, so jobs of earlier runs (another config,
     other ``--set`` values) stay in the tables under their own ids next to the jobs of this run. With
@@ -628,22 +652,27 @@ def build_tables(
     ordered = [parts[k] for k in sorted(parts)]
     unknown: dict[str, set[str]] = {t: set() for t in TABLES}
 
-    schemas = {t: arrow_schema(t, sweep if t == "jobs" else ()) for t in TABLES}
-    rows: dict[str, list[dict[str, Any]]] = {t: [] for t in TABLES}
-    fixed = {c.name: c for c in SCHEMA["jobs"]}
+    schemas = {t: arrow_schema(t, sweep if t == "jobs" else ()) for t in ALL_TABLES}
+    rows: dict[str, list[dict[str, Any]]] = {t: [] for t in ALL_TABLES}
+    fixed = {c.name for c in (*SCHEMA["jobs"], *_JOB_RESULT_COLUMNS)}
     for part in ordered:
         head, prov = part["job"], part.get("provenance") or {}
         swept = current.get(part["job_id"], part.get("swept") or {})
         row: dict[str, Any] = {"job_id": part["job_id"]}
         for col in sweep:
             row[col.name] = _sweep_value(swept.get(col.name[len("sweep.") :]), col.type)
-        for col in _JOB_RESULT_COLUMNS:
+        for col in _STABLE_JOB_COLUMNS:
             row[col.name] = _arrow_value(head.get(col.name), col.type)
-        for key in PROVENANCE_KEYS:
-            row[key] = prov.get(key)
+        for col in _STABLE_PROVENANCE:
+            row[col.name] = prov.get(col.name)
         row["config_json"] = json.dumps(part.get("config"), sort_keys=True, separators=(",", ":"))
         unknown["jobs"].update(k for k in head if k not in fixed)
         rows["jobs"].append(row)
+        volatile = {"job_id": part["job_id"]}
+        for name, col in _VOLATILE.items():
+            value = prov.get(name) if name in VOLATILE_PROVENANCE_KEYS else head.get(name)
+            volatile[name] = _arrow_value(value, col.type)
+        rows[PROVENANCE_TABLE].append(volatile)
         for table in _ROW_TABLES:
             cols = SCHEMA[table]
             names = {c.name for c in cols}
@@ -661,13 +690,14 @@ def build_tables(
                 UserWarning,
                 stacklevel=2,
             )
-    return {t: pa.Table.from_pylist(rows[t], schema=schemas[t]) for t in TABLES}
+    return {t: pa.Table.from_pylist(rows[t], schema=schemas[t]) for t in ALL_TABLES}
 
 
 def assemble(
     out_dir: str | os.PathLike[str], jobs: Iterable[Mapping[str, Any]] | None = None
 ) -> dict[str, pa.Table]:
-    """Build ``jobs/metrics/parameters/history.parquet`` in ``out_dir`` from its parts (atomically).
+    """Build ``jobs/metrics/parameters/history/provenance.parquet`` in ``out_dir`` from its parts
+    (atomically).
 
     Every part in ``out_dir/parts`` becomes rows (results accumulate), and so does every job of the
     tables already there that has no part (tables copied or checked out without their parts keep their
@@ -696,12 +726,16 @@ def table_parts(out_dir: str | os.PathLike[str], exclude: Iterable[str] = ()) ->
 
     Empty if the tables are missing or cannot be read. The inverse of :func:`build_tables` up to the
     columns the tables hold: part keys the schema does not know (e.g. tracebacks) are not in tables.
+    The volatile columns come from ``provenance.parquet`` if it has the job, else from ``jobs.parquet``
+    (tables written while they were columns there), else they are null.
     """
     out_dir = Path(out_dir)
     try:
         tables = {t: pq.read_table(out_dir / f"{t}.parquet").to_pylist() for t in TABLES}
     except (OSError, ValueError, pa.ArrowException):
         return {}
+    volatile = read_provenance(out_dir)
+    by_id = {} if volatile is None else {r["job_id"]: r for r in volatile.to_pylist()}
     skip = set(exclude)
     out: dict[str, dict[str, Any]] = {}
     for row in tables["jobs"]:
@@ -713,6 +747,7 @@ def table_parts(out_dir: str | os.PathLike[str], exclude: Iterable[str] = ()) ->
             config = json.loads(config) if config is not None else None
         except ValueError:
             config = None
+        row = {**row, **{k: v for k, v in by_id.get(jid, {}).items() if v is not None}}
         out[jid] = {
             "format": PART_FORMAT,
             "job_id": jid,
@@ -750,8 +785,19 @@ def warn_mixed_physics(parts: Mapping[str, Mapping[str, Any]]) -> None:
 
 
 def read_tables(out_dir: str | os.PathLike[str]) -> dict[str, pa.Table]:
-    """The four assembled tables of ``out_dir`` as Arrow tables (schema metadata included)."""
+    """The four assembled tables of ``out_dir`` (:data:`TABLES`) as Arrow tables (schema metadata
+    included); ``provenance.parquet`` is :func:`read_provenance`."""
     return {t: pq.read_table(Path(out_dir) / f"{t}.parquet") for t in TABLES}
+
+
+def read_provenance(out_dir: str | os.PathLike[str]) -> pa.Table | None:
+    """``provenance.parquet`` of ``out_dir`` (the :data:`VOLATILE_COLUMNS` by ``job_id``), or None if it
+    is missing or cannot be read (a fresh clone: it is not committed)."""
+    try:
+        table = pq.read_table(Path(out_dir) / f"{PROVENANCE_TABLE}.parquet")
+    except (OSError, ValueError, pa.ArrowException):
+        return None
+    return table if "job_id" in table.column_names else None
 
 
 def schema_markdown() -> str:
