@@ -49,10 +49,13 @@ def row_of(table, first: str) -> dict:
 def test_fixture_follows_the_contract(one_seed):
     """Columns of the four tables are those of docs/DESIGN.md (and the runner's SCHEMA)."""
     jobs = pd.read_parquet(one_seed / "jobs.parquet")
-    for c in ("job_id", "status", "error", "wall_s", "seed", "method", "network", "layout", "objective"):
+    for c in ("job_id", "status", "error", "seed", "method", "network", "layout", "objective"):
         assert c in jobs.columns
-    for c in ("feasible", "evaluations", "degenerate", "at_bounds", "started", "finished"):
+    for c in ("feasible", "evaluations", "degenerate", "at_bounds"):
         assert c in jobs.columns
+    prov = pd.read_parquet(one_seed / "provenance.parquet")
+    for c in ("job_id", "wall_s", "started", "finished"):
+        assert c in prov.columns
     assert "sweep.suspension.network" in jobs.columns and "sweep.optimise.seed" in jobs.columns
     m = pd.read_parquet(one_seed / "metrics.parquet")
     assert list(m.columns) == list(results.REQUIRED["metrics"][:4]) + [

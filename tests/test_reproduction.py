@@ -32,9 +32,10 @@ def claim(cl, cid):
     return next(c for c in cl if c.cid == cid)
 
 
-def test_report_is_deterministic_and_renders_the_claim_data(two_networks):
+def test_report_is_deterministic_and_renders_the_claim_data(two_networks, capsys):
     """The report shows the evaluated claims, the verdict counts and one section per interpretation of
-    ``data/interpretations.md``, in the template's order; the only time is the one from the results."""
+    ``data/interpretations.md``, in the template's order; when the jobs ran is said on stderr, not in
+    the report (it changes on every run)."""
     from importlib import resources
 
     a = reproduction.build_report(two_networks)
@@ -49,7 +50,8 @@ def test_report_is_deterministic_and_renders_the_claim_data(two_networks):
     assert [t for t, _, _ in reproduction.interpretations(ev)] == headings and len(headings) >= 7
     positions = [a.index(f"\n### {t}\n") for t in headings]
     assert positions == sorted(positions)
-    assert "2024-01-01T00:01:02+00:00" in a
+    assert "2024-01-01T00:01:02+00:00" not in a and "last job finished" not in a
+    assert "last job finished: 2024-01-01T00:01:02+00:00" in capsys.readouterr().err
 
 
 def test_verdicts_from_physics_and_paper_data(two_networks):

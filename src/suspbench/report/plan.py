@@ -150,17 +150,27 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
 
 
 def measured_rate(out_dir: str | Path) -> float | None:
-    """Evaluations per second per job of the done jobs in ``out_dir`` (the median), or None."""
+    """Evaluations per second per job of the done jobs in ``out_dir`` (the median), or None.
+
+    The wall times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had
+    them); a folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has no
+    measured rate.
+    """
     import pandas as pd
+    import pyarrow.parquet as pq
+
+    from suspbench.report.results import with_provenance
 
     f = Path(out_dir) / "jobs.parquet"
     if not f.is_file():
         return None
     try:
-        jobs = pd.read_parquet(f, columns=["status", "evaluations", "wall_s"])
+        names = pq.read_schema(f).names
+        cols = [c for c in ("job_id", "status", "evaluations", "wall_s") if c in names]
+        jobs = with_provenance(pd.read_parquet(f, columns=cols), out_dir)
+        done = jobs[(jobs["status"] == "done") & (jobs["wall_s"] > 0) & (jobs["evaluations"] > 0)]
     except Exception:  # noqa: BLE001 - an unreadable or older table: measure instead
         return None
-    done = jobs[(jobs["status"] == "done") & (jobs["wall_s"] > 0) & (jobs["evaluations"] > 0)]
     if done.empty:
         return None
     return float((done["evaluations"] / done["wall_s"]).median())
@@ -203,5 +213,9 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
     batch = max((b for _, b in per_job), default=0)
     rate, source = measured_rate(out_dir), f"earlier jobs in {out_dir}"
     if rate is None and measure and todo and evaluations:
-        rate, source = probe_rate(todo[0], batch), "measured now on the first job"
+        why = ""
+        d = Path(out_dir)
+        if (d / "jobs.parquet").is_file() and not (d / "provenance.parquet").is_file():
+            why = f"; {out_dir} has no provenance.parquet with wall times"
+        rate, source = probe_rate(todo[0], batch), f"measured now on the first job{why}"
     return Cost(len(jobs), len(jobs) - len(todo), evaluations, batch, rate, source, workers)

@@ -1,8 +1,10 @@
 """Results directories as data: loading, grouping jobs, conditions, and long forms of their tables.
 
 A results directory ``results/<name>/`` holds ``jobs.parquet``, ``metrics.parquet``, ``parameters.parquet``
-and ``history.parquet`` (the Job result contract, :data:`suspbench.runner.store.SCHEMA`). This module reads
-them (:func:`load_results`) and turns them into long data frames that the renderers
+and ``history.parquet`` (the Job result contract, :data:`suspbench.runner.store.SCHEMA`), and, where the
+jobs ran, ``provenance.parquet`` (wall times, start and end, git commit, environment; not committed). This
+module reads them (:func:`load_results`; the provenance joined into ``jobs`` when present) and turns them
+into long data frames that the renderers
 (:mod:`suspbench.report.compare`, :mod:`~suspbench.report.reproduction`, :mod:`~suspbench.report.plots`)
 lay out:
 
@@ -22,17 +24,20 @@ import functools
 import json
 import math
 import re
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 
 from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import PAPER_METRICS, UNITS, change_pct
-from suspbench.runner.store import SCHEMA, TABLES
+from suspbench.runner.store import PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
 
 RESULT_FILES: tuple[str, ...] = TABLES
 #: Columns each table must have: the schema's contract columns (:attr:`store.Column.required`).
@@ -102,7 +107,37 @@ def load_results(path: str | Path) -> Results:
         if missing:
             raise ResultsError(str(f), ",".join(missing), f"columns {', '.join(REQUIRED[name])}")
         frames[name] = df
+    frames["jobs"] = with_provenance(frames["jobs"], path)
     return Results(path=path, **frames)
+
+
+def with_provenance(jobs: pd.DataFrame, path: str | Path) -> pd.DataFrame:
+    """``jobs`` with the volatile columns (wall time, start and end, git commit, environment) joined in
+    from ``provenance.parquet`` of ``path`` by ``job_id``.
+
+    Tables written before these columns moved out of ``jobs.parquet`` keep their own values where
+    ``provenance.parquet`` has none; without either (a fresh clone: ``provenance.parquet`` is not
+    committed) the columns are there, all null, so that readers need not check for them.
+    """
+    jobs = jobs.copy()
+    table = read_provenance(path)
+    prov = None
+    if table is not None and len(table) and "job_id" in jobs.columns:
+        prov = table.to_pandas().drop_duplicates("job_id", keep="last").set_index("job_id")
+    for c in SCHEMA[PROVENANCE_TABLE]:
+        if c.name == "job_id":
+            continue
+        joined = None
+        if prov is not None and c.name in prov.columns:
+            joined = jobs["job_id"].map(prov[c.name])
+        if c.name in jobs.columns:
+            if joined is not None:
+                jobs[c.name] = joined.combine_first(jobs[c.name])
+        elif joined is not None:
+            jobs[c.name] = joined
+        else:  # the dtype a column of nulls of this type is read with
+            jobs[c.name] = pa.nulls(len(jobs), c.field().type).to_pandas().set_axis(jobs.index)
+    return jobs
 
 
 def as_paths(value: str | Path | Sequence[str | Path] | None) -> list[str | Path]:
@@ -178,25 +213,47 @@ def default_results(root: str | Path = "results") -> tuple[Path, str]:
 
 
 # ----------------------------------------------------------------------------------------------- grouping
-def provenance_lines(res: Results, label: str, detail: str = "") -> list[str]:
-    """Markdown bullets for a report's header: the jobs (``detail`` appended to the first line), the
-    versions and commit the jobs ran with, and when the last one finished."""
+def _versions(j: pd.DataFrame, col: str) -> list[str]:
+    return sorted({str(v) for v in j[col].dropna()}) if col in j.columns else []
+
+
+def run_provenance_lines(res: Results, label: str) -> list[str]:
+    """What differs between two runs of the same jobs, as plain lines: the git commits the jobs ran
+    from and when the last one finished (from ``provenance.parquet``); empty if unknown."""
+    j = res.jobs
+    lines = []
+    commits = _versions(j, "git_commit")
+    if commits:
+        lines.append(f"{label}: git commit: {', '.join(commits)}")
+    if "finished" in j.columns and j["finished"].notna().any():
+        lines.append(f"{label}: last job finished: {pd.to_datetime(j['finished']).max().isoformat()}")
+    return lines
+
+
+def provenance_lines(res: Results, label: str, detail: str = "", echo: TextIO | None = None) -> list[str]:
+    """Markdown bullets for a report's header: the jobs (``detail`` appended to the first line) and the
+    versions of suspbench and its physics the jobs ran with.
+
+    Nothing that changes when the same jobs run again (commits, times) goes into the report, so that a
+    regenerated report is the same file; :func:`run_provenance_lines` are written to ``echo`` (stderr by
+    default) instead, and the per-job values stay in the results folder's ``provenance.parquet``.
+    """
     j = res.jobs
     lines = [
         f"- results: `{label}`: {len(j)} job(s), {int((j['status'] == 'done').sum())} done, "
         f"{int((j['status'] != 'done').sum())} failed{detail}"
     ]
-    for col, name in (
-        ("suspbench_version", "suspbench"),
-        ("physics_version", "physics version"),
-        ("git_commit", "git commit"),
-    ):
-        if col in j.columns:
-            vals = sorted({str(v) for v in j[col].dropna()})
-            if vals:
-                lines.append(f"- {name}: {', '.join(vals)}")
-    if "finished" in j.columns and j["finished"].notna().any():
-        lines.append(f"- last job finished: {pd.to_datetime(j['finished']).max().isoformat()}")
+    for col, name in (("suspbench_version", "suspbench"), ("physics_version", "physics version")):
+        vals = _versions(j, col)
+        if vals:
+            lines.append(f"- {name}: {', '.join(vals)}")
+    lines.append(
+        f"- commit, platform and timing of each job: `{PROVENANCE_TABLE}.parquet` in the results folder "
+        "(written by the run, not committed)"
+    )
+    volatile = run_provenance_lines(res, label)
+    if volatile:
+        print("\n".join(volatile), file=sys.stderr if echo is None else echo)
     return lines
 
 
