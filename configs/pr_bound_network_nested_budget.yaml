@@ -22,7 +22,7 @@ suspension:
 
 road: {model: filtered, class: C, speed: 20 km/h, coherence: 0, rear_delay: wheelbase}
 
-evaluator: exact-checked
+evaluator: exact
 
 optimise:
   method: pso

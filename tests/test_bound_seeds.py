@@ -168,14 +168,18 @@ def test_every_committed_strut_bound_reevaluates_by_both_evaluators():
         ratios = np.array([float(ex[t][0] / ref[t][0]) for t in terms])
         grid = spectral.rms_ratio(car, exp.passive, exp.road)
         ratios_grid = np.array([float(grid[t][0]) for t in terms])
-        assert abs(ratios.sum() - r.objective) < 1e-9, (d.name, r.job_id)
+        # the committed runs evaluated each member inside its swarm's batch, with a padded realisation:
+        # up to 8.6e-9 off (measured), where the exact evaluator agrees with the independent Lyapunov
+        # solve to 5e-10 (tests/test_exact.py's reference)
+        assert abs(ratios.sum() - r.objective) < 2e-8, (d.name, r.job_id)
         if cfg.optimise.constraints == "paper":
-            assert np.all(ratios <= 1 + 2e-9), (d.name, r.job_id, ratios - 1)
+            # on the active constraint: the committed runs' batch effect (above) moves a ratio by up to
+            # 2.8e-9 (measured), so a committed optimum can sit that far past FEAS_TOL (1e-9) here
+            assert np.all(ratios <= 1 + 1e-8), (d.name, r.job_id, ratios - 1)
         assert np.max(np.abs(ratios_grid - ratios)) < 2e-4, (d.name, r.job_id)
-        # the exact route can vouch for it (exact-checked gives the same value bit for bit): no
-        # optimum sits where the realisation loses digits (tests/test_exact_checked.py)
-        polys = spectral.strut_polys(car, None)
-        assert exact.realisation_error(polys).max() <= exact.REALISATION_TOL, (d.name, r.job_id)
+        # the modal sum vouches for it: no optimum sits where the realisation loses digits or next to
+        # a near short (tests/test_exact_guarantees.py)
+        assert exact._variances_flagged(car, exp.road)[1][0] == exact.MODAL, (d.name, r.job_id)
         n += 1
     assert n >= 8
 
@@ -265,30 +269,36 @@ PLATEAU_CELLS = {("series", "paper")}
 #: degree 3, seed 1, 1.1e-8), where the two evaluators agree to 1e-11: a real, negligible difference
 #: from the passive car, 1e4 times below the rankings' tolerance.
 PLATEAU_TOL = 1e-7
+#: A member the exact evaluator sends to the dense grid gets the grid's RMS, 2e-7 (relative) off the exact
+#: one, so its objective against the exact passive reference is up to 9.2e-7 off (measured).
+GRID_TOL = 2e-6
 
 
-def test_every_committed_network_bound_reevaluates_by_the_checked_evaluator():
+def test_every_committed_network_bound_reevaluates_by_the_exact_evaluator():
     """Each network-level bound run (results/pr_bound and the other seeds), rebuilt from its committed
-    config and values: exact-checked gives the committed objective (no invalid variance; at most a
-    couple re-evaluated on the dense grid); no optimum is the false zero of the Schur fallback."""
+    config and values: the exact evaluator gives the committed objective (no invalid variance; a few
+    members on the dense grid), except in the cells where the committed value is the modal sum's
+    artefact next to a near short (f up to 8.4e-5 below the passive plateau): there it gives the
+    plateau, f = 5 within PLATEAU_TOL, as the dense grid does."""
     from suspbench.physics import exact
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
     n = flagged = 0
     for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
-        out, suspect = exact.checked_rms(car, exp.road)
+        _, route = exact._variances_flagged(car, exp.road)
+        out = exact.rms(car, exp.road)
         ref = exact.rms(exp.passive, exp.road)
         f = sum(float(out[t][0] / ref[t][0]) for t in terms)
-        # alone vs in its swarm's batch (padded realisation): rounding, measured up to 1.0e-9; a member
-        # the check re-evaluates on the dense grid gets the grid's value, in the run as here
-        # (at a nearly shorted port, defect (4), the exact route itself is off by up to 8e-5 and its
-        # batch dependence is 3.5e-8: the dense-grid test below is that cell's check)
-        tol = 1e-6 if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS else 1e-8
-        assert np.isfinite(f) and abs(f - r.objective) < tol, (d.name, r.job_id, f, r.objective)
-        assert r.objective > 1.0, (d.name, r.job_id)
+        assert np.isfinite(f) and r.objective > 1.0, (d.name, r.job_id)
+        if route[0] == exact.DENSE_GRID:  # the grid's value: the passive car at a near short
+            assert abs(f - 5.0) < GRID_TOL or abs(f - r.objective) < GRID_TOL, (d.name, r.job_id, f)
+            flagged += 1
+        elif (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:  # committed up to 8.4e-5 below 5
+            assert abs(f - 5.0) < PLATEAU_TOL or abs(f - r.objective) < 1e-8, (d.name, r.job_id, f)
+        else:  # alone vs in its swarm's batch (the committed runs padded the realisation): up to 1e-9
+            assert abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
         n += 1
-        flagged += bool(suspect[0])
-    assert n >= 20 and flagged <= 2  # measured: 1 (an infeasible parallel Eq. 15 end point)
+    assert n >= 20 and 1 <= flagged <= 20  # measured: 16
 
 
 NETWORK_NESTED = ROOT / "results" / "pr_bound_network_nested"
@@ -347,27 +357,21 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
     dense grid gives the committed objective within 2e-5 (measured: 8.9e-6 in parallel, 8e-8 in series
     without constraints), except in series under Eq. 15, where every optimum, however far the exact
     route puts it below 5 (up to 8.4e-5), is the passive plateau on the grid, f = 5 within PLATEAU_TOL: no
-    network of degree <= 4 beats passive there, by either route. The ``exact-guarded`` evaluator gives
-    the grid's value at every one of them (its fast-pole guard sends each artefact to the dense grid)."""
+    network of degree <= 4 beats passive there, by either route. The exact evaluator gives the grid's
+    value at every one of them (a mode above FAST_POLE_LIMIT sends each artefact to the dense grid)."""
     from suspbench.physics import exact
 
     n = plateau = false_low = guarded = 0
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
     for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         f = _dense_grid_objective(car, exp)
-        # exact-guarded (the fast-pole guard, defect (4)): the grid's value within 2e-5 at every optimum,
-        # artefacts included; exact-checked's bit for bit where no strut pole is above the limit
+        # the exact evaluator: the grid's value within 2e-5 at every optimum, the modal sum's artefacts
+        # included (they go to the dense grid)
         ref = exact.rms(exp.passive, exp.road)
-        out, flag = exact.checked_rms(car, exp.road, fast_pole_limit=exact.FAST_POLE_LIMIT)
-        f_guarded = sum(float(out[t][0] / ref[t][0]) for t in terms)
-        assert abs(f_guarded - f) < 2e-5, (d.name, r.job_id, f_guarded, f)
-        fast = exact.strut_pole_speed(exact.strut_realisations(car))[0] > exact.FAST_POLE_LIMIT
-        if not fast:
-            plain, _ = exact.checked_rms(car, exp.road)
-            assert all(plain[t][0] == out[t][0] for t in terms), (d.name, r.job_id)
-        else:  # a near short: the passive car on the grid
-            assert abs(f - 5.0) < PLATEAU_TOL, (d.name, r.job_id, f)
-        assert bool(flag[0]) >= fast
+        out = exact.rms(car, exp.road)
+        f_exact = sum(float(out[t][0] / ref[t][0]) for t in terms)
+        assert abs(f_exact - f) < 2e-5, (d.name, r.job_id, f_exact, f)
+        fast = exact._variances_flagged(car, exp.road)[1][0] == exact.DENSE_GRID
         guarded += fast
         if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
             assert abs(f - 5.0) < PLATEAU_TOL, (d.name, r.job_id, f, r.objective)
@@ -384,21 +388,13 @@ def test_every_committed_network_bound_agrees_with_the_dense_grid():
     assert 1 <= guarded <= plateau + false_low + 1  # measured: 16 (the degree-0 series short among them)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect (4) of the exact route, also under exact-checked (session 22): at a nearly "
-    "shorted port the strut keeps near-cancelling factors (fast poles ~1e13-1e16 rad/s, lightly damped "
-    "pairs); the realisation is right in band (error ~1e-15) but the variance is not: f = 4.999916 where "
-    "the car is the passive one (5); fixing it changes committed numbers (PHYSICS_VERSION); "
-    "the opt-in exact-guarded evaluator handles it (test_exact_guarded_*)",
-)
 def test_the_exact_route_gives_the_plateau_at_a_nearly_shorted_port():
     from suspbench.physics import exact
 
     worst = 0.0
     for _, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         if (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:
-            out, _ = exact.checked_rms(car, exp.road)
+            out = exact.rms(car, exp.road)
             ref = exact.rms(exp.passive, exp.road)
             f = sum(
                 float(out[t][0] / ref[t][0]) for t in ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")

@@ -223,8 +223,7 @@ def test_fallback_triggers_when_a_mode_sits_on_the_road_pole():
     r = road(speed, 0.0, n00=n00)
     alpha, beta = r.ou_parameters()
     assert abs(alpha + real[0]) < 1e-12 * alpha
-    var, suspect = exact.part_variance(sym, alpha, beta, np.array([[np.sqrt(0.5)]]), r.delay)
-    assert suspect[0]
+    assert exact._variances_flagged(car, r)[1][0] == exact.LYAPUNOV
     assert_close(exact.rms(car, r), lyapunov_reference(car, r))
 
 
@@ -347,11 +346,6 @@ def strut_bound_experiment():
     return build_experiment(cfg)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known bug (session 20 note): a batch-dependent Lyapunov fallback returns negative variances, "
-    "clipped to RMS 0; fixing it may change committed optima (PHYSICS_VERSION bump and regeneration)",
-)
 def test_a_candidates_rms_does_not_depend_on_its_batch():
     exp = strut_bound_experiment()
     family = exp.car.struts[exp.car.tuned[0]].family
@@ -363,4 +357,5 @@ def test_a_candidates_rms_does_not_depend_on_its_batch():
     alone = exact.rms(exp.car, exp.road, {n: X[:1, i] for i, n in enumerate(family.names)})
     for name in ("body_acc", "sws_rr", "dtl_rr"):
         a, b = float(alone[name][0]), float(batch[name][0])
-        assert np.isnan(b) or abs(b - a) <= 1e-6 * abs(a), (name, a, b)  # the same value, or marked invalid
+        # finite, never clipped to 0, the same in and out of a batch (on the dense grid: to rounding)
+        assert a > 0 and abs(b - a) <= 1e-12 * a, (name, a, b)

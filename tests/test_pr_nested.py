@@ -315,13 +315,6 @@ def test_nested_searches_misuse_is_a_one_line_error(optimise_opts, path):
     assert path in str(err.value) and "\n" not in str(err.value)
 
 
-@pytest.mark.parametrize("evaluator", ["exact-checked", "exact-guarded"])
-def test_exact_checked_needs_a_rational_road(evaluator):
-    with pytest.raises(UserError) as err:
-        validate_config({"evaluator": evaluator, "road": {"model": "iso8608", "class": "C"}})
-    assert "road.model" in str(err.value) and evaluator in str(err.value) and "\n" not in str(err.value)
-
-
 @pytest.mark.parametrize(("level", "static"), [("network", 0.0), ("strut", 0.0), ("strut", 22e3)])
 def test_a_resonant_branch_adds_exactly_the_branch(level, static):
     """add_resonance(v, w, zeta, f) is the member two degrees lower plus eps s / (s^2 + 2 zeta w s + w^2),

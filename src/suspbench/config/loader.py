@@ -26,7 +26,7 @@ from typing import Any
 import yaml
 from pydantic import ValidationError
 
-from suspbench.config.schema import Config
+from suspbench.config.schema import Config, check_retired_evaluator
 from suspbench.errors import ConfigError, UserError
 
 __all__ = [
@@ -285,6 +285,7 @@ def validate_config(data: Any, source: str = "config", *, check_element_keys: bo
         data = {}
     if not isinstance(data, dict):
         raise ConfigError(source, data, "a YAML mapping of sections (name, vehicle, suspension, road, ...)")
+    check_retired_evaluator(data)
     try:
         cfg = Config.model_validate(data)
     except ValidationError as exc:

@@ -652,7 +652,33 @@ RoadClass = Annotated[
     ),
 ]
 RearDelay = Literal["wheelbase", "track", "none"]
-Evaluator = Literal["auto", "exact", "exact-checked", "exact-guarded", "grid"]
+Evaluator = Literal["auto", "exact", "grid"]
+#: Evaluator names that are no longer offered: the exact evaluator checks every member itself.
+RETIRED_EVALUATORS = ("exact-checked", "exact-guarded")
+
+
+def check_retired_evaluator(data: Any) -> None:
+    """A one-line error for a written config that names a retired evaluator (top level, sweep or zip)."""
+    if not isinstance(data, dict):
+        return
+    places = [("evaluator", data.get("evaluator"))]
+    sweep = data.get("sweep")
+    if isinstance(sweep, dict) and isinstance(sweep.get("evaluator"), list):
+        places += [(f"sweep.evaluator.{i}", v) for i, v in enumerate(sweep["evaluator"])]
+    zips = data.get("zip")
+    if isinstance(zips, list):
+        for i, z in enumerate(zips):
+            if isinstance(z, dict) and isinstance(z.get("evaluator"), list):
+                places += [(f"zip.{i}.evaluator.{j}", v) for j, v in enumerate(z["evaluator"])]
+    for where, v in places:
+        if isinstance(v, str) and v in RETIRED_EVALUATORS:
+            raise ConfigError(
+                where,
+                v,
+                "auto, exact or grid (use exact: it checks every member itself and re-solves the ones its "
+                "modal sum cannot vouch for)",
+            )
+
 
 Gd0 = _quantity("psd_displacement", optional=True, what="Gd(n0) at n0 = 0.1 cycles/m, overriding the class")
 Coherence = _quantity("dimensionless", low=0.0, high=1.0, what="a left/right coherence in [0, 1]")
@@ -1161,10 +1187,17 @@ class Config(_Model):
             }
         ),
     ] = None
-    #: stationary-RMS evaluator: auto (exact for filtered/eq17, grid for iso8608) | exact | exact-checked
-    #: (exact, with members it cannot vouch for re-evaluated on a dense grid) | exact-guarded
-    #: (exact-checked, and members with a strut pole above exact.FAST_POLE_LIMIT on the grid) | grid (README)
+    #: stationary-RMS evaluator: auto (exact for filtered/eq17, grid for iso8608) | exact (the modal sum,
+    #: with every member it cannot vouch for re-solved by a robust route) | grid (README, "Evaluators")
     evaluator: Evaluator = "auto"
+
+    @field_validator("evaluator", mode="before")
+    @classmethod
+    def _one_exact_evaluator(cls, v: Any) -> Any:
+        # a stored job's config (jobs.parquet:config_json) may name one of RETIRED_EVALUATORS, whose
+        # checks the exact evaluator makes itself: read as exact (a written config is refused by the
+        # loader, check_retired_evaluator)
+        return "exact" if v in RETIRED_EVALUATORS else v
 
     _source: dict[str, Any] | None = PrivateAttr(default=None)
 

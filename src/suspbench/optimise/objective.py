@@ -59,7 +59,7 @@ class Objective:
     #: the passive car: on the grid, ratios are then integrated on the same nodes as the candidate
     #: (spectral.rms_ratio); the exact evaluator needs no such care
     reference: CarModel | None = None
-    #: auto (exact on a rational road) | exact | exact-checked | exact-guarded | grid
+    #: auto (exact on a rational road) | exact | grid
     evaluator: str = "auto"
     evaluations: int = 0
     #: violations up to this count as 0 (default 0: none). The nested positive-real search sets 1e-12:
@@ -81,7 +81,7 @@ class Objective:
 
     def ratios(self, X: np.ndarray, polys=None) -> dict[str, np.ndarray]:
         params = self.params(X)
-        if self.exact:  # exact, exact-checked or exact-guarded: the one dispatch of exact.stationary_rms
+        if self.exact:
             r = exact.stationary_rms(self.car, self.road, params, evaluator=self.evaluator, polys=polys)
             return {t: r[t] / p for t, _, p in self._terms}
         if self.reference is not None:

@@ -16,25 +16,36 @@ double sum with the Cauchy matrix P_kl = -1 / (mu_k + mu_l):
     Var y = r_F P r_F + r_R P r_R + 2 (e^{mu tau} r_F) P r_R.
 
 This is the Lyapunov result Var y = C_F S C_F' + C_R S C_R' + 2 C_F e^{A tau} S C_R' written in the
-modal basis: exact for any damping (a Q ~ 1800 resonance, a 0.07 s delay at 40 m/s), vectorised
-over the batch, one ``numpy.linalg.eig`` per track part.
+modal basis: exact for any damping (a Q ~ 1800 resonance, a 0.07 s delay at 40 m/s).
 
 A left/right-symmetric car splits into a symmetric part (heave, pitch, one front and one rear wheel,
 their strut states) and an antisymmetric part (roll, two wheels, strut states); the coherence rho
 weights them, Var = (1 + rho)/2 Var_s + (1 - rho)/2 Var_a. Any other car is solved as one 7-DOF
 system with two road channels (left, right), decorrelated the same way.
 
-Where the modal sum is ill-conditioned (repeated or defective modes, a mode on the road pole, large
-cancelling residues: ``AMPLIFICATION_LIMIT``), that parameter set is solved again by a Schur /
-Bartels-Stewart Lyapunov solve of the augmented system (``scipy.linalg.solve_continuous_lyapunov``
-and ``scipy.linalg.expm``). A strut that cannot be realised (an identically zero denominator: a
-rigid strut; a pole of k(s) = s Y(s) at s = 0) or a car with a growing mode gives a non-finite RMS.
+The work per parameter set is compiled (:mod:`suspbench.physics.kernel`, numba): each set is realised,
+assembled and solved on its own, at its own state dimension, so its numbers do not depend on its batch.
+Each set's result is the modal sum where the modal sum can vouch for it, and otherwise a robust route:
+
+* ill-conditioned modal sums (repeated or defective modes, a mode on the road pole, large cancelling
+  residues: :data:`AMPLIFICATION_LIMIT`) and negative variances are solved again by a Schur /
+  Bartels-Stewart Lyapunov solve of the augmented system (``scipy.linalg.solve_continuous_lyapunov``
+  and ``scipy.linalg.expm``); a variance still negative is a failed solve: NaN, never clipped;
+* a strut realisation off its admittance (poles spanning many decades: :data:`REALISATION_TOL`), a
+  mode faster than :data:`FAST_POLE_LIMIT` (a near short) or a mode whose damping is below the fastest
+  mode's rounding (:data:`MARGINAL`) goes to the dense frequency grid
+  (:data:`DENSE_GRID_HZ`), which solves each frequency directly and shares nothing with the
+  realisation;
+* a strut that cannot be realised (an identically zero denominator: a rigid strut; a pole of
+  k(s) = s Y(s) at s = 0) is NaN; a growing or marginal mode (:data:`MARGINAL`) is infinite.
+
+:func:`_variances_flagged` says which route each set took. Exact shorts and opens (an R or L at 0, a C at
+0) are solved on the reduced network (:func:`suspbench.physics.netlist.admittance_polys`), so they give
+their limit with no cancelled mode left over.
 
 Strut realisation: each strut admittance Y = num/den (``StrutModel.polys``, any layout or network)
 becomes its dynamic stiffness k(s) = s Y(s) = a2 s^2 + a1 s + a0 + R(s)/D(s) (inerter, damper,
-spring, a filter of order N), common powers of s cancelled exactly. A parameter set whose D has a
-lower degree than the batch's (an element at 0) gets D and R multiplied by (s + gamma_j) factors
-(an exactly cancelled, stable, unobservable mode each), so that one batch has one shape.
+spring, a filter of order N), common powers of s cancelled exactly.
 """
 
 from __future__ import annotations
@@ -46,7 +57,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from suspbench.physics.metrics import CORNERS, METRICS
-from suspbench.physics.netlist import polyval
 
 #: Road models with a rational spectrum, evaluated exactly.
 RATIONAL_MODELS: tuple[str, ...] = ("filtered", "eq17")
@@ -397,47 +407,6 @@ def _mix(part: PartModel, mix: np.ndarray) -> tuple[np.ndarray, ...]:
     return part.BF @ mix, part.BR @ mix, part.DF @ mix, part.DR @ mix
 
 
-def modal_variance(part: PartModel, alpha: float, beta: float, mix: np.ndarray, tau: float):
-    """Variances (B, p) of the outputs for road channels u = mix @ z_ind, z_ind independent OU tracks.
-
-    Returns (var, suspect): ``suspect`` (B,) marks parameter sets whose modal sum is ill-conditioned
-    (to be re-solved by :func:`lyapunov_variance`).
-    """
-    BF, BR, DF, DR = _mix(part, mix)
-    A = part.A
-    bad = part.bad
-    if np.any(bad):
-        A = np.where(bad[:, None, None], -np.eye(A.shape[-1]), A)
-    bsz, n, m = BF.shape
-    p = part.C.shape[1]
-    lam, vec = np.linalg.eig(A)
-    wb = np.linalg.solve(vec, np.concatenate([BF, BR], axis=2))  # rows of V^-1 times B: (B, n, 2m)
-    cv = part.C @ vec  # (B, p, n)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        wb = wb / (lam + alpha)[:, :, None]  # a mode on the road pole -> inf -> flagged below
-        # residues r[b, p, c, k] of the front (c < m) and rear (c >= m) channels; k = n is the road pole
-        r = np.empty((bsz, p, 2 * m, n + 1), dtype=complex)
-        r[..., :n] = cv[:, :, None, :] * wb.transpose(0, 2, 1)[:, None, :, :]
-        r[..., n] = np.concatenate([DF, DR], axis=2) - r[..., :n].sum(axis=3)
-        r *= beta
-        mu = np.empty((bsz, n + 1), dtype=complex)
-        mu[:, :n] = lam
-        mu[:, n] = -alpha
-        P = -1.0 / (mu[:, :, None] + mu[:, None, :])  # (B, n+1, n+1), symmetric
-        pr = (r.reshape(bsz, p * 2 * m, n + 1) @ P).reshape(r.shape)
-        rf, rr = r[:, :, :m], r[:, :, m:]
-        E = np.exp(mu * tau)[:, None, None, :]
-        terms = rf * pr[:, :, :m] + rr * pr[:, :, m:] + 2.0 * (E * rf) * pr[:, :, m:]
-        var = terms.real.sum(axis=(2, 3))
-        # sum of the absolute terms, bounded elementwise: |P_kl| <= sqrt(|P_kk| |P_ll|) (AM-GM)
-        w = (np.abs(rf) + np.abs(rr)) * (0.5 / np.abs(mu.real))[:, None, None, :] ** 0.5
-        amp = (w.sum(axis=3) ** 2).sum(axis=2) / np.abs(var)
-    unstable = np.any(lam.real >= 0.0, axis=1)
-    suspect = ~bad & (unstable | ~np.all(amp <= AMPLIFICATION_LIMIT, axis=1))
-    var = np.where(bad[:, None], np.nan, var)
-    return var, suspect
-
-
 def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray, tau: float):
     """Variances (p,) of parameter set ``i`` by a Schur / Bartels-Stewart Lyapunov solve.
 
@@ -481,15 +450,6 @@ def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: n
         + np.einsum("pi,ij,pj->p", CR, S, CR)
         + 2.0 * np.einsum("pi,ij,pj->p", CF, lag, CR)
     )
-
-
-def part_variance(part: PartModel, alpha, beta, mix, tau, fallback: bool = True):
-    """Modal variances with the per-member Lyapunov fallback; returns (var (B, p), fell_back (B,))."""
-    var, suspect = modal_variance(part, alpha, beta, mix, tau)
-    if fallback:
-        for i in np.flatnonzero(suspect):
-            var[i] = lyapunov_variance(part, int(i), alpha, beta, mix, tau)
-    return var, suspect
 
 
 def _method(car, method: str) -> str:
@@ -800,103 +760,33 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
         return {name: np.where(v < 0.0, np.nan, np.sqrt(np.abs(v))) for name, v in var.items()}
 
 
-# ------------------------------------------------------------------------- the checked evaluator
-#: Frequencies (Hz) at which :func:`realisation_error` compares a strut's realisation with its admittance:
+# ------------------------------------------------------------------- what the modal sum vouches for
+#: Frequencies (Hz) at which each strut's realisation is compared with its admittance s num(s)/den(s):
 #: the band that carries the RMS (below it the relative error of any strut with a fast pole grows as 1/f,
 #: on a part of k(s) that no RMS sees).
 CHECK_FREQUENCIES_HZ = np.geomspace(1e-2, 1e3, 6)
-#: Largest relative error of a realisation that ``exact-checked`` trusts. Measured on degree-4 PR struts
-#: (SEARCH.md): the objective's error is about 400 times the realisation's (1.3e-5 -> 4.9e-3, 1.2e-6 ->
-#: 1.0e-4, 7.4e-11 -> below 1e-6), so this keeps it below about 1e-6.
+#: Largest relative error of a realisation that the modal sum is trusted on; a member above it goes to the
+#: dense grid. Measured on degree-4 PR struts (SEARCH.md): the objective's error is about 400 times the
+#: realisation's (1.3e-5 -> 4.9e-3, 1.2e-6 -> 1.0e-4, 7.4e-11 -> below 1e-6), so this keeps it below
+#: about 1e-6.
 REALISATION_TOL = 1e-9
-#: The dense frequency grid (Hz: from, to, points) on which ``exact-checked`` re-evaluates a member the
-#: exact route cannot be trusted for: converged to 1e-6 against 200,000 points up to 1e8 Hz on the
-#: members that failed the check (tests/test_exact_checked.py).
+#: The dense frequency grid (Hz: from, to, points) of the members the modal sum cannot vouch for:
+#: converged to 1e-6 against 200,000 points up to 1e8 Hz on such members
+#: (tests/test_exact_guarantees.py).
 DENSE_GRID_HZ = (1e-4, 1e5, 20000)
-#: ``exact-guarded``: a member with a strut pole faster than this (rad/s) is re-evaluated on the dense
-#: grid. Such a pole is a numerically near-shorted port (|Y_e| ~ 1e12 S and more): its modes sit 10 or
-#: more decades above the car's (1-100 rad/s), and next to them the modal sum and the Schur solve lose
-#: the slow modes' digits, in the favourable direction (README, "Known defects" (4)). Measured on the
-#: committed network-level bound runs: every optimum with a strut pole above this limit has one at
-#: 3.2e12 rad/s or more and is the passive car on the dense grid (a near short); every optimum whose
-#: exact value the grid moves by more than 1e-6 is one of them (poles at 5.2e13 rad/s or more); no other
-#: optimum has a pole above 3.5e8 rad/s (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_checked.py).
+#: A member with a mode faster than this (rad/s) goes to the dense grid. Such a mode is a numerically
+#: near-shorted port (|Y_e| ~ 1e12 S and more) or a near-rigid strut: it sits 10 or more decades above the
+#: car's modes (1-100 rad/s), and next to it the eigenvalues' rounding (~1e-16 of the fastest mode) swamps
+#: the slow modes' damping, so the modal sum and the Schur solve lose their digits. Measured on the
+#: network-level bound runs: every optimum with a strut pole above this limit has one at 3.2e12 rad/s or
+#: more and is the passive car on the dense grid; no other optimum has a pole above 3.5e8 rad/s
+#: (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_guarantees.py).
 FAST_POLE_LIMIT = 1e10
-#: A mode with Re(lambda) >= -MARGINAL |lambda|_max is marginal (indistinguishable from an undamped or
-#: growing mode at double precision): the RMS is infinite.
+#: A mode with Re(lambda) >= -MARGINAL |lambda| is marginal (undamped or growing at double precision): the
+#: RMS is infinite. A mode with Re(lambda) >= -MARGINAL |lambda|_max only (its damping below the rounding
+#: of the fastest mode, e.g. a lightly damped, nearly cancelled pair next to a near short) is not resolved
+#: by the modal sum: that member goes to the dense grid.
 MARGINAL = 1e-13
-
-
-def realisation_error(
-    polys: Mapping[str, tuple[np.ndarray, np.ndarray]], reals: Mapping[str, StrutRealisation] | None = None
-) -> np.ndarray:
-    """Largest relative error (B,) of the state-space realisations of the struts ``polys`` (corner ->
-    (num, den), :func:`suspbench.physics.spectral.strut_polys`) against k(s) = s num(s) / den(s) at
-    :data:`CHECK_FREQUENCIES_HZ`; 0 for an unrealisable member (it is flagged otherwise). ``reals``:
-    the realisations of ``polys`` if already made (:func:`strut_realisations`); else they are made here.
-
-    The controllable-form realisation divides k(s)'s polynomials; for a strut whose poles span many
-    decades (a PR strut with a pole near 1e7 rad/s) the division cancels, and the realisation (and
-    then the modal sum) loses digits that an optimiser can find and exploit.
-
-    Examples
-    --------
-    A damper c = 1500 N s/m: realised to rounding; in series with a spring k = 3e7 N/m (a pole at
-    2e4 rad/s), k(s) = 3e7 - 6e11 / (s + 2e4) cancels at low frequency, and loses a few digits.
-
-    >>> polys = {c: (np.array([[1500.0, 0.0]]), np.array([[1.0]])) for c in CORNERS}
-    >>> float(realisation_error(polys)[0]) < 1e-15
-    True
-    >>> polys = {c: (np.array([[3.0e7]]), np.array([[1.0, 2.0e4]])) for c in CORNERS}
-    >>> 1e-12 < float(realisation_error(polys)[0]) < REALISATION_TOL
-    True
-    """
-    s = 2j * np.pi * CHECK_FREQUENCIES_HZ
-    err = None
-    seen: set[int] = set()
-    for c in CORNERS:
-        num, den = polys[c]
-        if id(num) in seen:
-            continue
-        seen.add(id(num))
-        real = reals[c] if reals is not None else realise_strut(num, den)
-        with np.errstate(all="ignore"):
-            direct = s[None, :] * polyval(num, s) / polyval(den, s)
-            e = np.max(np.abs(real(s) / direct - 1.0), axis=1)
-        e = np.where(real.bad | ~np.all(np.isfinite(direct), axis=1), 0.0, e)
-        e = np.where(np.isnan(e), np.inf, e)
-        err = (
-            e if err is None else np.maximum(err, np.broadcast_to(e, np.broadcast_shapes(e.shape, err.shape)))
-        )
-    return err
-
-
-def strut_pole_speed(reals: Mapping[str, StrutRealisation]) -> np.ndarray:
-    """The largest |pole| (rad/s) of the struts' realisations ``reals`` (:func:`strut_realisations`), per
-    member (B,); 0 for a strut with no filter state or an unrealisable member (flagged otherwise).
-
-    Examples
-    --------
-    A damper in series with a spring k (k(s) = c k / (c s + k)): one pole at k / c rad/s.
-
-    >>> real = realise_strut(np.array([[1500.0 * 3.0e4]]), np.array([[1500.0, 3.0e4]]))
-    >>> float(strut_pole_speed({"lr": real})[0])
-    20.0
-    """
-    speed = None
-    seen: set[int] = set()
-    for real in reals.values():
-        if id(real) in seen:
-            continue
-        seen.add(id(real))
-        if real.order:
-            with np.errstate(all="ignore"):
-                lam = np.linalg.eigvals(np.where(np.isfinite(real.A), real.A, 0.0))
-            v = np.where(real.bad, 0.0, np.max(np.abs(lam), axis=1))
-        else:
-            v = np.zeros(real.bad.shape)
-        speed = v if speed is None else np.maximum(speed, v)
-    return speed
 
 
 def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
@@ -908,81 +798,12 @@ def _subset(params: Mapping[str, object] | None, idx: np.ndarray):
     }
 
 
-def checked_rms(
-    car, road, params: Mapping[str, object] | None = None, polys=None, fast_pole_limit: float | None = None
-):
-    """The ``exact-checked`` evaluator: :func:`rms`, without its two known failure modes. Returns
-    (rms dict as :func:`rms`, suspect (B,) bool: the members not given :func:`rms`'s value in the
-    batch: re-evaluated on the dense grid, solved again alone, or invalid).
-
-    ``fast_pole_limit`` (rad/s; the ``exact-guarded`` evaluator: :data:`FAST_POLE_LIMIT`): a member
-    with a strut pole faster than this (:func:`strut_pole_speed`: a nearly shorted port, README "Known
-    defects" (4)) also goes to the dense grid. None (``exact-checked``): no such guard.
-
-    1. A member whose strut realisation misses its admittance by more than :data:`REALISATION_TOL`
-       (:func:`realisation_error`: poles spanning many decades) is integrated by
-       :func:`suspbench.physics.spectral.rms` on the dense grid :data:`DENSE_GRID_HZ`, which solves each
-       frequency directly and shares nothing with the realisation.
-    2. A member whose modal sum fell back to the Schur / Lyapunov solve is solved again alone: in a
-       batch, a member with a zero coefficient is padded with cancelled modes to the batch's order,
-       which can make its modal sum ill-conditioned when alone it is not. If the fallback still gives
-       a negative variance (a near-singular system; :func:`rms` clips it to an RMS of 0), the member's
-       RMS is NaN (invalid), never 0.
-
-    Every other member gets :func:`rms`'s values bit for bit, and no member's result depends on the
-    rest of its batch.
-
-    Examples
-    --------
-    >>> from suspbench.physics.road import ISO_CLASSES, RoadSpec
-    >>> from suspbench.physics.vehicle import passive_car
-    >>> car, road = passive_car(), RoadSpec("filtered", gd0=ISO_CLASSES["C"], speed=20.0)
-    >>> out, suspect = checked_rms(car, road)
-    >>> bool(out["body_acc"][0] == rms(car, road)["body_acc"][0]), bool(suspect[0])
-    (True, False)
-    """
-    from suspbench.physics import spectral
-
-    polys = polys if polys is not None else spectral.strut_polys(car, params)
-    reals = strut_realisations(car, params, polys)  # made once: for the variances and for the check
-    var, fell_back = _variances_flagged(car, road, params, polys, reals=reals)
-    var = {name: np.array(v, dtype=float) for name, v in var.items()}
-    bsz = len(fell_back)
-    # members for the dense grid: a realisation off its admittance, or (exact-guarded) a near short
-    to_grid = np.broadcast_to(realisation_error(polys, reals) > REALISATION_TOL, (bsz,))
-    if fast_pole_limit is not None:
-        to_grid = to_grid | (strut_pole_speed(reals) > fast_pole_limit)
-    resolved = fell_back & ~to_grid & (bsz > 1)  # alone, a member is already solved alone
-    for i in np.flatnonzero(resolved):
-        alone = variances(car, road, _subset(params, np.array([i])))
-        for name in var:
-            var[name][i] = alone[name][0]
-    negative = np.zeros(bsz, dtype=bool)
-    for v in var.values():
-        negative |= v < 0.0
-    out = {name: np.where(negative, np.nan, np.sqrt(np.maximum(v, 0.0))) for name, v in var.items()}
-    if np.any(to_grid):
-        idx = np.flatnonzero(to_grid)
-        lo, hi, n = DENSE_GRID_HZ
-        dense = spectral.rms(car, road, _subset(params, idx), grid=spectral.log_grid(lo, hi, int(n)))
-        for name in out:
-            out[name][idx] = dense[name]
-    return out, to_grid | negative | resolved
-
-
 # ---------------------------------------------------------------------------------- dispatch
-#: ``evaluator`` options: ``auto`` (exact for rational roads, the grid for ``iso8608``), ``exact``,
-#: ``exact-checked`` (:func:`checked_rms`), ``exact-guarded`` (:func:`checked_rms` with
-#: :data:`FAST_POLE_LIMIT`) and ``grid``.
-EVALUATORS: tuple[str, ...] = ("auto", "exact", "exact-checked", "exact-guarded", "grid")
+#: ``evaluator`` options: ``auto`` (exact for rational roads, the grid for ``iso8608``), ``exact`` and
+#: ``grid``.
+EVALUATORS: tuple[str, ...] = ("auto", "exact", "grid")
 #: The evaluators that need a rational road.
-EXACT_EVALUATORS: tuple[str, ...] = ("exact", "exact-checked", "exact-guarded")
-
-
-def fast_pole_limit(evaluator: str) -> float | None:
-    """The ``fast_pole_limit`` of :func:`checked_rms` for ``evaluator``: :data:`FAST_POLE_LIMIT` for
-    ``exact-guarded``, else None."""
-    return FAST_POLE_LIMIT if evaluator == "exact-guarded" else None
+EXACT_EVALUATORS: tuple[str, ...] = ("exact",)
 
 
 def use_exact(road, evaluator: str = "auto") -> bool:
@@ -1008,11 +829,10 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ----------
     car, road, params, polys
         As in :func:`rms`.
-    evaluator : {"auto", "exact", "exact-checked", "exact-guarded", "grid"}
+    evaluator : {"auto", "exact", "grid"}
         ``auto``: :func:`rms` for a rational road (``filtered``, ``eq17``) and the frequency grid
-        (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact-checked``: :func:`checked_rms`;
-        ``exact-guarded``: :func:`checked_rms` with :data:`FAST_POLE_LIMIT`; any exact evaluator on
-        ``iso8608`` is an error.
+        (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact`` on ``iso8608`` is an
+        error.
 
     Returns
     -------
@@ -1041,8 +861,6 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     ValueError: evaluator 'exact' needs a rational road (filtered, eq17), got 'iso8608'
     """
     if use_exact(road, evaluator):
-        if evaluator in ("exact-checked", "exact-guarded"):
-            return checked_rms(car, road, params, polys, fast_pole_limit=fast_pole_limit(evaluator))[0]
         return rms(car, road, params, polys)
     from suspbench.physics import spectral
 

@@ -41,7 +41,7 @@ llvm.add_symbol(_SYMBOL, get_cython_function_address("scipy.linalg.cython_lapack
 _dgeev = types.ExternalFunction(_SYMBOL, types.void(*([types.voidptr] * 14)))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def eigenvalues(a, wr, wi, work):
     """Eigenvalues of the real square matrix ``a`` (overwritten) into ``wr``, ``wi``; LAPACK's info."""
     n = a.shape[0]
@@ -75,7 +75,7 @@ def eigenvalues(a, wr, wi, work):
 
 
 # ------------------------------------------------------------------------- eigenvalues (own)
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def balance(a):
     """Diagonal similarity scaling (powers of 2) of ``a`` in place (Parlett-Reinsch, as EISPACK's
     ``balanc``); returns the scale d with a_new = D^-1 a D."""
@@ -117,7 +117,7 @@ def balance(a):
     return d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def hessenberg_eigenvalues(a0, wr, wi):
     """Eigenvalues of the real matrix ``a0`` (not modified) into ``wr``, ``wi``: reduction to upper
     Hessenberg form by stabilised elementary similarity transforms, then the Francis double-shift QR
@@ -278,7 +278,7 @@ def hessenberg_eigenvalues(a0, wr, wi):
 
 
 # ---------------------------------------------------------------------------------- realisation
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _low_zeros(p, tol):
     big = 0.0
     for x in p:
@@ -289,7 +289,7 @@ def _low_zeros(p, tol):
     return p.size
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _degree(p):
     for i in range(p.size - 1, -1, -1):
         if p[i] != 0.0:
@@ -297,7 +297,7 @@ def _degree(p):
     return -1
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def realise(num, den, zero_tol):
     """k(s) = s num/den (coefficients highest power first) as (ok, a2, a1, a0, A, b, c).
 
@@ -356,7 +356,7 @@ def realise(num, den, zero_tol):
     return True, quo[2], quo[1], quo[0], A, b, c
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
     """Largest relative error of the realisation against s num(s)/den(s) at ``freqs_hz``."""
     n = A.shape[0]
@@ -369,6 +369,8 @@ def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
         pd = 0j
         for x in den:
             pd = pd * s + x
+        if pd == 0:
+            continue
         direct = s * pn / pd
         if not np.isfinite(direct.real) or not np.isfinite(direct.imag) or direct == 0:
             continue
@@ -388,7 +390,7 @@ def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
 
 
 # -------------------------------------------------------------------------------- small algebra
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _clu(m):
     """In-place complex LU with partial pivoting; returns the pivot rows. A zero pivot is replaced by
     a tiny one (the matrix is singular by design in inverse iteration)."""
@@ -422,7 +424,7 @@ def _clu(m):
     return piv
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _clu_solve(lu, piv, rhs):
     n = lu.shape[0]
     x = rhs.copy()
@@ -440,7 +442,7 @@ def _clu_solve(lu, piv, rhs):
     return x
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _clu_solve_h(lu, piv, rhs):
     """Solve M^H y = rhs given the LU of M (P M = L U): U^H L^H P y = rhs."""
     n = lu.shape[0]
@@ -459,14 +461,14 @@ def _clu_solve_h(lu, piv, rhs):
     return z
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _csolve(m, rhs):
     lu = m.copy()
     piv = _clu(lu)
     return _clu_solve(lu, piv, rhs)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _inverse(m):
     """Inverse of a small real matrix by Gauss-Jordan with partial pivoting."""
     n = m.shape[0]
@@ -495,7 +497,7 @@ def _inverse(m):
 
 
 # ---------------------------------------------------------------------------------- the part
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def assemble(masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, fA, fb, fc, order):
     """A, BF, BR, C, DF, DR of one part for one parameter set.
 
@@ -578,7 +580,7 @@ def assemble(masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, f
     return A, BF, BR, C, DF, DR
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal):
     """Output variances (p,) and a status for one part: the modal double sum."""
     n = A.shape[0]
@@ -608,9 +610,14 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         big = max(big, abs(lam[k]))
     if big > fast_limit:  # checked first: next to such a mode no slow mode's damping is resolved
         return var, FAST_MODE
+    unresolved = False
     for k in range(n):
-        if not (wr[k] < -marginal * big):
+        if not (wr[k] < -marginal * abs(lam[k])):  # growing, or undamped at double precision
             return var, UNSTABLE
+        if not (wr[k] < -marginal * big):  # its damping below the fastest mode's rounding
+            unresolved = True
+    if unresolved:
+        return var, FAST_MODE
     # residues: r[p, c, k] = beta (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear
     r = np.zeros((p, 2 * m, n + 1), np.complex128)
     ac = A.astype(np.complex128)
@@ -631,6 +638,8 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
             for i in range(n):
                 cv[q] += C[q, i] * x[i]
         den = yx * (lam[k] + alpha)
+        if den == 0:  # a defective mode, or a mode on the road pole: the modal sum does not exist
+            return var, ILL_CONDITIONED
         for c in range(2 * m):
             wb = 0j
             for i in range(n):
@@ -663,7 +672,10 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
     P = np.empty((n + 1, n + 1), np.complex128)
     for a in range(n + 1):
         for b in range(n + 1):
-            P[a, b] = -1.0 / (mu[a] + mu[b])
+            dm = mu[a] + mu[b]
+            if dm == 0:
+                return var, ILL_CONDITIONED
+            P[a, b] = -1.0 / dm
     E = np.empty(n + 1, np.complex128)
     half = np.empty(n + 1)
     for a in range(n + 1):
@@ -693,7 +705,7 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
     return var, status
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def part_variances(
     nums,
     dens,

@@ -1,0 +1,218 @@
+"""The exact evaluator's guarantees: every member it cannot vouch for is re-solved by a robust route or
+is non-finite, each case against an independent route; no member's value depends on its batch."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from suspbench.errors import UserError
+from suspbench.physics import exact, kernel, spectral
+
+TERMS = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+
+#: A degree-4 PR strut (static spring) that a local search from the degree-3 optimum plus a parallel
+#: inerter (b = 30 kg) ended at: its admittance has a pole at -2.25e7 rad/s (a 5.5e7 N s/m damper in
+#: series with a 2.4 kg inerter). Its controllable-form realisation loses digits (k(s) off by 1.3e-5),
+#: and the modal sum on it gives 4.826404 (feasible, below the bound 4.838402); the truth is 4.831329,
+#: with body_acc 0.15 % above passive (infeasible under Eq. 15).
+FAST_POLE = {
+    "g": 9677.572046262165, "num1_s2": 2.9910111330601024e-06, "num1_s1": 0.00028394395784577317,
+    "num1_s0": 0.0010772245820487086, "num2_s1": 0.47218301719667194, "num2_s0": 0.0,
+    "den1_s2": 0.024152519960282275, "den1_s1": 0.05640047225757093, "den1_s0": 0.023529202727816795,
+    "den2_s1": 1.0312638352718091e-08, "den2_s0": 0.036998338092358335,
+}  # fmt: skip
+
+#: The network-level degree-4 PR admittance (parallel layout) that a PSO run of the bound under Eq. 15
+#: ended on where a negative variance was clipped to an RMS of 0 ("feasible" at f = 0). Its slowest modes
+#: (Re lambda ~ -1e-7 rad/s) sit next to modes at 8.7e9 rad/s, below the eigenvalues' rounding there:
+#: marginal at double precision. The frequency grid gives body_acc 7.8 x passive.
+FALSE_ZERO = {
+    "g": 0.18382102911738069, "num1_s2": 0.0, "num1_s1": 0.9999990180228937, "num1_s0": 1e-08,
+    "num2_s2": 0.0667866138120848, "num2_s1": 0.7273657264847811, "num2_s0": 1.0,
+    "den1_s2": 0.0, "den1_s1": 0.0004018254624284877, "den1_s0": 1e-08,
+    "den2_s2": 1.535508953496034e-05, "den2_s1": 9.354925591765632e-05, "den2_s0": 0.0006372597424852374,
+}  # fmt: skip
+
+#: A nearly shorted port (series, degree 3, no constraints): Y_e has poles at -1.6e8 and -2.8e7 rad/s and
+#: a cancelled pair at -2.4e-5 rad/s; the car has modes at 8e16 rad/s next to its own (1-100 rad/s), where
+#: the modal sum loses the slow modes' digits (it gives f = 4.771492); the dense grid gives the passive
+#: car, f = 5.
+FALSE_LOW = {
+    "g": 2.1711170065085703, "num1_s2": 0.014069527389361859, "num1_s1": 3.147431968593587e-05,
+    "num1_s0": 0.0026030046253673815, "num2_s1": 0.27051235748225083, "num2_s0": 2.5005034748971414e-06,
+    "den1_s2": 1.8020837657881097e-08, "den1_s1": 0.46900381167464156, "den1_s0": 1.7660680735122038e-06,
+    "den2_s1": 2.9970082715359706e-08, "den2_s0": 0.13564654938815884,
+}  # fmt: skip
+
+#: The series / no constraints / degree-3 network-bound optimum from seed 0 (f = 4.995117).
+ORDINARY = {
+    "g": 0.5307699040288304, "num1_s2": 0.002616270402262639, "num1_s1": 0.007931580264464189,
+    "num1_s0": 1.0, "num2_s1": 0.0, "num2_s0": 0.9578542053444061, "den1_s2": 0.0025576574088411043,
+    "den1_s1": 0.007928763379237898, "den1_s0": 0.9996630580315227, "den2_s1": 0.9816039033674231,
+    "den2_s0": 0.0,
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def strut_exp():
+    from tests.test_exact import strut_bound_experiment
+
+    return strut_bound_experiment()
+
+
+def _objective(out, ref, i=0):
+    return sum(float(out[t][i] / ref[t][0]) for t in TERMS)
+
+
+def _reference_grid(car, road, params):
+    """An independent dense grid: other nodes and a wider band than DENSE_GRID_HZ."""
+    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-5, 1e7, 60000))
+
+
+def _network_bound_experiment(layout: str, degree: int, constraints: str):
+    """The network-level bound's experiment (configs/pr_bound.yaml's road and objective)."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    network = {"positive_real": {"degree": degree}}
+    cfg = validate_config(
+        {
+            "vehicle": "paper",
+            "suspension": {"layout": layout, "network": network},
+            "road": dict(OPTIMISATION_ROAD),
+            "optimise": {"constraints": constraints},
+            "evaluate": [],
+        }
+    )
+    return build_experiment(cfg)
+
+
+def _routes(car, road, params):
+    return exact._variances_flagged(car, road, params)[1]
+
+
+def test_a_realisation_off_its_admittance_goes_to_the_dense_grid(strut_exp):
+    exp = strut_exp
+    params = {n: np.array([v]) for n, v in FAST_POLE.items()}
+    assert _routes(exp.car, exp.road, params)[0] == exact.DENSE_GRID
+    ref = exact.rms(exp.passive, exp.road)
+    out = exact.rms(exp.car, exp.road, params)
+    truth = _reference_grid(exp.car, exp.road, params)
+    ref_grid = _reference_grid(exp.passive, exp.road, None)
+    ratios_truth = np.array([float(truth[t][0] / ref_grid[t][0]) for t in TERMS])
+    ratios = np.array([float(out[t][0] / ref[t][0]) for t in TERMS])
+    assert np.max(np.abs(ratios - ratios_truth)) < 2e-6, ratios - ratios_truth
+    assert abs(_objective(out, ref) - 4.831329) < 5e-6
+    assert ratios[0] > 1.001  # infeasible under Eq. 15: not an optimum
+
+
+def test_ordinary_members_take_the_modal_sum(strut_exp):
+    """Random PR struts (a swarm's worth): most members are solved by the modal sum, and each member's
+    value is the same alone and in the batch: bit for bit by the modal sum, to 1e-9 on the dense grid
+    (measured 3e-12: its quadrature is vectorised over the batch)."""
+    fam = strut_exp.car.struts[strut_exp.car.tuned[0]].family
+    X = fam.search_space().to_physical(np.random.default_rng(3).random((40, len(fam.names))))
+    params = {n: X[:, i] for i, n in enumerate(fam.names)}
+    routes = _routes(strut_exp.car, strut_exp.road, params)
+    assert np.sum(routes == exact.MODAL) >= 20
+    batch = exact.rms(strut_exp.car, strut_exp.road, params)
+    for i in (0, 7, 19, 39):
+        alone = exact.rms(
+            strut_exp.car, strut_exp.road, {n: X[i : i + 1, j] for j, n in enumerate(fam.names)}
+        )
+        for t in TERMS:
+            a, b = float(alone[t][0]), float(batch[t][i])
+            if routes[i] == exact.MODAL:
+                assert a == b, (i, t, a, b)
+            else:
+                assert abs(a - b) <= 1e-9 * abs(a) or not (np.isfinite(a) or np.isfinite(b)), (i, t, a, b)
+
+
+def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monkeypatch):
+    """A member whose modal sum gives a negative variance goes to the Lyapunov route; if that too gives a
+    negative variance, the member's RMS is NaN (the objective marks it invalid), never 0."""
+    exp = strut_exp
+    real = kernel.part_variances
+
+    def negative(*args):
+        var, status = real(*args)
+        var = var.copy()
+        var[:, 0] = -5.2e6
+        return var, np.where(status == kernel.OK, kernel.NEGATIVE, status)
+
+    monkeypatch.setattr(kernel, "part_variances", negative)
+    out, routes = exact._variances_flagged(exp.passive, exp.road)
+    assert routes[0] == exact.LYAPUNOV and out["body_acc"][0] > 0  # re-solved: the passive car's value
+    monkeypatch.setattr(exact, "lyapunov_variance", lambda part, *a: -np.ones(part.C.shape[1]))
+    got = exact.rms(exp.passive, exp.road)
+    assert all(np.isnan(got[t][0]) for t in TERMS)
+
+
+def test_an_unresolved_mode_goes_to_the_dense_grid_and_is_never_zero():
+    """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes; the member
+    goes to the dense grid, whose value (a violent strut: body_acc 7.8 x passive on the default grid, 52 x
+    on the dense one, a resonance of Q ~ 3e7 that neither resolves) it gets, never 0."""
+    from suspbench.optimise.objective import Objective
+
+    exp = _network_bound_experiment("parallel", 4, "paper")
+    params = {n: np.array([v]) for n, v in FALSE_ZERO.items()}
+    assert _routes(exp.car, exp.road, params)[0] == exact.DENSE_GRID
+    out = exact.rms(exp.car, exp.road, params)
+    ref = exact.rms(exp.passive, exp.road)
+    grid = spectral.rms_ratio(exp.car, exp.passive, exp.road, params)
+    assert float(grid["body_acc"][0]) > 5.0  # the second route: nowhere near an optimum
+    assert float(out["body_acc"][0] / ref["body_acc"][0]) > 5.0
+    names = tuple(FALSE_ZERO)
+    refd = {k: float(v[0]) for k, v in ref.items()}
+    x = np.array([[FALSE_ZERO[n] for n in names]])
+    f, v = Objective(exp.car, exp.road, names, refd, dict.fromkeys(TERMS, 1.0), evaluator="exact")(x)
+    assert f[0] > 10.0 and v[0] > 1.0  # infeasible and far above passive, never "feasible at 0"
+
+
+def test_a_nearly_shorted_port_gives_the_passive_plateau():
+    """FALSE_LOW: a mode above FAST_POLE_LIMIT sends the member to the dense grid, which gives the passive
+    car (f = 5 within the grid's own error against the exact passive reference, 9e-7); in a batch with an
+    ordinary member, that member keeps its value bit for bit."""
+    exp = _network_bound_experiment("series", 3, "none")
+    params = {n: np.array([v]) for n, v in FALSE_LOW.items()}
+    assert exact.modes(exp.car, params)[0].__abs__().max() > 1e6 * exact.FAST_POLE_LIMIT  # measured 8e16
+    ref = exact.rms(exp.passive, exp.road)
+    out = exact.rms(exp.car, exp.road, params)
+    assert abs(_objective(out, ref) - 5.0) < 2e-6
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    g, gref = (
+        spectral.rms(exp.car, exp.road, params, grid=grid),
+        spectral.rms(exp.passive, exp.road, grid=grid),
+    )
+    assert abs(_objective(g, gref) - 5.0) < 1e-9  # the route that shares nothing with the modal sum
+    both = {n: np.array([ORDINARY[n], FALSE_LOW[n]]) for n in FALSE_LOW}
+    routes = _routes(exp.car, exp.road, both)
+    assert list(routes) == [exact.MODAL, exact.DENSE_GRID]
+    pair = exact.rms(exp.car, exp.road, both)
+    alone = exact.rms(exp.car, exp.road, {n: np.array([ORDINARY[n]]) for n in ORDINARY})
+    assert all(pair[t][0] == alone[t][0] for t in TERMS)
+    assert abs(_objective(pair, ref, 1) - _objective(out, ref)) < 1e-12
+    assert abs(_objective(alone, ref) - 4.995117) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["exact-checked", "exact-guarded", "exact-fast"])
+def test_only_exact_grid_and_auto_are_evaluators(name):
+    from suspbench.config.loader import validate_config
+
+    with pytest.raises(UserError) as err:
+        validate_config({"evaluator": name})
+    msg = str(err.value)
+    assert "evaluator" in msg and name in msg and "exact" in msg and "\n" not in msg
+    with pytest.raises(ValueError, match="auto, exact, grid"):
+        exact.use_exact(None, name)
+
+
+def test_exact_needs_a_rational_road():
+    from suspbench.config.loader import validate_config
+
+    with pytest.raises(UserError) as err:
+        validate_config({"evaluator": "exact", "road": {"model": "iso8608", "class": "C"}})
+    assert "road.model" in str(err.value) and "exact" in str(err.value) and "\n" not in str(err.value)
