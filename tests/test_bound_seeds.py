@@ -283,7 +283,9 @@ def test_every_committed_network_bound_reevaluates_by_the_exact_evaluator():
     from suspbench.physics import exact
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
-    n = flagged = 0
+    from tests.test_exact import lyapunov_reference
+
+    n = flagged = moved = 0
     for d, r, cfg, exp, car in _committed_bound_cars("positive_real"):
         _, route = exact._variances_flagged(car, exp.road)
         out = exact.rms(car, exp.road)
@@ -295,10 +297,17 @@ def test_every_committed_network_bound_reevaluates_by_the_exact_evaluator():
             flagged += 1
         elif (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:  # committed up to 8.4e-5 below 5
             assert abs(f - 5.0) < PLATEAU_TOL or abs(f - r.objective) < 1e-8, (d.name, r.job_id, f)
-        else:  # alone vs in its swarm's batch (the committed runs padded the realisation): up to 1e-9
-            assert abs(f - r.objective) < 1e-8, (d.name, r.job_id, f, r.objective)
+        else:
+            # the independent Lyapunov solve (tests/test_exact.py) agrees; the committed value within
+            # 1e-8 (its run's batch and padded realisation), or within the dense grid's error where the
+            # committed run's realisation check sent it to the grid (measured: 7.8e-6, one member)
+            ly, ly_ref = lyapunov_reference(car, exp.road), lyapunov_reference(exp.passive, exp.road)
+            f_ly = sum(ly[t] / ly_ref[t] for t in terms)
+            assert abs(f - f_ly) < 1e-8, (d.name, r.job_id, f, f_ly)
+            assert abs(f - r.objective) < 1e-5, (d.name, r.job_id, f, r.objective)
+            moved += abs(f - r.objective) >= 1e-8
         n += 1
-    assert n >= 20 and 1 <= flagged <= 20  # measured: 16
+    assert n >= 20 and 1 <= flagged <= 20 and moved <= 2  # measured: 16 and 1
 
 
 NETWORK_NESTED = ROOT / "results" / "pr_bound_network_nested"

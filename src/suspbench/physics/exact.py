@@ -50,6 +50,7 @@ spring, a filter of order N), common powers of s cancelled exactly.
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -504,8 +505,13 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
 
 
 def _part_specs(car, method: str):
-    """The parts to solve: [(name, kernel arguments, output names, mix weight or mix matrix)]."""
-    v = car.vehicle
+    """The parts to solve: [(masses, levers, corners, channel, rear, acc, strut corners, output names,
+    kind)], made once per vehicle and method."""
+    return _part_specs_of(car.vehicle, method)
+
+
+@functools.lru_cache(maxsize=64)
+def _part_specs_of(v, method: str):
     if method == "split":
         half = 0.5 * v.track
         return [
@@ -599,8 +605,9 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
     out: dict[str, np.ndarray] = {}
     status = None
     specs = _part_specs(car, method)
-    for masses, levers, corners, channel, rear, acc, struts, names, kind in specs:
-        nums, dens, strut_of = _stack_polys(polys, struts)
+    nums, dens, strut_of_corner = _stack_polys(polys, specs[0][6] if method == "full" else ("lf", "lr"))
+    reals = kernel.realise_batch(nums, dens, ZERO_TOL, CHECK_FREQUENCIES_HZ)
+    for masses, levers, corners, channel, rear, acc, _, names, kind in specs:
         if kind == "full":
             s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
             mix = np.array([[s, d], [s, -d]])
@@ -608,28 +615,9 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
             w = 0.5 * (1.0 + rho) if kind == "sym" else 0.5 * (1.0 - rho)
             mix = np.array([[np.sqrt(w)]])
         var, st = kernel.part_variances(
-            nums,
-            dens,
-            strut_of,
-            masses,
-            levers,
-            corners,
-            float(car.vehicle.kt),
-            channel,
-            rear,
-            acc,
-            int(channel.max()) + 1,
-            mix,
-            float(alpha),
-            float(beta),
-            tau,
-            ZERO_TOL,
-            AMPLIFICATION_LIMIT,
-            FAST_POLE_LIMIT,
-            MARGINAL,
-            REALISATION_TOL,
-            CHECK_FREQUENCIES_HZ,
-        )
+            *reals, strut_of_corner, masses, levers, corners, float(car.vehicle.kt), channel, rear, acc, mix,
+            float(alpha), float(beta), tau, AMPLIFICATION_LIMIT, FAST_POLE_LIMIT, MARGINAL, REALISATION_TOL,
+        )  # fmt: skip
         if mix[0, 0] == 0.0 and mix.shape == (1, 1):  # a part with no input: no variance
             var = np.where(np.isnan(var), np.nan, 0.0)
             st = np.where(st == kernel.UNREALISABLE, st, kernel.OK)

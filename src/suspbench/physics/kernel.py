@@ -298,11 +298,12 @@ def _degree(p):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def realise(num, den, zero_tol):
-    """k(s) = s num/den (coefficients highest power first) as (ok, a2, a1, a0, A, b, c).
+def realise(num, den, zero_tol, check_hz):
+    """k(s) = s num/den (coefficients highest power first) as (ok, a2, a1, a0, A, b, c, err).
 
     ``ok`` False: not realisable (non-finite coefficients, an identically zero denominator, a pole of
-    k at s = 0, or Y growing faster than s)."""
+    k at s = 0, or Y growing faster than s). ``err``: the largest relative error at ``check_hz`` of
+    a2 s^2 + a1 s + a0 + R(s)/D(s) against s num(s)/den(s) (the division's loss of digits)."""
     width = max(num.size, den.size) + 1
     kn = np.zeros(width + 3)  # ascending coefficients of s * num, with room for the quotient
     kd = np.zeros(width + 3)
@@ -314,11 +315,11 @@ def realise(num, den, zero_tol):
     none = np.zeros(0)
     for i in range(width):
         if not (np.isfinite(kn[i]) and np.isfinite(kd[i])):
-            return False, 0.0, 0.0, 0.0, empty, none, none
+            return False, 0.0, 0.0, 0.0, empty, none, none, 0.0
     zn = _low_zeros(kn[:width], zero_tol)
     zd = _low_zeros(kd[:width], zero_tol)
     if zd >= width or zd > zn:  # a rigid strut, or k(s) with a pole at s = 0
-        return False, 0.0, 0.0, 0.0, empty, none, none
+        return False, 0.0, 0.0, 0.0, empty, none, none, 0.0
     t = min(zn, zd)
     if t:
         for i in range(width):
@@ -327,7 +328,7 @@ def realise(num, den, zero_tol):
     dd = _degree(kd[:width])
     dn = _degree(kn[:width])
     if dn > dd + 2:
-        return False, 0.0, 0.0, 0.0, empty, none, none
+        return False, 0.0, 0.0, 0.0, empty, none, none, 0.0
     n = dd
     lead = kd[n]
     for i in range(width + 3):
@@ -339,6 +340,7 @@ def realise(num, den, zero_tol):
         quo[j] = q
         for i in range(n + 1):
             kn[j + i] -= q * kd[i]
+    err = _division_error(num, den, quo, kn, kd, n, check_hz)
     A = np.zeros((n, n))
     b = np.zeros(n)
     c = np.zeros(n)
@@ -353,15 +355,13 @@ def realise(num, den, zero_tol):
             A[n - 1, i] = -kd[i] * pw * omega
             c[i] = kn[i] * pw
         b[n - 1] = omega
-    return True, quo[2], quo[1], quo[0], A, b, c
+    return True, quo[2], quo[1], quo[0], A, b, c, err
 
 
 @nb.njit(cache=True, error_model="numpy")
-def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
-    """Largest relative error of the realisation against s num(s)/den(s) at ``freqs_hz``."""
-    n = A.shape[0]
+def _division_error(num, den, quo, rem, monic, n, check_hz):
     err = 0.0
-    for f in freqs_hz:
+    for f in check_hz:
         s = 2j * np.pi * f
         pn = 0j
         for x in num:
@@ -372,17 +372,20 @@ def realisation_error(num, den, a2, a1, a0, A, b, c, freqs_hz):
         if pd == 0:
             continue
         direct = s * pn / pd
-        if not np.isfinite(direct.real) or not np.isfinite(direct.imag) or direct == 0:
+        if not (np.isfinite(direct.real) and np.isfinite(direct.imag)) or direct == 0:
             continue
-        real = a2 * s * s + a1 * s + a0
+        r = 0j
+        for i in range(n - 1, -1, -1):
+            r = r * s + rem[i]
+        d = 0j
+        for i in range(n, -1, -1):
+            d = d * s + monic[i]
+        k = quo[2] * s * s + quo[1] * s + quo[0]
         if n:
-            m = -A.astype(np.complex128)
-            for i in range(n):
-                m[i, i] += s
-            x = _csolve(m, b.astype(np.complex128))
-            for i in range(n):
-                real += c[i] * x[i]
-        e = abs(real / direct - 1.0)
+            if d == 0:
+                return np.inf
+            k += r / d
+        e = abs(k / direct - 1.0)
         if not np.isfinite(e):
             return np.inf
         err = max(err, e)
@@ -498,13 +501,17 @@ def _inverse(m):
 
 # ---------------------------------------------------------------------------------- the part
 @nb.njit(cache=True, error_model="numpy")
-def assemble(masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, fA, fb, fc, order):
-    """A, BF, BR, C, DF, DR of one part for one parameter set.
+def assemble(
+    masses, levers, corners, kt, channel, rear, acc, mix, a2, a1, a0, fA, fb, fc, strut_of, member, order
+):
+    """A, BF, BR, C, DF, DR of one part for parameter set ``member``.
 
     ``masses`` (nq,), ``levers`` (nc, nq), ``corners`` (nc,) wheel coordinate of each corner,
     ``channel`` (nc,) road channel, ``rear`` (nc,) bool, ``acc`` (na,) coordinates whose acceleration is
-    an output; per corner the strut terms ``a2, a1, a0`` (nc,) and its filter ``fA`` (nc, N, N), ``fb``,
-    ``fc`` (nc, N) of ``order`` (nc,). Outputs: accelerations, then per corner (sws, dtl)."""
+    an output, ``mix`` (nch, nind) the channels in terms of independent tracks (the inputs' columns);
+    per corner the strut terms ``a2, a1, a0`` (nc,) and its filter of ``order`` (nc,): strut
+    ``s = strut_of[j]``'s ``fA[s, member]``, ``fb[s, member]``, ``fc[s, member]``. Outputs: the
+    accelerations, then per corner (sws, dtl)."""
     nq = masses.size
     nc = corners.size
     mass = np.zeros((nq, nq))
@@ -544,40 +551,50 @@ def assemble(masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, f
     k = 2 * nq
     for j in range(nc):
         o = order[j]
+        st = strut_of[j]
         for r in range(o):
             for v in range(nq):
-                A[k + r, v] = fb[j, r] * levers[j, v]
+                A[k + r, v] = fb[st, member, r] * levers[j, v]
             for s in range(o):
-                A[k + r, k + s] = fA[j, r, s]
+                A[k + r, k + s] = fA[st, member, r, s]
         for u in range(nq):
             for s in range(o):
-                A[nq + u, k + s] = -ml[u, j] * fc[j, s]
+                A[nq + u, k + s] = -ml[u, j] * fc[st, member, s]
         k += o
-    BF = np.zeros((n, nch))
-    BR = np.zeros((n, nch))
+    nind = mix.shape[1]
+    BF = np.zeros((n, nind))
+    BR = np.zeros((n, nind))
     for j in range(nc):
         for u in range(nq):
-            if rear[j]:
-                BR[nq + u, channel[j]] += kt * minv[u, corners[j]]
-            else:
-                BF[nq + u, channel[j]] += kt * minv[u, corners[j]]
+            g = kt * minv[u, corners[j]]
+            for w in range(nind):
+                if rear[j]:
+                    BR[nq + u, w] += g * mix[channel[j], w]
+                else:
+                    BF[nq + u, w] += g * mix[channel[j], w]
     na = acc.size
     p = na + 2 * nc
     C = np.zeros((p, n))
-    DF = np.zeros((p, nch))
-    DR = np.zeros((p, nch))
-    for i in range(na):
-        C[i, :] = A[nq + acc[i], :]
-        DF[i, :] = BF[nq + acc[i], :]
-        DR[i, :] = BR[nq + acc[i], :]
+    DF = np.zeros((p, nind))
+    DR = np.zeros((p, nind))
+    for q in range(na):
+        C[q, :] = A[nq + acc[q], :]
+        DF[q, :] = BF[nq + acc[q], :]
+        DR[q, :] = BR[nq + acc[q], :]
     for j in range(nc):
         C[na + 2 * j, :nq] = levers[j]
         C[na + 2 * j + 1, corners[j]] = -kt
-        if rear[j]:
-            DR[na + 2 * j + 1, channel[j]] = kt
-        else:
-            DF[na + 2 * j + 1, channel[j]] = kt
+        for w in range(nind):
+            if rear[j]:
+                DR[na + 2 * j + 1, w] = kt * mix[channel[j], w]
+            else:
+                DF[na + 2 * j + 1, w] = kt * mix[channel[j], w]
     return A, BF, BR, C, DF, DR
+
+
+#: A marginal mode whose residues are below this fraction of the largest residue of every output is
+#: hidden (uncontrollable from the road or unobservable in the outputs): it is left out of the sum.
+HIDDEN = 1e-11
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -610,22 +627,20 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         big = max(big, abs(lam[k]))
     if big > fast_limit:  # checked first: next to such a mode no slow mode's damping is resolved
         return var, FAST_MODE
-    unresolved = False
     for k in range(n):
-        if not (wr[k] < -marginal * abs(lam[k])):  # growing, or undamped at double precision
+        if wr[k] > marginal * big:  # growing
             return var, UNSTABLE
-        if not (wr[k] < -marginal * big):  # its damping below the fastest mode's rounding
-            unresolved = True
-    if unresolved:
-        return var, FAST_MODE
-    # residues: r[p, c, k] = beta (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear
+    # residues: r[p, c, k] = (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear
     r = np.zeros((p, 2 * m, n + 1), np.complex128)
     ac = A.astype(np.complex128)
     ones = np.ones(n, np.complex128)
+    mm = np.empty((n, n), np.complex128)
+    cv = np.empty(p, np.complex128)
     k = 0
     while k < n:
-        mm = ac.copy()
         for i in range(n):
+            for j in range(n):
+                mm[i, j] = ac[i, j]
             mm[i, i] -= lam[k]
         piv = _clu(mm)
         x = _clu_solve(mm, piv, ones)  # right eigenvector (unnormalised)
@@ -633,10 +648,11 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         yx = 0j
         for i in range(n):
             yx += np.conj(y[i]) * x[i]
-        cv = np.zeros(p, np.complex128)
         for q in range(p):
+            acc = 0j
             for i in range(n):
-                cv[q] += C[q, i] * x[i]
+                acc += C[q, i] * x[i]
+            cv[q] = acc
         den = yx * (lam[k] + alpha)
         if den == 0:  # a defective mode, or a mode on the road pole: the modal sum does not exist
             return var, ILL_CONDITIONED
@@ -655,39 +671,80 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
             k += 2
         else:
             k += 1
+    # modes whose damping the eigenvalues do not resolve: left out if hidden, else marginal (undamped at
+    # double precision: infinite variance) or unresolved next to a faster mode (the caller's grid)
+    use = np.ones(n + 1, np.bool_)
+    top = np.zeros(p)
+    for q in range(p):
+        for c in range(2 * m):
+            for kk in range(n):
+                top[q] = max(top[q], abs(r[q, c, kk]))
+    status = OK
+    for kk in range(n):
+        if wr[kk] < -marginal * big:
+            continue
+        hidden = True
+        for q in range(p):
+            for c in range(2 * m):
+                if abs(r[q, c, kk]) > HIDDEN * top[q]:
+                    hidden = False
+        if hidden:
+            use[kk] = False
+            for q in range(p):
+                for c in range(2 * m):
+                    r[q, c, kk] = 0.0
+        elif not (wr[kk] < -marginal * abs(lam[kk])):
+            return var, UNSTABLE
+        else:
+            status = FAST_MODE
+    if status == FAST_MODE:
+        return var, FAST_MODE
     mu = np.empty(n + 1, np.complex128)
     mu[:n] = lam
     mu[n] = -alpha
     for q in range(p):
         for c in range(2 * m):
-            s = 0j
+            sr = 0j
             for kk in range(n):
-                s += r[q, c, kk]
-            d = DF[q, c] if c < m else DR[q, c - m]
-            r[q, c, n] = d - s
+                sr += r[q, c, kk]
+            dq = DF[q, c] if c < m else DR[q, c - m]
+            r[q, c, n] = dq - sr
     for q in range(p):
         for c in range(2 * m):
             for kk in range(n + 1):
                 r[q, c, kk] *= beta
-    P = np.empty((n + 1, n + 1), np.complex128)
+    P = np.zeros((n + 1, n + 1), np.complex128)
     for a in range(n + 1):
-        for b in range(n + 1):
+        if not use[a]:
+            continue
+        for b in range(a, n + 1):
+            if not use[b]:
+                continue
             dm = mu[a] + mu[b]
             if dm == 0:
                 return var, ILL_CONDITIONED
             P[a, b] = -1.0 / dm
+            P[b, a] = P[a, b]
     E = np.empty(n + 1, np.complex128)
-    half = np.empty(n + 1)
+    half = np.zeros(n + 1)
     for a in range(n + 1):
         E[a] = np.exp(mu[a] * tau)
-        half[a] = (0.5 / abs(mu[a].real)) ** 0.5
-    status = OK
+        if use[a]:
+            half[a] = (0.5 / abs(mu[a].real)) ** 0.5
+    pf = np.empty(n + 1, np.complex128)
+    pr = np.empty(n + 1, np.complex128)
     for q in range(p):
         total = 0.0
         bound = 0.0
         for c in range(m):
-            pf = r[q, c] @ P
-            pr = r[q, m + c] @ P
+            for a in range(n + 1):
+                sf = 0j
+                sr = 0j
+                for b in range(n + 1):
+                    sf += r[q, c, b] * P[b, a]
+                    sr += r[q, m + c, b] * P[b, a]
+                pf[a] = sf
+                pr[a] = sr
             t = 0j
             for a in range(n + 1):
                 rf = r[q, c, a]
@@ -706,83 +763,67 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
 
 
 @nb.njit(cache=True, error_model="numpy")
-def part_variances(
-    nums,
-    dens,
-    strut_of,
-    masses,
-    levers,
-    corners,
-    kt,
-    channel,
-    rear,
-    acc,
-    nch,
-    mix,
-    alpha,
-    beta,
-    tau,
-    zero_tol,
-    amp_limit,
-    fast_limit,
-    marginal,
-    real_tol,
-    check_hz,
-):
-    """Variances (B, p) and status (B,) of one part for a batch.
+def realise_batch(nums, dens, zero_tol, check_hz):
+    """Realisations of S distinct struts over a batch: ``nums``, ``dens`` (S, B, L) admittance
+    coefficients (highest power first, zero-padded on the left). Returns ok (S, B), err (S, B),
+    quo (S, B, 3) = (a0, a1, a2), order (S, B), fA (S, B, N, N), fb and fc (S, B, N)."""
+    ns, bsz = nums.shape[0], nums.shape[1]
+    ok = np.zeros((ns, bsz), np.bool_)
+    err = np.zeros((ns, bsz))
+    quo = np.zeros((ns, bsz, 3))
+    order = np.zeros((ns, bsz), np.int64)
+    nmax = nums.shape[2] + 1
+    fA = np.zeros((ns, bsz, nmax, nmax))
+    fb = np.zeros((ns, bsz, nmax))
+    fc = np.zeros((ns, bsz, nmax))
+    for j in range(ns):
+        for i in range(bsz):
+            good, q2, q1, q0, A, b, c, e = realise(nums[j, i], dens[j, i], zero_tol, check_hz)
+            ok[j, i] = good
+            err[j, i] = e
+            quo[j, i, 0], quo[j, i, 1], quo[j, i, 2] = q0, q1, q2
+            o = A.shape[0]
+            order[j, i] = o
+            fA[j, i, :o, :o] = A
+            fb[j, i, :o] = b
+            fc[j, i, :o] = c
+    return ok, err, quo, order, fA, fb, fc
 
-    ``nums``, ``dens`` (S, B, L) the admittance coefficients of S distinct struts (highest power
-    first, zero-padded on the left); ``strut_of`` (nc,) the strut of each corner; ``mix`` (nch, nind)
-    the road channels in terms of independent unit tracks."""
-    bsz = nums.shape[1]
+
+@nb.njit(cache=True, error_model="numpy")
+def part_variances(
+    ok, err, quo, order, fA, fb, fc, strut_of, masses, levers, corners, kt, channel, rear, acc, mix,
+    alpha, beta, tau, amp_limit, fast_limit, marginal, real_tol,
+):  # fmt: skip
+    """Variances (B, p) and status (B,) of one part for a batch, from :func:`realise_batch`'s struts;
+    ``strut_of`` (nc,) the strut of each corner; ``mix`` (nch, nind) the road channels in terms of
+    independent unit tracks."""
+    bsz = ok.shape[1]
     nc = corners.size
-    na = acc.size
-    p = na + 2 * nc
+    p = acc.size + 2 * nc
     var = np.zeros((bsz, p))
     status = np.zeros(bsz, np.int64)
-    nstrut = nums.shape[0]
+    a2 = np.zeros(nc)
+    a1 = np.zeros(nc)
+    a0 = np.zeros(nc)
+    orders = np.zeros(nc, np.int64)
     for i in range(bsz):
-        a2 = np.zeros(nc)
-        a1 = np.zeros(nc)
-        a0 = np.zeros(nc)
-        order = np.zeros(nc, np.int64)
-        reals = []
-        ok = True
+        good = True
         worst = 0.0
-        for s in range(nstrut):
-            good, q2, q1, q0, fa, fb, fc = realise(nums[s, i], dens[s, i], zero_tol)
-            if not good:
-                ok = False
-            else:
-                worst = max(
-                    worst, realisation_error(nums[s, i], dens[s, i], q2, q1, q0, fa, fb, fc, check_hz)
-                )
-            reals.append((q2, q1, q0, fa, fb, fc))
-        if not ok:
+        for j in range(nc):
+            s = strut_of[j]
+            good = good and ok[s, i]
+            worst = max(worst, err[s, i])
+            a0[j], a1[j], a2[j] = quo[s, i, 0], quo[s, i, 1], quo[s, i, 2]
+            orders[j] = order[s, i]
+        if not good:
             status[i] = UNREALISABLE
             var[i, :] = np.nan
             continue
-        nmax = 0
-        for j in range(nc):
-            q2, q1, q0, fa, fb, fc = reals[strut_of[j]]
-            a2[j], a1[j], a0[j] = q2, q1, q0
-            order[j] = fa.shape[0]
-            nmax = max(nmax, fa.shape[0])
-        fA = np.zeros((nc, nmax, nmax))
-        fB = np.zeros((nc, nmax))
-        fC = np.zeros((nc, nmax))
-        for j in range(nc):
-            q2, q1, q0, fa, fb, fc = reals[strut_of[j]]
-            o = fa.shape[0]
-            fA[j, :o, :o] = fa
-            fB[j, :o] = fb
-            fC[j, :o] = fc
         A, BF, BR, C, DF, DR = assemble(
-            masses, levers, corners, kt, channel, rear, acc, nch, a2, a1, a0, fA, fB, fC, order
+            masses, levers, corners, kt, channel, rear, acc, mix, a2, a1, a0, fA, fb, fc, strut_of, i, orders
         )
-        v, st = modal_variance(
-            A, BF @ mix, BR @ mix, C, DF @ mix, DR @ mix, alpha, beta, tau, amp_limit, fast_limit, marginal
-        )
+        v, st = modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal)
         if st == OK and worst > real_tol:
             st = FAST_MODE
         if st == OK:
