@@ -150,25 +150,61 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
     assert all(np.isnan(got[t][0]) for t in TERMS)
 
 
-def test_an_unresolved_mode_goes_to_the_dense_grid_and_is_never_zero():
-    """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes; the member
-    goes to the dense grid, whose value (a violent strut: body_acc 7.8 x passive on the default grid, 52 x
-    on the dense one, a resonance of Q ~ 3e7 that neither resolves) it gets, never 0."""
-    from suspbench.optimise.objective import Objective
+def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
+    """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes and they are
+    visible in the outputs: marginal at double precision, so the RMS is infinite, never 0 (the dense grid
+    cannot settle it either: body_acc 52 x passive on 20,000 points, 243 x on 400,000)."""
+    from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
 
     exp = _network_bound_experiment("parallel", 4, "paper")
     params = {n: np.array([v]) for n, v in FALSE_ZERO.items()}
-    assert _routes(exp.car, exp.road, params)[0] == exact.DENSE_GRID
     out = exact.rms(exp.car, exp.road, params)
-    ref = exact.rms(exp.passive, exp.road)
-    grid = spectral.rms_ratio(exp.car, exp.passive, exp.road, params)
-    assert float(grid["body_acc"][0]) > 5.0  # the second route: nowhere near an optimum
-    assert float(out["body_acc"][0] / ref["body_acc"][0]) > 5.0
+    assert all(not np.isfinite(out[t][0]) for t in TERMS)
+    lo, hi, n = exact.DENSE_GRID_HZ
+    coarse = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, int(n)))
+    fine = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(1e-6, 1e6, 400_000))
+    assert float(fine["body_acc"][0]) > 3.0 * float(coarse["body_acc"][0])  # the grid does not converge
     names = tuple(FALSE_ZERO)
-    refd = {k: float(v[0]) for k, v in ref.items()}
+    ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
     x = np.array([[FALSE_ZERO[n] for n in names]])
-    f, v = Objective(exp.car, exp.road, names, refd, dict.fromkeys(TERMS, 1.0), evaluator="exact")(x)
-    assert f[0] > 10.0 and v[0] > 1.0  # infeasible and far above passive, never "feasible at 0"
+    f, v = Objective(exp.car, exp.road, names, ref, dict.fromkeys(TERMS, 1.0), evaluator="exact")(x)
+    assert (f[0], v[0]) == (WORST_OBJECTIVE, WORST_VIOLATION)  # invalid, never "feasible at 0"
+
+
+def test_a_hidden_marginal_mode_is_left_out():
+    """The degree-3 free PR strut that embeds a degree-2 optimum with a cancelled factor, on a car whose
+    rear struts have no static stiffness: a mode at the origin (1.5e-15 rad/s) that no output sees. Left
+    out of the sum, it changes nothing: the same RMS as the degree-2 member, which has no such mode."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    def experiment(degree):
+        return build_experiment(
+            validate_config(
+                {
+                    "vehicle": "paper",
+                    "suspension": {"layout": {"positive_real": {"degree": degree}}},
+                    "road": dict(OPTIMISATION_ROAD),
+                    "evaluate": [],
+                }
+            )
+        )
+
+    low, high = experiment(2), experiment(3)
+    fam = high.car.struts[high.car.tuned[0]].family
+    v2 = {  # a PSO optimum of the degree-2 family (tests/test_pr_nested.py's nested run)
+        "g": 2473.9967099282953, "num1_s2": 0.0015087418818791436, "num1_s1": 0.06226077647921087,
+        "num1_s0": 0.07100185908790187, "den1_s2": 0.0030344411388029593, "den1_s1": 0.04074781740997321,
+        "den1_s0": 0.0016688784519691311,
+    }  # fmt: skip
+    v3 = fam.embed(v2)
+    lam = exact.modes(high.car, {k: np.array([x]) for k, x in v3.items()})[0]
+    assert np.min(np.abs(lam)) < 1e-6  # the mode at the origin
+    a = exact.rms(low.car, low.road, {k: np.array([x]) for k, x in v2.items()})
+    b = exact.rms(high.car, high.road, {k: np.array([x]) for k, x in v3.items()})
+    for t in TERMS:
+        assert np.isfinite(a[t][0]) and abs(b[t][0] / a[t][0] - 1) < 1e-9, (t, a[t][0], b[t][0])
 
 
 def test_a_nearly_shorted_port_gives_the_passive_plateau():

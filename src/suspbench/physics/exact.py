@@ -31,13 +31,14 @@ Each set's result is the modal sum where the modal sum can vouch for it, and oth
   residues: :data:`AMPLIFICATION_LIMIT`) and negative variances are solved again by a Schur /
   Bartels-Stewart Lyapunov solve of the augmented system (``scipy.linalg.solve_continuous_lyapunov``
   and ``scipy.linalg.expm``); a variance still negative is a failed solve: NaN, never clipped;
-* a strut realisation off its admittance (poles spanning many decades: :data:`REALISATION_TOL`), a
-  mode faster than :data:`FAST_POLE_LIMIT` (a near short) or a mode whose damping is below the fastest
-  mode's rounding (:data:`MARGINAL`) goes to the dense frequency grid
+* a strut realisation off its admittance (poles spanning many decades: :data:`REALISATION_TOL`) or a
+  mode faster than :data:`FAST_POLE_LIMIT` (a near short) goes to the dense frequency grid
   (:data:`DENSE_GRID_HZ`), which solves each frequency directly and shares nothing with the
   realisation;
 * a strut that cannot be realised (an identically zero denominator: a rigid strut; a pole of
-  k(s) = s Y(s) at s = 0) is NaN; a growing or marginal mode (:data:`MARGINAL`) is infinite.
+  k(s) = s Y(s) at s = 0) is NaN; a growing mode, or a visible mode whose damping is below the
+  eigenvalues' rounding (:data:`MARGINAL`), is infinite; such a mode that is hidden (a cancelled
+  factor) is left out.
 
 :func:`_variances_flagged` says which route each set took. Exact shorts and opens (an R or L at 0, a C at
 0) are solved on the reduced network (:func:`suspbench.physics.netlist.admittance_polys`), so they give
@@ -506,7 +507,7 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
 
 def _part_specs(car, method: str):
     """The parts to solve: [(masses, levers, corners, channel, rear, acc, strut corners, output names,
-    kind)], made once per vehicle and method."""
+    kind, output columns in METRICS)], made once per vehicle and method."""
     return _part_specs_of(car.vehicle, method)
 
 
@@ -525,6 +526,7 @@ def _part_specs_of(v, method: str):
                 ("lf", "lr"),
                 ("body_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
                 "sym",
+                _cols(("body_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr")),
             ),
             (
                 np.array([v.Ix / 2, v.mu_f, v.mu_r]),
@@ -536,6 +538,7 @@ def _part_specs_of(v, method: str):
                 ("lf", "lr"),
                 ("roll_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
                 "anti",
+                _cols(("roll_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr")),
             ),
         ]
     levers = np.zeros((4, 7))
@@ -557,8 +560,17 @@ def _part_specs_of(v, method: str):
             tuple(CORNERS),
             tuple(outs),
             "full",
+            _cols(outs),
         )
     ]
+
+
+def _cols(names) -> np.ndarray:
+    return np.array([METRICS.index(n) for n in names])
+
+
+_MIRRORED = _cols(("sws_rf", "sws_rr", "dtl_rf", "dtl_rr"))
+_MIRROR_OF = _cols(("sws_lf", "sws_lr", "dtl_lf", "dtl_lr"))
 
 
 def _stack_polys(polys, corners):
@@ -588,9 +600,13 @@ def _stack_polys(polys, corners):
 MODAL, LYAPUNOV, DENSE_GRID = 0, 1, 2
 
 
-def _variances_flagged(car, road, params=None, polys=None, method: str = "auto", reals=None):
-    """:func:`variances`, plus (B,) int: the route each member was solved by (:data:`MODAL`,
-    :data:`LYAPUNOV`, :data:`DENSE_GRID`). ``reals`` is accepted for compatibility and unused."""
+#: Precedence of the parts' statuses for a member (the higher wins): the modal sum, the Lyapunov
+#: route, the dense grid, infinite (a growing or marginal mode), NaN (an unrealisable strut).
+_RANK = np.array([0, 4, 3, 1, 2, 1])  # by kernel status: OK, UNREALISABLE, UNSTABLE, ILL, FAST, NEGATIVE
+
+
+def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
+    """Variances (B, 11) in :data:`METRICS` order and the route (B,) of each member."""
     from suspbench.physics import kernel, spectral
 
     if not supports(road):
@@ -602,12 +618,12 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
     tau = float(road.delay)
     method = _method(car, method)
     polys = polys if polys is not None else spectral.strut_polys(car, params)
-    out: dict[str, np.ndarray] = {}
-    status = None
     specs = _part_specs(car, method)
-    nums, dens, strut_of_corner = _stack_polys(polys, specs[0][6] if method == "full" else ("lf", "lr"))
+    nums, dens, strut_of_corner = _stack_polys(polys, specs[0][6])
     reals = kernel.realise_batch(nums, dens, ZERO_TOL, CHECK_FREQUENCIES_HZ)
-    for masses, levers, corners, channel, rear, acc, _, names, kind in specs:
+    total = None
+    rank = None
+    for masses, levers, corners, channel, rear, acc, _, _, kind, cols in specs:
         if kind == "full":
             s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
             mix = np.array([[s, d], [s, -d]])
@@ -621,32 +637,35 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto",
         if mix[0, 0] == 0.0 and mix.shape == (1, 1):  # a part with no input: no variance
             var = np.where(np.isnan(var), np.nan, 0.0)
             st = np.where(st == kernel.UNREALISABLE, st, kernel.OK)
-        status = st if status is None else np.maximum(status, st)
-        for j, name in enumerate(names):
-            out[name] = out.get(name, 0.0) + var[:, j]
-    bsz = len(status)
-    if method == "split":
-        out.setdefault("roll_acc", np.zeros(bsz))
-    route = np.full(bsz, MODAL)
-    for i in np.flatnonzero((status == kernel.ILL_CONDITIONED) | (status == kernel.NEGATIVE)):
+        if total is None:
+            total = np.zeros((var.shape[0], len(METRICS)))
+            rank = np.zeros(var.shape[0], dtype=int)
+        total[:, cols] += var
+        rank = np.maximum(rank, _RANK[st])
+    if method == "split":  # the right side mirrors the left
+        total[:, _MIRRORED] = total[:, _MIRROR_OF]
+    route = np.full(len(rank), MODAL)
+    for i in np.flatnonzero(rank == 1):
         alone = _lyapunov_member(car, road, params, polys, int(i), method)
         route[i] = LYAPUNOV
-        for name in out:
-            out[name][i] = alone[name]
-    to_grid = np.flatnonzero(status == kernel.FAST_MODE)
+        total[i] = [alone[name] for name in METRICS]
+    to_grid = np.flatnonzero(rank == 2)
     if len(to_grid):
         lo, hi, n = DENSE_GRID_HZ
-        sub = _subset(params, to_grid)
-        dense = spectral.rms(car, road, sub, grid=spectral.log_grid(lo, hi, int(n)))
+        dense = spectral.rms(car, road, _subset(params, to_grid), grid=spectral.log_grid(lo, hi, int(n)))
         route[to_grid] = DENSE_GRID
-        for name in out:
-            if name in dense:
-                out[name][to_grid] = dense[name] ** 2
-    if method == "split":
-        for side in ("f", "r"):
-            for kind in ("sws", "dtl"):
-                out[f"{kind}_r{side}"] = out[f"{kind}_l{side}"]
-    return {name: out[name] for name in METRICS}, route
+        for j, name in enumerate(METRICS):
+            total[to_grid, j] = dense[name] ** 2
+    total[rank == 3] = np.inf
+    total[rank == 4] = np.nan
+    return total, route
+
+
+def _variances_flagged(car, road, params=None, polys=None, method: str = "auto"):
+    """:func:`variances`, plus (B,) int: the route each member was solved by (:data:`MODAL`,
+    :data:`LYAPUNOV`, :data:`DENSE_GRID`)."""
+    total, route = _matrix_flagged(car, road, params, polys, method)
+    return {name: total[:, j] for j, name in enumerate(METRICS)}, route
 
 
 def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str, float]:
@@ -685,6 +704,9 @@ def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str,
             for j, name in enumerate(part.outputs):
                 out[name] = out.get(name, 0.0) + float(var[j])
         out.setdefault("roll_acc", 0.0)
+        for side in ("f", "r"):
+            for kind in ("sws", "dtl"):
+                out[f"{kind}_r{side}"] = out[f"{kind}_l{side}"]
     else:
         part = full_model(car, None, None, reals)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
@@ -743,9 +765,10 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
     >>> bool(abs(spectral.rms(car, road)["body_acc"][0] / out["body_acc"][0] - 1) < 5e-4)
     True
     """
-    var = variances(car, road, params, polys, method)
+    total, _ = _matrix_flagged(car, road, params, polys, method)
     with np.errstate(invalid="ignore"):
-        return {name: np.where(v < 0.0, np.nan, np.sqrt(np.abs(v))) for name, v in var.items()}
+        out = np.sqrt(total)  # a negative variance (never expected: the routes refuse it) is NaN
+    return {name: out[:, j] for j, name in enumerate(METRICS)}
 
 
 # ------------------------------------------------------------------- what the modal sum vouches for
@@ -770,10 +793,11 @@ DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 #: more and is the passive car on the dense grid; no other optimum has a pole above 3.5e8 rad/s
 #: (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_guarantees.py).
 FAST_POLE_LIMIT = 1e10
-#: A mode with Re(lambda) >= -MARGINAL |lambda| is marginal (undamped or growing at double precision): the
-#: RMS is infinite. A mode with Re(lambda) >= -MARGINAL |lambda|_max only (its damping below the rounding
-#: of the fastest mode, e.g. a lightly damped, nearly cancelled pair next to a near short) is not resolved
-#: by the modal sum: that member goes to the dense grid.
+#: A mode with Re(lambda) >= -MARGINAL |lambda|_max (its damping below the eigenvalues' rounding) is
+#: marginal at double precision: left out of the modal sum if it is hidden (its residues vanish:
+#: uncontrollable from the road or unobservable in the outputs, as a cancelled factor), otherwise the
+#: RMS is infinite. The dense grid is no way out for it: on FALSE_ZERO (tests/test_exact_guarantees.py)
+#: it gives body_acc 52 x passive on 20,000 points and 243 x on 400,000.
 MARGINAL = 1e-13
 
 

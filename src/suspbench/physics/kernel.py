@@ -671,8 +671,8 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
             k += 2
         else:
             k += 1
-    # modes whose damping the eigenvalues do not resolve: left out if hidden, else marginal (undamped at
-    # double precision: infinite variance) or unresolved next to a faster mode (the caller's grid)
+    # modes whose damping the eigenvalues do not resolve (below the rounding of the fastest mode): left
+    # out if hidden; a visible one is undamped at double precision, its variance infinite
     use = np.ones(n + 1, np.bool_)
     top = np.zeros(p)
     for q in range(p):
@@ -688,17 +688,12 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
             for c in range(2 * m):
                 if abs(r[q, c, kk]) > HIDDEN * top[q]:
                     hidden = False
-        if hidden:
-            use[kk] = False
-            for q in range(p):
-                for c in range(2 * m):
-                    r[q, c, kk] = 0.0
-        elif not (wr[kk] < -marginal * abs(lam[kk])):
+        if not hidden:
             return var, UNSTABLE
-        else:
-            status = FAST_MODE
-    if status == FAST_MODE:
-        return var, FAST_MODE
+        use[kk] = False
+        for q in range(p):
+            for c in range(2 * m):
+                r[q, c, kk] = 0.0
     mu = np.empty(n + 1, np.complex128)
     mu[:n] = lam
     mu[n] = -alpha
@@ -836,3 +831,78 @@ def part_variances(
         else:
             var[i, :] = v
     return var, status
+
+
+# ------------------------------------------------------------------------ strut polynomials
+@nb.njit(cache=True, error_model="numpy")
+def _monomial_sum(v, uses, power, width, out):
+    """out (width,) += sum over terms t of prod_{e: uses[t, e]} v[e] at coefficient index power[t]
+    (highest power first)."""
+    for t in range(uses.shape[0]):
+        x = 1.0
+        for e in range(uses.shape[1]):
+            if uses[t, e]:
+                x *= v[e]
+        out[width - 1 - power[t]] += x
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _polymul_add(a, b, out):
+    """out += a * b (polynomials, highest power first; out of length len(a) + len(b) - 1)."""
+    for i in range(a.size):
+        if a[i] != 0.0:
+            for j in range(b.size):
+                out[i + j] += a[i] * b[j]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _layout_sum(inside, outside, pn, pd, target, i):
+    """target[i] = inside * pn + outside * pd, right-aligned (highest power first)."""
+    t1 = np.zeros(inside.size + pn.size - 1)
+    _polymul_add(inside, pn, t1)
+    t2 = np.zeros(outside.size + pd.size - 1)
+    _polymul_add(outside, pd, t2)
+    w = target.shape[1]
+    for j in range(t1.size):
+        target[i, w - t1.size + j] += t1[j]
+    for j in range(t2.size):
+        target[i, w - t2.size + j] += t2[j]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def strut_polys(vm, vn, prog_uses, prog_power, widths, gain, winding_l, winding_r, wn, wd):
+    """Admittance (num, den) (B, wn) and (B, wd) of a strut whose layout holds one mechatronic element
+    on a network of monomial elements, for layout values ``vm`` (B, E1) and network values ``vn``
+    (B, E2). ``prog_*``: the six monomial sums (network trees, network forests; layout trees with the
+    element inside and outside, layout forests inside and outside), each as ``uses`` (T, E) and
+    ``power`` (T,) in one padded array, ``widths`` (6,) their coefficient counts. A member whose
+    network port is exactly shorted or open gets the element as a rigid link or an open
+    (:func:`suspbench.physics.vehicle._exact_limits`)."""
+    bsz = vm.shape[0]
+    num = np.zeros((bsz, wn))
+    den = np.zeros((bsz, wd))
+    for i in range(bsz):
+        sums = []
+        for k in range(6):
+            out = np.zeros(widths[k])
+            v = vn[i] if k < 2 else vm[i]
+            _monomial_sum(v, prog_uses[k], prog_power[k], widths[k], out)
+            sums.append(out)
+        ny, dy = sums[0], sums[1]
+        # Y_m = K ny / (dy + (R_w + s L_w) ny)
+        pn = gain * ny
+        pd = np.zeros(max(dy.size, ny.size + 1))
+        pd[pd.size - dy.size :] += dy
+        zw = np.array([winding_l, winding_r])
+        tmp = np.zeros(ny.size + 1)
+        _polymul_add(zw, ny, tmp)
+        pd[pd.size - tmp.size :] += tmp
+        if not np.any(pd != 0.0):
+            pn = np.ones(1)
+            pd = np.zeros(1)
+        elif not np.any(pn != 0.0):
+            pn = np.zeros(1)
+            pd = np.ones(1)
+        _layout_sum(sums[2], sums[3], pn, pd, num, i)
+        _layout_sum(sums[4], sums[5], pn, pd, den, i)
+    return num, den

@@ -21,9 +21,11 @@ import numpy as np
 from suspbench.physics import library
 from suspbench.physics.metrics import CORNERS
 from suspbench.physics.netlist import (
+    _MONOMIAL,
     Netlist,
     NetlistError,
     Rational,
+    _MonomialSum,
     _trim,
     admittance_polys,
     parse_netlist,
@@ -151,6 +153,9 @@ class StrutModel:
         return self._polys(params)
 
     def _polys(self, params):
+        fast = self._compiled_polys(params)
+        if fast is not None:
+            return fast
         mech, _ = self._split(params)
         if isinstance(self.layout, PositiveRealFamily):
             return self.layout.polys(mech)
@@ -165,6 +170,101 @@ class StrutModel:
             m_poly = _exact_limits(self.motor_gain * ny, den)
             extra = {e.name: m_poly for e in self.layout.elements if e.kind == "m"}
         return admittance_polys(self.layout, mech, extra)
+
+    def _compiled_polys(self, params):
+        """:meth:`_polys` by the compiled program (:func:`suspbench.physics.kernel.strut_polys`) for the
+        common strut: a netlist layout with one mechatronic element on a netlist network, every value
+        finite and > 0. None for any other strut or member (an element at 0, a bad value): the
+        general route handles them (exact limits, the one-line errors)."""
+        prog = self._program
+        if prog is None:
+            return None
+        merged: dict[str, object] = dict(self.values)
+        if params:
+            merged.update(params)
+        cols = []
+        bsz = 1
+        for name in prog["names"]:
+            v = merged.get(name)
+            if v is None:
+                return None
+            a = np.asarray(v, dtype=float).reshape(-1)
+            bsz = max(bsz, a.size)
+            cols.append(a)
+        vals = np.empty((bsz, len(cols)))
+        for j, a in enumerate(cols):
+            if a.size not in (1, bsz):
+                return None
+            vals[:, j] = a
+        if not (np.all(np.isfinite(vals)) and np.all(vals > 0.0)):
+            return None
+        from suspbench.physics import kernel
+
+        e1 = prog["n_mech"]
+        return kernel.strut_polys(
+            np.ascontiguousarray(vals[:, :e1]), np.ascontiguousarray(vals[:, e1:]), prog["uses"],
+            prog["power"], prog["widths"], self.motor_gain, self.winding_l, self.winding_r, prog["wn"],
+            prog["wd"],
+        )  # fmt: skip
+
+    @property
+    def _program(self):
+        """The compiled program's arrays (memoised), or None if this strut is not of its kind."""
+        memo = self.__dict__.get("_program_memo", False)
+        if memo is not False:
+            return memo
+        object.__setattr__(self, "_program_memo", None)  # frozen dataclass: a private memo
+        lay, net = self.layout, self.network
+        if not (isinstance(lay, Netlist) and isinstance(net, Netlist)):
+            return None
+        m_at = [j for j, e in enumerate(lay.elements) if e.kind == "m"]
+        if len(m_at) != 1 or any(e.kind not in _MONOMIAL for e in net.elements):
+            return None
+        if any(e.kind not in _MONOMIAL for j, e in enumerate(lay.elements) if j != m_at[0]):
+            return None
+        j = m_at[0]
+        kinds = tuple(e.kind for k, e in enumerate(lay.elements) if k != j)
+        sums = []
+        nk = tuple(e.kind for e in net.elements)
+        for masks in (net.topology.trees, net.topology.forests):
+            sums.append(_MonomialSum.build(np.asarray(masks, dtype=bool).reshape(len(masks), len(nk)), nk))
+        for masks in (lay.topology.trees, lay.topology.forests):
+            masks = np.asarray(masks, dtype=bool).reshape(len(masks), len(lay.elements))
+            rest = np.delete(masks, j, axis=1)
+            inside = masks[:, j]
+            sums += [_MonomialSum.build(rest[inside], kinds), _MonomialSum.build(rest[~inside], kinds)]
+        t = max(max(len(x.uses) for x in sums), 1)
+        e = max(x.uses.shape[1] if x.uses.ndim == 2 else 0 for x in sums)
+        uses = np.zeros((6, t, max(e, 1)), dtype=bool)
+        power = np.full((6, t), -1, dtype=np.int64)
+        widths = np.zeros(6, dtype=np.int64)
+        for k, x in enumerate(sums):
+            n = len(x.uses)
+            width = x.scatter.shape[1]
+            widths[k] = width
+            if n:
+                uses[k, :n, : x.uses.shape[1]] = x.uses
+                power[k, :n] = width - 1 - np.argmax(x.scatter, axis=1)
+        if np.any(widths == 0) or any(len(x.uses) == 0 for x in sums[:2]):
+            return None
+        wpn = int(widths[0])
+        wpd = max(int(widths[1]), wpn + 1)
+        wn = max(int(widths[2]) + wpn, int(widths[3]) + wpd) - 1
+        wd = max(int(widths[4]) + wpn, int(widths[5]) + wpd) - 1
+        memo = {
+            "names": [e.name for k, e in enumerate(lay.elements) if k != j] + list(net.names),
+            "n_mech": len(kinds),
+            "uses": tuple(
+                np.ascontiguousarray(uses[k, : len(x.uses), : len(kinds) if k >= 2 else len(net.elements)])
+                for k, x in enumerate(sums)
+            ),
+            "power": tuple(np.ascontiguousarray(power[k, : len(x.uses)]) for k, x in enumerate(sums)),
+            "widths": widths,
+            "wn": wn,
+            "wd": wd,
+        }
+        object.__setattr__(self, "_program_memo", memo)
+        return memo
 
     def admittance(self, s: np.ndarray, params: Mapping[str, object] | None = None) -> np.ndarray:
         """Y(s) = force / relative velocity at complex s (F,), shape (B, F)."""
