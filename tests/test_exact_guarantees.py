@@ -134,15 +134,15 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
     """A member whose modal sum gives a negative variance goes to the Lyapunov route; if that too gives a
     negative variance, the member's RMS is NaN (the objective marks it invalid), never 0."""
     exp = strut_exp
-    real = kernel.part_variances
+    real = kernel.car_variances
 
     def negative(*args):
-        var, status = real(*args)
-        var = var.copy()
-        var[:, 0] = -5.2e6
-        return var, np.where(status == kernel.OK, kernel.NEGATIVE, status)
+        total, rank = real(*args)
+        total = total.copy()
+        total[:, 0] = -5.2e6  # what a failed solve gave the clipped candidate
+        return total, np.maximum(rank, kernel.RANK[kernel.NEGATIVE])
 
-    monkeypatch.setattr(kernel, "part_variances", negative)
+    monkeypatch.setattr(kernel, "car_variances", negative)
     out, routes = exact._variances_flagged(exp.passive, exp.road)
     assert routes[0] == exact.LYAPUNOV and out["body_acc"][0] > 0  # re-solved: the passive car's value
     monkeypatch.setattr(exact, "lyapunov_variance", lambda part, *a: -np.ones(part.C.shape[1]))

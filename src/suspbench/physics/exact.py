@@ -505,68 +505,64 @@ def variances(car, road, params: Mapping[str, object] | None = None, polys=None,
     return _variances_flagged(car, road, params, polys, method)[0]
 
 
-def _part_specs(car, method: str):
-    """The parts to solve: [(masses, levers, corners, channel, rear, acc, strut corners, output names,
-    kind, output columns in METRICS)], made once per vehicle and method."""
+def _part_specs(car, method: str) -> dict:
+    """The parts to solve, as :func:`suspbench.physics.kernel.car_variances` takes them (tuples over the
+    parts), made once per vehicle and method."""
     return _part_specs_of(car.vehicle, method)
 
 
 @functools.lru_cache(maxsize=64)
-def _part_specs_of(v, method: str):
+def _part_specs_of(v, method: str) -> dict:
     if method == "split":
         half = 0.5 * v.track
-        return [
-            (
-                np.array([v.ms / 2, v.Iy / 2, v.mu_f, v.mu_r]),
-                np.array([[-1.0, v.l1, 1.0, 0.0], [-1.0, -v.l2, 0.0, 1.0]]),
-                np.array([2, 3]),
-                np.array([0, 0]),
-                np.array([False, True]),
-                np.array([0, 1]),
-                ("lf", "lr"),
+        parts = [
+            (  # symmetric: heave, pitch, front and rear wheel (per side)
+                [v.ms / 2, v.Iy / 2, v.mu_f, v.mu_r],
+                [[-1.0, v.l1, 1.0, 0.0], [-1.0, -v.l2, 0.0, 1.0]],
+                [2, 3],
+                [0, 1],
                 ("body_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
-                "sym",
-                _cols(("body_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr")),
             ),
-            (
-                np.array([v.Ix / 2, v.mu_f, v.mu_r]),
-                np.array([[half, 1.0, 0.0], [half, 0.0, 1.0]]),
-                np.array([1, 2]),
-                np.array([0, 0]),
-                np.array([False, True]),
-                np.array([0]),
-                ("lf", "lr"),
+            (  # antisymmetric: roll, left wheels +Z, right wheels -Z (x_left = Z + (d/2) theta)
+                [v.Ix / 2, v.mu_f, v.mu_r],
+                [[half, 1.0, 0.0], [half, 0.0, 1.0]],
+                [1, 2],
+                [0],
                 ("roll_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr"),
-                "anti",
-                _cols(("roll_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr")),
             ),
         ]
-    levers = np.zeros((4, 7))
-    for i, c in enumerate(CORNERS):
-        side, axle = v.lever(c)
-        levers[i, :3] = (-1.0, -side, -axle)
-        levers[i, 3 + i] = 1.0
-    outs = ["body_acc", "roll_acc", "pitch_acc"]
-    for c in CORNERS:
-        outs += [f"sws_{c}", f"dtl_{c}"]
-    return [
-        (
-            np.array([v.ms, v.Ix, v.Iy] + [v.unsprung(c) for c in CORNERS]),
-            levers,
-            np.array([3, 4, 5, 6]),
-            np.array([0, 1, 0, 1]),
-            np.array([False, False, True, True]),
-            np.array([0, 1, 2]),
-            tuple(CORNERS),
-            tuple(outs),
-            "full",
-            _cols(outs),
-        )
-    ]
+        struts, channel, rear = ("lf", "lr"), [0, 0], [False, True]
+        mirror_to, mirror_from = _MIRRORED, _MIRROR_OF
+    else:
+        levers = np.zeros((4, 7))
+        for i, c in enumerate(CORNERS):
+            side, axle = v.lever(c)
+            levers[i, :3] = (-1.0, -side, -axle)
+            levers[i, 3 + i] = 1.0
+        outs = ["body_acc", "roll_acc", "pitch_acc"]
+        for c in CORNERS:
+            outs += [f"sws_{c}", f"dtl_{c}"]
+        parts = [
+            ([v.ms, v.Ix, v.Iy] + [v.unsprung(c) for c in CORNERS], levers, [3, 4, 5, 6], [0, 1, 2], outs)
+        ]
+        struts, channel, rear = tuple(CORNERS), [0, 1, 0, 1], [False, False, True, True]
+        mirror_to = mirror_from = np.zeros(0, dtype=np.int64)
+    return {
+        "struts": struts,
+        "masses": tuple(np.array(p[0], dtype=float) for p in parts),
+        "levers": tuple(np.ascontiguousarray(p[1], dtype=float) for p in parts),
+        "corners": tuple(np.array(p[2], dtype=np.int64) for p in parts),
+        "channel": tuple(np.array(channel, dtype=np.int64) for _ in parts),
+        "rear": tuple(np.array(rear, dtype=bool) for _ in parts),
+        "acc": tuple(np.array(p[3], dtype=np.int64) for p in parts),
+        "cols": tuple(_cols(p[4]) for p in parts),
+        "mirror_to": mirror_to,
+        "mirror_from": mirror_from,
+    }
 
 
 def _cols(names) -> np.ndarray:
-    return np.array([METRICS.index(n) for n in names])
+    return np.array([METRICS.index(n) for n in names], dtype=np.int64)
 
 
 _MIRRORED = _cols(("sws_rf", "sws_rr", "dtl_rf", "dtl_rr"))
@@ -600,11 +596,6 @@ def _stack_polys(polys, corners):
 MODAL, LYAPUNOV, DENSE_GRID = 0, 1, 2
 
 
-#: Precedence of the parts' statuses for a member (the higher wins): the modal sum, the Lyapunov
-#: route, the dense grid, infinite (a growing or marginal mode), NaN (an unrealisable strut).
-_RANK = np.array([0, 4, 3, 1, 2, 1])  # by kernel status: OK, UNREALISABLE, UNSTABLE, ILL, FAST, NEGATIVE
-
-
 def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
     """Variances (B, 11) in :data:`METRICS` order and the route (B,) of each member."""
     from suspbench.physics import kernel, spectral
@@ -618,33 +609,22 @@ def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
     tau = float(road.delay)
     method = _method(car, method)
     polys = polys if polys is not None else spectral.strut_polys(car, params)
-    specs = _part_specs(car, method)
-    nums, dens, strut_of_corner = _stack_polys(polys, specs[0][6])
-    reals = kernel.realise_batch(nums, dens, ZERO_TOL, CHECK_FREQUENCIES_HZ)
-    total = None
-    rank = None
-    for masses, levers, corners, channel, rear, acc, _, _, kind, cols in specs:
-        if kind == "full":
-            s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
-            mix = np.array([[s, d], [s, -d]])
-        else:
-            w = 0.5 * (1.0 + rho) if kind == "sym" else 0.5 * (1.0 - rho)
-            mix = np.array([[np.sqrt(w)]])
-        var, st = kernel.part_variances(
-            *reals, strut_of_corner, masses, levers, corners, float(car.vehicle.kt), channel, rear, acc, mix,
-            float(alpha), float(beta), tau, AMPLIFICATION_LIMIT, FAST_POLE_LIMIT, MARGINAL, REALISATION_TOL,
-        )  # fmt: skip
-        if mix[0, 0] == 0.0 and mix.shape == (1, 1):  # a part with no input: no variance
-            var = np.where(np.isnan(var), np.nan, 0.0)
-            st = np.where(st == kernel.UNREALISABLE, st, kernel.OK)
-        if total is None:
-            total = np.zeros((var.shape[0], len(METRICS)))
-            rank = np.zeros(var.shape[0], dtype=int)
-        total[:, cols] += var
-        rank = np.maximum(rank, _RANK[st])
-    if method == "split":  # the right side mirrors the left
-        total[:, _MIRRORED] = total[:, _MIRROR_OF]
+    spec = _part_specs(car, method)
+    nums, dens, strut_of_corner = _stack_polys(polys, spec["struts"])
+    if method == "full":
+        s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
+        mix = (np.array([[s, d], [s, -d]]),)
+    else:
+        mix = (np.array([[np.sqrt(0.5 * (1.0 + rho))]]), np.array([[np.sqrt(0.5 * (1.0 - rho))]]))
+    total, rank = kernel.car_variances(
+        nums, dens, strut_of_corner, spec["masses"], spec["levers"], spec["corners"], spec["channel"],
+        spec["rear"], spec["acc"], spec["cols"], mix, len(METRICS), spec["mirror_to"], spec["mirror_from"],
+        float(car.vehicle.kt), float(alpha), float(beta), tau, ZERO_TOL, AMPLIFICATION_LIMIT, FAST_POLE_LIMIT,
+        MARGINAL, REALISATION_TOL, CHECK_FREQUENCIES_HZ,
+    )  # fmt: skip
     route = np.full(len(rank), MODAL)
+    if not rank.any():
+        return total, route
     for i in np.flatnonzero(rank == 1):
         alone = _lyapunov_member(car, road, params, polys, int(i), method)
         route[i] = LYAPUNOV

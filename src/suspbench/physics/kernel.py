@@ -118,17 +118,16 @@ def balance(a):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def hessenberg_eigenvalues(a0, wr, wi):
-    """Eigenvalues of the real matrix ``a0`` (not modified) into ``wr``, ``wi``: reduction to upper
-    Hessenberg form by stabilised elementary similarity transforms, then the Francis double-shift QR
-    iteration (EISPACK's ``elmhes`` and ``hqr``). Complex pairs come in adjacent positions. Returns
-    0, or 1 if an eigenvalue did not converge in 60 iterations."""
+def hessenberg(a0, B, C):
+    """Upper Hessenberg form H = Z^-1 a0 Z by stabilised elementary similarity transforms (EISPACK's
+    ``elmhes``), 1-based in an (n + 1, n + 1) array with zeros below the subdiagonal; ``B`` (n, k) becomes
+    Z^-1 B and ``C`` (p, n) becomes C Z, in place (a similarity leaves every transfer function as it is)."""
     n = a0.shape[0]
     a = np.zeros((n + 1, n + 1))  # 1-based, as the classical formulation
     for i in range(n):
         for j in range(n):
             a[i + 1, j + 1] = a0[i, j]
-    for m in range(2, n):  # elmhes
+    for m in range(2, n):
         x = 0.0
         i = m
         for j in range(m, n + 1):
@@ -140,6 +139,10 @@ def hessenberg_eigenvalues(a0, wr, wi):
                 a[i, j], a[m, j] = a[m, j], a[i, j]
             for j in range(1, n + 1):
                 a[j, i], a[j, m] = a[j, m], a[j, i]
+            for j in range(B.shape[1]):
+                B[i - 1, j], B[m - 1, j] = B[m - 1, j], B[i - 1, j]
+            for j in range(C.shape[0]):
+                C[j, i - 1], C[j, m - 1] = C[j, m - 1], C[j, i - 1]
         if x != 0.0:
             for i in range(m + 1, n + 1):
                 y = a[i, m - 1]
@@ -150,9 +153,29 @@ def hessenberg_eigenvalues(a0, wr, wi):
                         a[i, j] -= y * a[m, j]
                     for j in range(1, n + 1):
                         a[j, m] += y * a[j, i]
+                    for j in range(B.shape[1]):
+                        B[i - 1, j] -= y * B[m - 1, j]
+                    for j in range(C.shape[0]):
+                        C[j, m - 1] += y * C[j, i - 1]
     for i in range(3, n + 1):
         for j in range(1, i - 1):
             a[i, j] = 0.0
+    return a
+
+
+@nb.njit(cache=True, error_model="numpy")
+def hessenberg_eigenvalues(a0, wr, wi):
+    """Eigenvalues of the real matrix ``a0`` (not modified) into ``wr``, ``wi``: :func:`hessenberg`, then
+    the Francis double-shift QR iteration (:func:`hqr`). Complex pairs come in adjacent positions.
+    Returns 0, or 1 if an eigenvalue did not converge in 60 iterations."""
+    n = a0.shape[0]
+    return hqr(hessenberg(a0, np.zeros((n, 0)), np.zeros((0, n))), n, wr, wi)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def hqr(a, n, wr, wi):
+    """The Francis double-shift QR iteration (EISPACK's ``hqr``) on the 1-based upper Hessenberg ``a``
+    (destroyed): eigenvalues into ``wr``, ``wi``; 0, or 1 if one did not converge in 60 iterations."""
     anorm = 0.0
     for i in range(1, n + 1):
         for j in range(max(i - 1, 1), n + 1):
@@ -592,6 +615,64 @@ def assemble(
     return A, BF, BR, C, DF, DR
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _hess_lu(h, lam, m, swap, mult):
+    """LU of the upper Hessenberg (h - lam I) (h 1-based real, m 0-based complex, overwritten) with
+    partial pivoting between adjacent rows: G (h - lam I) = U with G = L_{n-2} P_{n-2} ... L_0 P_0."""
+    n = m.shape[0]
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            m[i, j] = h[i + 1, j + 1]
+            scale = max(scale, abs(h[i + 1, j + 1]))
+        m[i, i] -= lam
+    tiny = 1e-300 if scale == 0.0 else scale * 1e-17
+    for k in range(n - 1):
+        swap[k] = abs(m[k + 1, k]) > abs(m[k, k])
+        if swap[k]:
+            for j in range(k, n):
+                m[k, j], m[k + 1, j] = m[k + 1, j], m[k, j]
+        if abs(m[k, k]) < tiny:
+            m[k, k] = tiny
+        f = m[k + 1, k] / m[k, k]
+        mult[k] = f
+        if f != 0:
+            for j in range(k + 1, n):
+                m[k + 1, j] -= f * m[k, j]
+    if abs(m[n - 1, n - 1]) < tiny:
+        m[n - 1, n - 1] = tiny
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _hess_right(m, swap, mult, x):
+    """x <- (h - lam I)^-1 x from :func:`_hess_lu`."""
+    n = m.shape[0]
+    for k in range(n - 1):
+        if swap[k]:
+            x[k], x[k + 1] = x[k + 1], x[k]
+        x[k + 1] -= mult[k] * x[k]
+    for i in range(n - 1, -1, -1):
+        t = x[i]
+        for j in range(i + 1, n):
+            t -= m[i, j] * x[j]
+        x[i] = t / m[i, i]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _hess_left(m, swap, mult, w):
+    """w <- w (h - lam I)^-1 for a row vector w (w^T M^-1 = w^T U^-1 G) from :func:`_hess_lu`."""
+    n = m.shape[0]
+    for j in range(n):  # z U = w: forward over the columns of U
+        t = w[j]
+        for i in range(j):
+            t -= w[i] * m[i, j]
+        w[j] = t / m[j, j]
+    for k in range(n - 2, -1, -1):  # then times G = L_{n-2} P_{n-2} ... L_0 P_0, from the left factor on
+        w[k] -= w[k + 1] * mult[k]
+        if swap[k]:
+            w[k], w[k + 1] = w[k + 1], w[k]
+
+
 #: A marginal mode whose residues are below this fraction of the largest residue of every output is
 #: hidden (uncontrollable from the road or unobservable in the outputs): it is left out of the sum.
 HIDDEN = 1e-11
@@ -614,12 +695,17 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         BF[i, :] /= d[i]
         BR[i, :] /= d[i]
         C[:, i] *= d[i]
+    # Hessenberg form (B and C carried along), eigenvalues by the QR iteration on a copy
+    Bc = np.empty((n, 2 * m))
+    for i in range(n):
+        for c in range(m):
+            Bc[i, c] = BF[i, c]
+            Bc[i, m + c] = BR[i, c]
+    H = hessenberg(A, Bc, C)
     wr = np.empty(n)
     wi = np.empty(n)
-    if n and hessenberg_eigenvalues(A, wr, wi) != 0:
-        work = np.empty(max(1, 4 * n))
-        if eigenvalues(A.copy(), wr, wi, work) != 0:
-            return var, ILL_CONDITIONED
+    if n and hqr(H.copy(), n, wr, wi) != 0:  # no convergence: the Lyapunov route
+        return var, ILL_CONDITIONED
     lam = np.empty(n, np.complex128)
     big = 0.0
     for k in range(n):
@@ -630,24 +716,26 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
     for k in range(n):
         if wr[k] > marginal * big:  # growing
             return var, UNSTABLE
-    # residues: r[p, c, k] = (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear
+    # residues: r[p, c, k] = (C v_k)(w_k B_c) / (lambda_k + alpha); c < m front, c >= m rear; the
+    # eigenvectors by one inverse iteration on the Hessenberg form (an exact shift: O(n^2) per mode)
     r = np.zeros((p, 2 * m, n + 1), np.complex128)
-    ac = A.astype(np.complex128)
-    ones = np.ones(n, np.complex128)
     mm = np.empty((n, n), np.complex128)
+    swap = np.zeros(max(n - 1, 1), np.bool_)
+    mult = np.zeros(max(n - 1, 1), np.complex128)
+    x = np.empty(n, np.complex128)
+    y = np.empty(n, np.complex128)
     cv = np.empty(p, np.complex128)
     k = 0
     while k < n:
+        _hess_lu(H, lam[k], mm, swap, mult)
         for i in range(n):
-            for j in range(n):
-                mm[i, j] = ac[i, j]
-            mm[i, i] -= lam[k]
-        piv = _clu(mm)
-        x = _clu_solve(mm, piv, ones)  # right eigenvector (unnormalised)
-        y = _clu_solve_h(mm, piv, ones)  # left eigenvector u, u^H A = lambda u^H
+            x[i] = 1.0
+            y[i] = 1.0
+        _hess_right(mm, swap, mult, x)  # right eigenvector (unnormalised)
+        _hess_left(mm, swap, mult, y)  # left eigenvector as a row: y (H - lambda) = 0
         yx = 0j
         for i in range(n):
-            yx += np.conj(y[i]) * x[i]
+            yx += y[i] * x[i]
         for q in range(p):
             acc = 0j
             for i in range(n):
@@ -659,7 +747,7 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         for c in range(2 * m):
             wb = 0j
             for i in range(n):
-                wb += np.conj(y[i]) * (BF[i, c] if c < m else BR[i, c - m])
+                wb += y[i] * Bc[i, c]
             wb /= den
             for q in range(p):
                 r[q, c, k] = cv[q] * wb
@@ -785,19 +873,30 @@ def realise_batch(nums, dens, zero_tol, check_hz):
     return ok, err, quo, order, fA, fb, fc
 
 
+#: Precedence of the parts' statuses for a set (the higher wins): the modal sum, the Lyapunov route,
+#: the dense grid, infinite (a growing or marginal mode), NaN (an unrealisable strut). Indexed by status.
+RANK = np.array([0, 4, 3, 1, 2, 1])  # OK, UNREALISABLE, UNSTABLE, ILL_CONDITIONED, FAST_MODE, NEGATIVE
+
+
 @nb.njit(cache=True, error_model="numpy")
-def part_variances(
-    ok, err, quo, order, fA, fb, fc, strut_of, masses, levers, corners, kt, channel, rear, acc, mix,
-    alpha, beta, tau, amp_limit, fast_limit, marginal, real_tol,
+def car_variances(
+    nums, dens, strut_of, masses, levers, corners, channel, rear, acc, cols, mix, nmetrics, mirror_to,
+    mirror_from, kt, alpha, beta, tau, zero_tol, amp_limit, fast_limit, marginal, real_tol, check_hz,
 ):  # fmt: skip
-    """Variances (B, p) and status (B,) of one part for a batch, from :func:`realise_batch`'s struts;
-    ``strut_of`` (nc,) the strut of each corner; ``mix`` (nch, nind) the road channels in terms of
-    independent unit tracks."""
-    bsz = ok.shape[1]
-    nc = corners.size
-    p = acc.size + 2 * nc
-    var = np.zeros((bsz, p))
-    status = np.zeros(bsz, np.int64)
+    """Variances (B, nmetrics) and the rank (B,) (:data:`RANK`) of a batch of parameter sets.
+
+    ``nums``, ``dens`` (S, B, L): the admittance coefficients of the S distinct struts (highest power
+    first, zero-padded on the left); ``strut_of`` (nc,) the strut of each corner. Each part (the
+    symmetric and antisymmetric halves of a left/right-symmetric car, or the whole car) is one entry of
+    the tuples ``masses`` (nq,), ``levers`` (nc, nq), ``corners``, ``channel``, ``rear`` (nc,), ``acc``
+    (na,) (as :func:`assemble`), ``cols`` (p,) the metric column of each of its outputs and ``mix``
+    (nch, nind) its road channels in terms of independent unit tracks (a part with mix 0 has no input).
+    Columns ``mirror_to`` then take the values of ``mirror_from`` (the right side of a symmetric car)."""
+    ok, err, quo, order, fA, fb, fc = realise_batch(nums, dens, zero_tol, check_hz)
+    bsz = nums.shape[1]
+    nc = strut_of.size
+    total = np.zeros((bsz, nmetrics))
+    rank = np.zeros(bsz, np.int64)
     a2 = np.zeros(nc)
     a1 = np.zeros(nc)
     a0 = np.zeros(nc)
@@ -806,31 +905,41 @@ def part_variances(
         good = True
         worst = 0.0
         for j in range(nc):
-            s = strut_of[j]
-            good = good and ok[s, i]
-            worst = max(worst, err[s, i])
-            a0[j], a1[j], a2[j] = quo[s, i, 0], quo[s, i, 1], quo[s, i, 2]
-            orders[j] = order[s, i]
+            st = strut_of[j]
+            good = good and ok[st, i]
+            worst = max(worst, err[st, i])
+            a0[j], a1[j], a2[j] = quo[st, i, 0], quo[st, i, 1], quo[st, i, 2]
+            orders[j] = order[st, i]
         if not good:
-            status[i] = UNREALISABLE
-            var[i, :] = np.nan
+            rank[i] = RANK[UNREALISABLE]
             continue
-        A, BF, BR, C, DF, DR = assemble(
-            masses, levers, corners, kt, channel, rear, acc, mix, a2, a1, a0, fA, fb, fc, strut_of, i, orders
-        )
-        v, st = modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal)
-        if st == OK and worst > real_tol:
-            st = FAST_MODE
-        if st == OK:
-            for q in range(p):
-                if v[q] < 0.0:
-                    st = NEGATIVE
-        status[i] = st
-        if st == UNSTABLE:
-            var[i, :] = np.inf
-        else:
-            var[i, :] = v
-    return var, status
+        for k in range(len(masses)):
+            mx = mix[k]
+            silent = True
+            for u in range(mx.shape[0]):
+                for w in range(mx.shape[1]):
+                    if mx[u, w] != 0.0:
+                        silent = False
+            if silent:
+                continue
+            A, BF, BR, C, DF, DR = assemble(
+                masses[k], levers[k], corners[k], kt, channel[k], rear[k], acc[k], mx, a2, a1, a0, fA, fb, fc,
+                strut_of, i, orders,
+            )  # fmt: skip
+            v, st = modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal)
+            if st == OK and worst > real_tol:
+                st = FAST_MODE
+            if st == OK:
+                for q in range(v.size):
+                    if v[q] < 0.0:
+                        st = NEGATIVE
+            rank[i] = max(rank[i], RANK[st])
+            cc = cols[k]
+            for q in range(v.size):
+                total[i, cc[q]] += v[q]
+        for j in range(mirror_to.size):
+            total[i, mirror_to[j]] = total[i, mirror_from[j]]
+    return total, rank
 
 
 # ------------------------------------------------------------------------ strut polynomials
