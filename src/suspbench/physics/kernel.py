@@ -1,77 +1,38 @@
 """The compiled core of the exact evaluator: strut realisation, assembly and modal variance per set.
 
-One call of :func:`part_variances` solves one track part (or the whole car) for a batch of parameter
-sets, each set on its own, at its own state dimension: no padding, no shared work, so a set's numbers
-do not depend on the rest of its batch (the batch loop is a plain loop over independent sets).
+One call of :func:`car_variances` solves a batch of parameter sets, each set on its own, at its own
+state dimension: no padding, no shared work, so a set's numbers do not depend on the rest of its batch
+(the batch loop is a plain loop over independent sets).
 
-Per parameter set and part:
+Per parameter set and track part (the symmetric and antisymmetric halves of a left/right-symmetric
+car, or the whole car):
 
-1. each corner's strut admittance Y = num/den becomes k(s) = s Y(s) = a2 s^2 + a1 s + a0 + R(s)/D(s)
+1. each strut's admittance Y = num/den becomes k(s) = s Y(s) = a2 s^2 + a1 s + a0 + R(s)/D(s)
    (common powers of s cancelled exactly, D monic, a controllable-form filter scaled by
-   omega = |D(0)|^(1/n));
+   omega = |D(0)|^(1/n)), and the division is checked against s num/den in the band;
 2. the part's state matrix A, inputs B_F, B_R and outputs C, D_F, D_R are assembled;
-3. the eigenvalues lambda_k of A come from LAPACK's real ``dgeev`` (eigenvalues only, called through
-   ``scipy.linalg.cython_lapack``); each mode's right and left eigenvectors from one complex LU of
-   (A - lambda_k I) (inverse iteration with an exact shift);
+3. A is balanced and reduced to Hessenberg form (B and C carried along), its eigenvalues found by the
+   Francis double-shift QR iteration, and each mode's right and left eigenvectors by one inverse
+   iteration with the exact shift on the Hessenberg form (O(n^2) per mode). An own solver: for these
+   11 x 11 matrices LAPACK's ``dgeev`` (eigenvalues only, called from compiled code) measured 27-32 us
+   against 15-18 us for this one, both compiled, on the same matrices;
 4. the variance is the modal double sum with the Cauchy matrix P_kl = -1 / (mu_k + mu_l) and the rear
    delay as e^{mu tau} (see :mod:`suspbench.physics.exact`).
 
-Each set also gets a status (:data:`OK`, :data:`UNREALISABLE`, :data:`UNSTABLE`, :data:`ILL_CONDITIONED`,
-:data:`FAST_MODE`, :data:`NEGATIVE`); the caller re-solves the last three by a robust route. The
-functions are compiled by numba with ``cache=True``: the first call in a fresh environment compiles them
-(tens of seconds) and stores the machine code next to this file (or in ``NUMBA_CACHE_DIR``), where every
-later process, worker processes included, loads it in well under a second.
+Each set also gets a rank (:data:`RANK`): the modal sum vouches for it, or the caller re-solves it by a
+robust route, or it is infinite or NaN. The functions are compiled by numba with ``cache=True``: the
+first call in a fresh environment compiles them (about 40 s on the reference machine) and stores the
+machine code next to this file (or in ``NUMBA_CACHE_DIR``), where every later process, the worker
+processes of a run included, loads it in under a second.
 """
 
 from __future__ import annotations
 
-import llvmlite.binding as llvm
 import numba as nb
 import numpy as np
-from numba import types
-from numba.extending import get_cython_function_address
 
 #: Status codes of a parameter set (the kernel's second output).
 OK, UNREALISABLE, UNSTABLE, ILL_CONDITIONED, FAST_MODE, NEGATIVE = 0, 1, 2, 3, 4, 5
-
-# LAPACK's dgeev by symbol name (not a ctypes pointer, which numba cannot cache): the address of
-# scipy's Cython export is registered with LLVM under a private name at import.
-_SYMBOL = "suspbench_dgeev"
-llvm.add_symbol(_SYMBOL, get_cython_function_address("scipy.linalg.cython_lapack", "dgeev"))
-_dgeev = types.ExternalFunction(_SYMBOL, types.void(*([types.voidptr] * 14)))
-
-
-@nb.njit(cache=True, error_model="numpy")
-def eigenvalues(a, wr, wi, work):
-    """Eigenvalues of the real square matrix ``a`` (overwritten) into ``wr``, ``wi``; LAPACK's info."""
-    n = a.shape[0]
-    at = np.empty((n, n))
-    for i in range(n):  # LAPACK is column-major: pass the transpose's C layout
-        for j in range(n):
-            at[j, i] = a[i, j]
-    nn = np.array([n], np.int32)
-    one = np.array([1], np.int32)
-    lw = np.array([work.size], np.int32)
-    info = np.zeros(1, np.int32)
-    dummy = np.zeros(1)
-    job = np.full(1, 78, np.int8)  # "N": eigenvalues only
-    _dgeev(
-        job.ctypes,
-        job.ctypes,
-        nn.ctypes,
-        at.ctypes,
-        nn.ctypes,
-        wr.ctypes,
-        wi.ctypes,
-        dummy.ctypes,
-        one.ctypes,
-        dummy.ctypes,
-        one.ctypes,
-        work.ctypes,
-        lw.ctypes,
-        info.ctypes,
-    )
-    return info[0]
 
 
 # ------------------------------------------------------------------------- eigenvalues (own)
@@ -416,84 +377,6 @@ def _division_error(num, den, quo, rem, monic, n, check_hz):
 
 
 # -------------------------------------------------------------------------------- small algebra
-@nb.njit(cache=True, error_model="numpy")
-def _clu(m):
-    """In-place complex LU with partial pivoting; returns the pivot rows. A zero pivot is replaced by
-    a tiny one (the matrix is singular by design in inverse iteration)."""
-    n = m.shape[0]
-    piv = np.empty(n, np.int64)
-    scale = 0.0
-    for i in range(n):
-        for j in range(n):
-            scale = max(scale, abs(m[i, j]))
-    tiny = 1e-300 if scale == 0.0 else scale * 1e-17
-    for k in range(n):
-        p = k
-        best = abs(m[k, k])
-        for i in range(k + 1, n):
-            v = abs(m[i, k])
-            if v > best:
-                best, p = v, i
-        piv[k] = p
-        if p != k:
-            for j in range(n):
-                m[k, j], m[p, j] = m[p, j], m[k, j]
-        if abs(m[k, k]) < tiny:
-            m[k, k] = tiny
-        inv = 1.0 / m[k, k]
-        for i in range(k + 1, n):
-            f = m[i, k] * inv
-            m[i, k] = f
-            if f != 0:
-                for j in range(k + 1, n):
-                    m[i, j] -= f * m[k, j]
-    return piv
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _clu_solve(lu, piv, rhs):
-    n = lu.shape[0]
-    x = rhs.copy()
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            x[k], x[p] = x[p], x[k]
-    for i in range(n):
-        for j in range(i):
-            x[i] -= lu[i, j] * x[j]
-    for i in range(n - 1, -1, -1):
-        for j in range(i + 1, n):
-            x[i] -= lu[i, j] * x[j]
-        x[i] /= lu[i, i]
-    return x
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _clu_solve_h(lu, piv, rhs):
-    """Solve M^H y = rhs given the LU of M (P M = L U): U^H L^H P y = rhs."""
-    n = lu.shape[0]
-    z = rhs.copy()
-    for i in range(n):  # U^H z = rhs (lower triangular)
-        for j in range(i):
-            z[i] -= np.conj(lu[j, i]) * z[j]
-        z[i] /= np.conj(lu[i, i])
-    for i in range(n - 1, -1, -1):  # L^H w = z (unit upper triangular)
-        for j in range(i + 1, n):
-            z[i] -= np.conj(lu[j, i]) * z[j]
-    for k in range(n - 1, -1, -1):  # y = P^T w
-        p = piv[k]
-        if p != k:
-            z[k], z[p] = z[p], z[k]
-    return z
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _csolve(m, rhs):
-    lu = m.copy()
-    piv = _clu(lu)
-    return _clu_solve(lu, piv, rhs)
-
-
 @nb.njit(cache=True, error_model="numpy")
 def _inverse(m):
     """Inverse of a small real matrix by Gauss-Jordan with partial pivoting."""
