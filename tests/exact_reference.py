@@ -323,3 +323,15 @@ def reference_rms(car, road, params=None) -> tuple[dict[str, np.ndarray], list[V
     var, verdicts = reference_variances(car, road, params)
     with np.errstate(invalid="ignore"):
         return {k: np.where(v >= 0, np.sqrt(np.abs(v)), np.nan) for k, v in var.items()}, verdicts
+
+
+def conditioning_tol(car, params=None, floor: float = 1e-9) -> float:
+    """The relative precision to expect of any evaluator on this car: ``floor`` plus 100 eps times the
+    spread of its modes (max |lambda| / min |lambda|). A strut pole at 1e8 rad/s next to the car's 7 rad/s
+    modes perturbs the slow modes' eigenvalues by ~eps |lambda|_max, so two correct routes differ by that
+    much (measured: 2.4e-8 at a spread of 4.7e7, committed network bound 0e834ba76737)."""
+    lam = np.abs(exact.modes(car, params)[0])
+    lam = lam[np.isfinite(lam) & (lam > 0)]
+    if not lam.size:
+        return floor
+    return floor + 100 * np.finfo(float).eps * float(lam.max() / lam.min())

@@ -283,6 +283,7 @@ def test_every_committed_network_bound_reevaluates_by_the_exact_evaluator():
     from suspbench.physics import exact
 
     terms = ("body_acc", "sws_lr", "dtl_lr", "sws_rr", "dtl_rr")
+    from tests.exact_reference import conditioning_tol
     from tests.test_exact import lyapunov_reference
 
     n = flagged = moved = 0
@@ -296,14 +297,15 @@ def test_every_committed_network_bound_reevaluates_by_the_exact_evaluator():
             assert abs(f - 5.0) < GRID_TOL or abs(f - r.objective) < GRID_TOL, (d.name, r.job_id, f)
             flagged += 1
         elif (r.layout, cfg.optimise.constraints) in PLATEAU_CELLS:  # committed up to 8.4e-5 below 5
-            assert abs(f - 5.0) < PLATEAU_TOL or abs(f - r.objective) < 1e-8, (d.name, r.job_id, f)
+            tol = max(PLATEAU_TOL, conditioning_tol(car))
+            assert abs(f - 5.0) < tol or abs(f - r.objective) < 1e-8, (d.name, r.job_id, f)
         else:
             # the independent Lyapunov solve (tests/test_exact.py) agrees; the committed value within
             # 1e-8 (its run's batch and padded realisation), or within the dense grid's error where the
             # committed run's realisation check sent it to the grid (measured: 7.8e-6, one member)
             ly, ly_ref = lyapunov_reference(car, exp.road), lyapunov_reference(exp.passive, exp.road)
             f_ly = sum(ly[t] / ly_ref[t] for t in terms)
-            assert abs(f - f_ly) < 1e-8, (d.name, r.job_id, f, f_ly)
+            assert abs(f - f_ly) < 10 * conditioning_tol(car), (d.name, r.job_id, f, f_ly)
             assert abs(f - r.objective) < 1e-5, (d.name, r.job_id, f, r.objective)
             moved += abs(f - r.objective) >= 1e-8
         n += 1

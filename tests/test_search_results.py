@@ -22,6 +22,7 @@ from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
 from suspbench.report import ranking, results
 from suspbench.report.search_crosscheck import crosscheck_frame
+from tests.exact_reference import conditioning_tol
 from tests.report_fixtures import BOUND_RESULTS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -61,7 +62,8 @@ def _check_eq15_point(res, job_id: str, b: float, objective: float, f_damper: fl
     ratios = np.array([float(ex[t][0] / ref[t][0]) for t in TERMS])
     grid = spectral.rms_ratio(car, passive, road)
     ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
-    assert abs(ratios.sum() - objective) < 1e-9, job_id  # the committed objective, re-evaluated
+    # the committed objective, re-evaluated, to the precision the car's conditioning allows
+    assert abs(ratios.sum() - objective) < conditioning_tol(car), job_id
     assert np.all(ratios <= 1 + 2e-9), (job_id, ratios - 1)  # Eq. 15 term by term (FEAS_TOL 1e-9 + rounding)
     assert ratios.sum() < f_damper - ranking.BEAT_TOL, job_id  # better than the best passive strut
     assert np.max(np.abs(ratios_grid - ratios)) < 1e-4, job_id  # an independent evaluator agrees

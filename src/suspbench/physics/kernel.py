@@ -80,48 +80,64 @@ def balance(a):
 
 @nb.njit(cache=True, error_model="numpy")
 def hessenberg(a0, B, C):
-    """Upper Hessenberg form H = Z^-1 a0 Z by stabilised elementary similarity transforms (EISPACK's
-    ``elmhes``), 1-based in an (n + 1, n + 1) array with zeros below the subdiagonal; ``B`` (n, k) becomes
-    Z^-1 B and ``C`` (p, n) becomes C Z, in place (a similarity leaves every transfer function as it is)."""
+    """Upper Hessenberg form H = Q^T a0 Q by Householder reflections (EISPACK's ``orthes``; an orthogonal
+    similarity, so no eigenvector loses digits to it), 1-based in an (n + 1, n + 1) array with zeros below
+    the subdiagonal; ``B`` (n, k) becomes Q^T B and ``C`` (p, n) becomes C Q, in place (a similarity
+    leaves every transfer function as it is)."""
     n = a0.shape[0]
-    a = np.zeros((n + 1, n + 1))  # 1-based, as the classical formulation
+    a = a0.copy()
+    v = np.empty(n)
+    for m in range(1, n - 1):
+        scale = 0.0
+        for i in range(m, n):
+            scale += abs(a[i, m - 1])
+        if scale == 0.0:
+            continue
+        h = 0.0
+        for i in range(m, n):
+            v[i] = a[i, m - 1] / scale
+            h += v[i] * v[i]
+        g = np.sqrt(h)
+        if v[m] > 0.0:
+            g = -g
+        h -= v[m] * g
+        v[m] -= g  # P = I - v v^T / h
+        for j in range(m - 1, n):  # rows: P a
+            f = 0.0
+            for i in range(m, n):
+                f += v[i] * a[i, j]
+            f /= h
+            for i in range(m, n):
+                a[i, j] -= f * v[i]
+        for j in range(B.shape[1]):  # P B
+            f = 0.0
+            for i in range(m, n):
+                f += v[i] * B[i, j]
+            f /= h
+            for i in range(m, n):
+                B[i, j] -= f * v[i]
+        for i in range(n):  # columns: a P
+            f = 0.0
+            for j in range(m, n):
+                f += a[i, j] * v[j]
+            f /= h
+            for j in range(m, n):
+                a[i, j] -= f * v[j]
+        for i in range(C.shape[0]):  # C P
+            f = 0.0
+            for j in range(m, n):
+                f += C[i, j] * v[j]
+            f /= h
+            for j in range(m, n):
+                C[i, j] -= f * v[j]
+        a[m, m - 1] = scale * g
+        for i in range(m + 1, n):
+            a[i, m - 1] = 0.0
+    out = np.zeros((n + 1, n + 1))  # 1-based, as the classical formulation of the QR iteration
     for i in range(n):
-        for j in range(n):
-            a[i + 1, j + 1] = a0[i, j]
-    for m in range(2, n):
-        x = 0.0
-        i = m
-        for j in range(m, n + 1):
-            if abs(a[j, m - 1]) > abs(x):
-                x = a[j, m - 1]
-                i = j
-        if i != m:
-            for j in range(m - 1, n + 1):
-                a[i, j], a[m, j] = a[m, j], a[i, j]
-            for j in range(1, n + 1):
-                a[j, i], a[j, m] = a[j, m], a[j, i]
-            for j in range(B.shape[1]):
-                B[i - 1, j], B[m - 1, j] = B[m - 1, j], B[i - 1, j]
-            for j in range(C.shape[0]):
-                C[j, i - 1], C[j, m - 1] = C[j, m - 1], C[j, i - 1]
-        if x != 0.0:
-            for i in range(m + 1, n + 1):
-                y = a[i, m - 1]
-                if y != 0.0:
-                    y /= x
-                    a[i, m - 1] = y
-                    for j in range(m, n + 1):
-                        a[i, j] -= y * a[m, j]
-                    for j in range(1, n + 1):
-                        a[j, m] += y * a[j, i]
-                    for j in range(B.shape[1]):
-                        B[i - 1, j] -= y * B[m - 1, j]
-                    for j in range(C.shape[0]):
-                        C[j, m - 1] += y * C[j, i - 1]
-    for i in range(3, n + 1):
-        for j in range(1, i - 1):
-            a[i, j] = 0.0
-    return a
+        for j in range(max(i - 1, 0), n):
+            out[i + 1, j + 1] = a[i, j]
+    return out
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -614,8 +630,18 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         for i in range(n):
             x[i] = 1.0
             y[i] = 1.0
-        _hess_right(mm, swap, mult, x)  # right eigenvector (unnormalised)
-        _hess_left(mm, swap, mult, y)  # left eigenvector as a row: y (H - lambda) = 0
+        for _ in range(2):  # two steps of inverse iteration from a vector of ones, normalised between
+            _hess_right(mm, swap, mult, x)  # right eigenvector (unnormalised)
+            _hess_left(mm, swap, mult, y)  # left eigenvector as a row: y (H - lambda) = 0
+            nx = 0.0
+            ny = 0.0
+            for i in range(n):
+                nx = max(nx, abs(x[i]))
+                ny = max(ny, abs(y[i]))
+            if nx > 0.0 and ny > 0.0 and np.isfinite(nx) and np.isfinite(ny):
+                for i in range(n):
+                    x[i] /= nx
+                    y[i] /= ny
         yx = 0j
         for i in range(n):
             yx += y[i] * x[i]
