@@ -571,24 +571,26 @@ _MIRROR_OF = _cols(("sws_lf", "sws_lr", "dtl_lf", "dtl_lr"))
 
 def _stack_polys(polys, corners):
     """(S, B, L) num and den arrays of the distinct struts at ``corners`` and each corner's index."""
-    ids: list[int] = []
-    pairs = []
+    uniq: list[tuple[np.ndarray, np.ndarray]] = []
+    strut_of = []
     for c in corners:
         num, den = polys[c]
-        if id(num) not in ids:
-            ids.append(id(num))
-            pairs.append(
-                (np.atleast_2d(np.asarray(num, dtype=float)), np.atleast_2d(np.asarray(den, dtype=float)))
-            )
-    strut_of = np.array([ids.index(id(polys[c][0])) for c in corners])
-    bsz = max(max(n.shape[0], d.shape[0]) for n, d in pairs)
-    width = max(max(n.shape[1], d.shape[1]) for n, d in pairs)
-    nums = np.zeros((len(pairs), bsz, width))
-    dens = np.zeros((len(pairs), bsz, width))
-    for j, (n, d) in enumerate(pairs):
+        for j, (n, _) in enumerate(uniq):
+            if n is num:
+                strut_of.append(j)
+                break
+        else:
+            strut_of.append(len(uniq))
+            uniq.append((num, den))
+    uniq = [(np.atleast_2d(n), np.atleast_2d(d)) for n, d in uniq]
+    bsz = max(max(n.shape[0], d.shape[0]) for n, d in uniq)
+    width = max(max(n.shape[1], d.shape[1]) for n, d in uniq)
+    nums = np.zeros((len(uniq), bsz, width))
+    dens = np.zeros((len(uniq), bsz, width))
+    for j, (n, d) in enumerate(uniq):
         nums[j, :, width - n.shape[1] :] = n
         dens[j, :, width - d.shape[1] :] = d
-    return nums, dens, strut_of
+    return nums, dens, np.array(strut_of, dtype=np.int64)
 
 
 #: Status of a member after :func:`_variances_flagged`: solved by the modal sum, re-solved by the

@@ -514,6 +514,12 @@ def assemble(
     return A, BF, BR, C, DF, DR
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _l1(z):
+    """|Re z| + |Im z|: within a factor sqrt(2) of |z|, without the square root."""
+    return abs(z.real) + abs(z.imag)
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _hess_lu(h, lam, m, swap, mult):
     """LU of the upper Hessenberg (h - lam I) (h 1-based real, m 0-based complex, overwritten) with
@@ -527,18 +533,18 @@ def _hess_lu(h, lam, m, swap, mult):
         m[i, i] -= lam
     tiny = 1e-300 if scale == 0.0 else scale * 1e-17
     for k in range(n - 1):
-        swap[k] = abs(m[k + 1, k]) > abs(m[k, k])
+        swap[k] = _l1(m[k + 1, k]) > _l1(m[k, k])
         if swap[k]:
             for j in range(k, n):
                 m[k, j], m[k + 1, j] = m[k + 1, j], m[k, j]
-        if abs(m[k, k]) < tiny:
+        if _l1(m[k, k]) < tiny:
             m[k, k] = tiny
         f = m[k + 1, k] / m[k, k]
         mult[k] = f
         if f != 0:
             for j in range(k + 1, n):
                 m[k + 1, j] -= f * m[k, j]
-    if abs(m[n - 1, n - 1]) < tiny:
+    if _l1(m[n - 1, n - 1]) < tiny:
         m[n - 1, n - 1] = tiny
 
 
@@ -630,14 +636,14 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         for i in range(n):
             x[i] = 1.0
             y[i] = 1.0
-        for _ in range(2):  # two steps of inverse iteration from a vector of ones, normalised between
+        for _ in range(2):  # two steps of inverse iteration (the second settles near-repeated modes)
             _hess_right(mm, swap, mult, x)  # right eigenvector (unnormalised)
             _hess_left(mm, swap, mult, y)  # left eigenvector as a row: y (H - lambda) = 0
             nx = 0.0
             ny = 0.0
             for i in range(n):
-                nx = max(nx, abs(x[i]))
-                ny = max(ny, abs(y[i]))
+                nx = max(nx, _l1(x[i]))
+                ny = max(ny, _l1(y[i]))
             if nx > 0.0 and ny > 0.0 and np.isfinite(nx) and np.isfinite(ny):
                 for i in range(n):
                     x[i] /= nx
@@ -675,7 +681,7 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
     for q in range(p):
         for c in range(2 * m):
             for kk in range(n):
-                top[q] = max(top[q], abs(r[q, c, kk]))
+                top[q] = max(top[q], _l1(r[q, c, kk]))
     status = OK
     for kk in range(n):
         if wr[kk] < -marginal * big:
@@ -683,7 +689,7 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         hidden = True
         for q in range(p):
             for c in range(2 * m):
-                if abs(r[q, c, kk]) > HIDDEN * top[q]:
+                if _l1(r[q, c, kk]) > HIDDEN * top[q]:
                     hidden = False
         if not hidden:
             return var, UNSTABLE
@@ -745,7 +751,7 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
             total += t.real
             w = 0.0
             for a in range(n + 1):
-                w += (abs(r[q, c, a]) + abs(r[q, m + c, a])) * half[a]
+                w += (_l1(r[q, c, a]) + _l1(r[q, m + c, a])) * half[a]
             bound += w * w
         var[q] = total
         if not np.isfinite(total) or not (bound <= amp_limit * abs(total)):

@@ -179,24 +179,27 @@ class StrutModel:
         prog = self._program
         if prog is None:
             return None
-        merged: dict[str, object] = dict(self.values)
-        if params:
-            merged.update(params)
+        values = self.values
         cols = []
         bsz = 1
         for name in prog["names"]:
-            v = merged.get(name)
+            v = params.get(name) if params else None
             if v is None:
-                return None
+                v = values.get(name)
+                if v is None:
+                    return None
             a = np.asarray(v, dtype=float).reshape(-1)
-            bsz = max(bsz, a.size)
+            if a.size != 1:
+                if bsz not in (1, a.size):
+                    return None
+                bsz = a.size
             cols.append(a)
         vals = np.empty((bsz, len(cols)))
         for j, a in enumerate(cols):
             if a.size not in (1, bsz):
                 return None
             vals[:, j] = a
-        if not (np.all(np.isfinite(vals)) and np.all(vals > 0.0)):
+        if not (vals > 0.0).all() or not np.isfinite(vals).all():
             return None
         from suspbench.physics import kernel
 
