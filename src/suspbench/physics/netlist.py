@@ -523,6 +523,44 @@ def _port_paths(net: Netlist, keep: list[int], parent: dict[str, str]) -> set[in
     return used
 
 
+def _reduced_netlist(net: Netlist, code: np.ndarray):
+    """The network with the shorts (code 1) merged, the opens (code 2) removed and only the elements on
+    a path between the port's nodes kept; "short" or "open" where the port itself is. Memoised per
+    pattern on the netlist (with its topology and monomial sums)."""
+    memo = net.__dict__.setdefault("_reduced_memo", {})
+    key = code.tobytes()
+    if key in memo:
+        return memo[key]
+    parent = {n: n for n in net.nodes}
+    keep = []
+    for k, e in enumerate(net.elements):
+        if code[k] == 1:
+            parent[_find(parent, e.n1)] = _find(parent, e.n2)
+        elif code[k] == 0:
+            keep.append(k)
+    a, b = _find(parent, net.port[0]), _find(parent, net.port[1])
+    if a == b:
+        out = "short"
+    else:
+        on_path = sorted(_port_paths(net, keep, parent))
+        if not on_path:
+            out = "open"
+        else:
+            els = tuple(
+                Element(
+                    net.elements[k].name,
+                    net.elements[k].kind,
+                    _find(parent, net.elements[k].n1),
+                    _find(parent, net.elements[k].n2),
+                    net.elements[k].value,
+                )
+                for k in on_path
+            )
+            out = Netlist(els, (a, b), net.domain)
+    memo[key] = out
+    return out
+
+
 def _reduced_polys(net: Netlist, vals, extra, zeros: np.ndarray) -> PolyPair:
     """:func:`admittance_polys` of a batch in which some members have exact shorts or opens: each such
     member is solved on its reduced network (shorts merged, opens removed, and only the elements on a
@@ -547,38 +585,18 @@ def _reduced_polys(net: Netlist, vals, extra, zeros: np.ndarray) -> PolyPair:
         if not code.any():
             num, den = admittance_polys(net, sub_vals, sub_extra)
         else:
-            parent = {n: n for n in net.nodes}
-            keep = []
-            for k, e in enumerate(net.elements):
-                if code[k] == 1:
-                    parent[_find(parent, e.n1)] = _find(parent, e.n2)
-                elif code[k] == 0:
-                    keep.append(k)
-            a, b = _find(parent, net.port[0]), _find(parent, net.port[1])
-            if a == b:  # the port is shorted: Y infinite
+            reduced = _reduced_netlist(net, code)
+            if reduced == "short":  # the port is shorted: Y infinite
                 num, den = np.ones((1, 1)), np.zeros((1, 1))
+            elif reduced == "open":  # the port is open: Y = 0
+                num, den = np.zeros((1, 1)), np.ones((1, 1))
             else:
-                on_path = sorted(_port_paths(net, keep, parent))
-                if not on_path:  # the port is open: Y = 0
-                    num, den = np.zeros((1, 1)), np.ones((1, 1))
-                else:
-                    els = tuple(
-                        Element(
-                            net.elements[k].name,
-                            net.elements[k].kind,
-                            _find(parent, net.elements[k].n1),
-                            _find(parent, net.elements[k].n2),
-                            net.elements[k].value,
-                        )
-                        for k in on_path
-                    )
-                    sub = Netlist(els, (a, b), net.domain)
-                    names = {e.name for e in els}
-                    num, den = admittance_polys(
-                        sub,
-                        {k: v for k, v in sub_vals.items() if k in names},
-                        {k: v for k, v in sub_extra.items() if k in names},
-                    )
+                names = set(reduced.names)
+                num, den = admittance_polys(
+                    reduced,
+                    {k: v for k, v in sub_vals.items() if k in names},
+                    {k: v for k, v in sub_extra.items() if k in names},
+                )
         parts.append((idx, np.atleast_2d(num), np.atleast_2d(den)))
     wn = max(p[1].shape[1] for p in parts)
     wd = max(p[2].shape[1] for p in parts)

@@ -199,16 +199,57 @@ class StrutModel:
             if a.size not in (1, bsz):
                 return None
             vals[:, j] = a
-        if not (vals > 0.0).all() or not np.isfinite(vals).all():
-            return None
+        if not np.isfinite(vals).all() or (vals < 0.0).any():
+            return None  # the general route gives the one-line error
         from suspbench.physics import kernel
 
         e1 = prog["n_mech"]
-        return kernel.strut_polys(
+        num, den = kernel.strut_polys(
             np.ascontiguousarray(vals[:, :e1]), np.ascontiguousarray(vals[:, e1:]), prog["uses"],
             prog["power"], prog["widths"], self.motor_gain, self.winding_l, self.winding_r, prog["wn"],
             prog["wd"],
         )  # fmt: skip
+        # an element at 0 is exact in the cleared form (a short's or an open's factor is 0), except where
+        # both sums vanish (a loop of shorts, a node cut off by opens): those members by the general route
+        degenerate = ~np.any(num != 0.0, axis=1) & ~np.any(den != 0.0, axis=1)
+        if degenerate.any():
+            if params is None:
+                return None
+            return self._mixed_polys(params, vals, ~degenerate)
+        return num, den
+
+    def _mixed_polys(self, params, vals: np.ndarray, positive: np.ndarray):
+        """A batch with some members at exact 0: the others by the compiled program, these by the
+        general route (reduced networks), assembled with their coefficients aligned."""
+        from suspbench.physics import kernel
+
+        prog = self._program
+        e1 = prog["n_mech"]
+        good = vals[positive]
+        fast = kernel.strut_polys(
+            np.ascontiguousarray(good[:, :e1]), np.ascontiguousarray(good[:, e1:]), prog["uses"],
+            prog["power"], prog["widths"], self.motor_gain, self.winding_l, self.winding_r, prog["wn"],
+            prog["wd"],
+        )  # fmt: skip
+        idx = np.flatnonzero(~positive)
+        sub = {
+            k: (np.asarray(v, dtype=float).reshape(-1)[idx] if np.size(v) > 1 else v)
+            for k, v in params.items()
+        }
+        memo = self.__dict__.get("_program_memo")
+        object.__setattr__(self, "_program_memo", None)  # the general route for these members
+        try:
+            slow = self._polys(sub)
+        finally:
+            object.__setattr__(self, "_program_memo", memo)
+        out = []
+        for f, s in zip(fast, slow, strict=True):
+            width = max(f.shape[1], s.shape[1])
+            arr = np.zeros((len(positive), width))
+            arr[positive, width - f.shape[1] :] = f
+            arr[idx, width - s.shape[1] :] = s
+            out.append(arr)
+        return out[0], out[1]
 
     @property
     def _program(self):
