@@ -10,6 +10,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev,plot,dask]'
+	$(BIN)/python -c "from suspbench.physics.exact import warm_up; warm_up()"  # compile the kernel once
 	touch $(STAMP)
 
 install: $(STAMP)

@@ -252,3 +252,46 @@ def test_exact_needs_a_rational_road():
     with pytest.raises(UserError) as err:
         validate_config({"evaluator": "exact", "road": {"model": "iso8608", "class": "C"}})
     assert "road.model" in str(err.value) and "exact" in str(err.value) and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("layout", ["series", "parallel"])
+def test_compiled_strut_polynomials_equal_the_general_route_at_every_zero_pattern(layout):
+    """Every searched network (one L, one C, up to three R) with every pattern of elements at exact 0
+    (shorts and opens, loops of shorts and cut-off ports among them), in one batch: the compiled strut
+    polynomials give the general route's admittance (reduced networks) at test frequencies, or both are
+    infinite."""
+    import itertools
+
+    from suspbench.physics import structures
+    from suspbench.physics.netlist import parse_netlist, polyval
+    from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
+
+    s = 1j * np.geomspace(0.1, 1000.0, 7)
+    rng = np.random.default_rng(2)
+    tried = 0
+    for st in structures.enumerate_structures("L=1,C=1,R=0..3"):
+        net = parse_netlist(st.netlist)
+        names = list(net.names)
+        pats = np.array(list(itertools.product([0.0, 1.0], repeat=len(names))))
+        typical = {"R": 1.0e3, "L": 2.0e-2, "C": 8.0e-3}
+        params = {
+            n: typical[net.element(n).kind] * rng.uniform(0.5, 2.0, len(pats)) * pats[:, j]
+            for j, n in enumerate(names)
+        }
+        strut = build_car(PAPER_VEHICLE, layout, net, None).struts["lr"]
+        assert strut._program is not None
+        fast = strut.polys(params)
+        memo = strut.__dict__["_program_memo"]
+        object.__setattr__(strut, "_program_memo", None)  # the general route
+        try:
+            slow = strut.polys(params)
+        finally:
+            object.__setattr__(strut, "_program_memo", memo)
+        with np.errstate(all="ignore"):
+            yf = polyval(fast[0], s) / polyval(fast[1], s)
+            ys = polyval(slow[0], s) / polyval(slow[1], s)
+        finite = np.isfinite(ys)
+        assert np.array_equal(finite, np.isfinite(yf)), st.netlist
+        np.testing.assert_allclose(yf[finite], ys[finite], rtol=1e-12, err_msg=st.netlist)
+        tried += len(pats)
+    assert tried > 1000

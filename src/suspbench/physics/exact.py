@@ -859,3 +859,17 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     from suspbench.physics import spectral
 
     return spectral.rms(car, road, params)
+
+
+def warm_up() -> None:
+    """Compile the kernel (:mod:`suspbench.physics.kernel`) into its on-disk cache: one evaluation of the
+    paper's car with bridge (a) on the optimisation road, by the symmetric split and by the 7-DOF model
+    (``make install`` calls it, so that no later process compiles)."""
+    from suspbench.physics.library import PAPER_VALUES
+    from suspbench.physics.road import ISO_CLASSES, RoadSpec
+    from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
+
+    car = build_car(PAPER_VEHICLE, "series", "bridge_a", PAPER_VALUES["bridge_a"])
+    road = RoadSpec("filtered", ISO_CLASSES["C"], 20.0 / 3.6)
+    for method in ("split", "full"):
+        rms(car, road, method=method)

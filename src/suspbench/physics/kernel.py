@@ -897,7 +897,8 @@ def _layout_sum(inside, outside, pn, pd, target, i):
 def strut_polys(vm, vn, prog_uses, prog_power, widths, gain, winding_l, winding_r, wn, wd):
     """Admittance (num, den) (B, wn) and (B, wd) of a strut whose layout holds one mechatronic element
     on a network of monomial elements, for layout values ``vm`` (B, E1) and network values ``vn``
-    (B, E2). ``prog_*``: the six monomial sums (network trees, network forests; layout trees with the
+    (B, E2); a member whose network sums both vanish is left all zero (the caller repairs it).
+    ``prog_*``: the six monomial sums (network trees, network forests; layout trees with the
     element inside and outside, layout forests inside and outside), each as ``uses`` (T, E) and
     ``power`` (T,) in one padded array, ``widths`` (6,) their coefficient counts. A member whose
     network port is exactly shorted or open gets the element as a rigid link or an open
@@ -913,6 +914,9 @@ def strut_polys(vm, vn, prog_uses, prog_power, widths, gain, winding_l, winding_
             _monomial_sum(v, prog_uses[k], prog_power[k], widths[k], out)
             sums.append(out)
         ny, dy = sums[0], sums[1]
+        if not np.any(ny != 0.0) and not np.any(dy != 0.0):
+            continue  # a degenerate network (a loop of shorts, a port cut off by opens): left all zero,
+            # for the caller's general route
         # Y_m = K ny / (dy + (R_w + s L_w) ny)
         pn = gain * ny
         pd = np.zeros(max(dy.size, ny.size + 1))
