@@ -294,7 +294,7 @@ class ProcessExecutor(Executor):
     def _preload(self, fn_path: str) -> None:
         """Before the first worker starts the fork server: have it import this module and the job's."""
         if self.start_method == "forkserver" and _forkserver_pid() is None:
-            modules = [__name__, fn_path.partition(":")[0]]
+            modules = [__name__, "suspbench.runner.preload", fn_path.partition(":")[0]]
             multiprocessing.get_context("forkserver").set_forkserver_preload(modules)
 
     def _note_forkserver(self) -> None:
