@@ -47,16 +47,14 @@ def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     return _optimise(exp, cfg, progress)[:4]
 
 
-def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
-    """:func:`optimise`, plus the nested ladder's lower-degree optimum (:func:`_lower_degree_optimum`,
-    or None when not nested)."""
+def build_objective(exp, names):
+    """The optimiser's objective of experiment ``exp`` over the parameters ``names`` (the passive RMS,
+    terms, constraints, reference car, evaluator and violation floor of its config), and the passive
+    RMS it divides by."""
     from suspbench.optimise.objective import Objective
-    from suspbench.optimise.space import SearchSpace
 
-    opt = cfg.optimise
-    bounds = opt.active_bounds
+    opt = exp.config.optimise
     family = exp.car.struts[exp.car.tuned[0]].family
-    names = family.names if family is not None else tuned_names(exp.car, bounds)
     evaluator = exp.config.evaluator
     passive_rms = {
         k: float(v[0]) for k, v in exact.stationary_rms(exp.passive, exp.road, None, evaluator).items()
@@ -64,7 +62,7 @@ def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
     objective = Objective(
         exp.car,
         exp.road,
-        names,
+        tuple(names),
         passive_rms,
         dict(opt.objective.terms),
         constraints=opt.constraints,
@@ -72,6 +70,19 @@ def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
         evaluator=evaluator,
         violation_floor=NESTED_VIOLATION_FLOOR if (family is not None and opt.nested) else 0.0,
     )
+    return objective, passive_rms
+
+
+def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
+    """:func:`optimise`, plus the nested ladder's lower-degree optimum (:func:`_lower_degree_optimum`,
+    or None when not nested)."""
+    from suspbench.optimise.space import SearchSpace
+
+    opt = cfg.optimise
+    bounds = opt.active_bounds
+    family = exp.car.struts[exp.car.tuned[0]].family
+    names = family.names if family is not None else tuned_names(exp.car, bounds)
+    objective, passive_rms = build_objective(exp, names)
     if not names:
         return names, None, objective, passive_rms, None
     if family is not None:  # a positive-real family: its own coordinates; element bounds do not apply

@@ -61,29 +61,10 @@ def tuned_parameters(exp: Any) -> tuple[TunedParameter, ...]:
 
 
 def build_objective(exp: Any):
-    """The optimiser's objective of ``exp``, built as :func:`suspbench.optimise.job.optimise` builds it
-    (the same passive RMS, terms, constraints, reference car, evaluator and violation floor)."""
-    from suspbench.optimise.job import NESTED_VIOLATION_FLOOR
-    from suspbench.optimise.objective import Objective
-    from suspbench.physics import exact
+    """The optimiser's objective of ``exp`` (:func:`suspbench.optimise.job.build_objective`)."""
+    from suspbench.optimise.job import build_objective as optimiser_objective
 
-    opt = exp.config.optimise
-    family = exp.car.struts[exp.car.tuned[0]].family
-    evaluator = exp.config.evaluator
-    passive_rms = {
-        k: float(v[0]) for k, v in exact.stationary_rms(exp.passive, exp.road, None, evaluator).items()
-    }
-    return Objective(
-        exp.car,
-        exp.road,
-        tuple(p.name for p in tuned_parameters(exp)),
-        passive_rms,
-        dict(opt.objective.terms),
-        constraints=opt.constraints,
-        reference=exp.passive,
-        evaluator=evaluator,
-        violation_floor=NESTED_VIOLATION_FLOOR if (family is not None and opt.nested) else 0.0,
-    )
+    return optimiser_objective(exp, tuple(p.name for p in tuned_parameters(exp)))[0]
 
 
 # ------------------------------------------------------------------------------------------- reading
