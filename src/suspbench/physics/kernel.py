@@ -894,29 +894,36 @@ def _layout_sum(inside, outside, pn, pd, target, i):
 
 
 @nb.njit(cache=True, error_model="numpy")
-def strut_polys(vm, vn, prog_uses, prog_power, widths, gain, winding_l, winding_r, wn, wd):
+def strut_polys(vals, e1, prog_uses, prog_power, widths, gain, winding_l, winding_r, wn, wd):
     """Admittance (num, den) (B, wn) and (B, wd) of a strut whose layout holds one mechatronic element
-    on a network of monomial elements, for layout values ``vm`` (B, E1) and network values ``vn``
-    (B, E2); a member whose network sums both vanish is left all zero (the caller repairs it).
+    on a network of monomial elements, for the values ``vals`` (B, E): the layout's first (``e1`` of
+    them), then the network's. Also returns ``valid`` (every value finite and >= 0; else nothing is
+    computed) and ``degenerate`` (B,): the members whose sums both vanish (a loop of shorts, a port cut
+    off by opens), left all zero for the caller's general route.
     ``prog_*``: the six monomial sums (network trees, network forests; layout trees with the
     element inside and outside, layout forests inside and outside), each as ``uses`` (T, E) and
     ``power`` (T,) in one padded array, ``widths`` (6,) their coefficient counts. A member whose
     network port is exactly shorted or open gets the element as a rigid link or an open
     (:func:`suspbench.physics.vehicle._exact_limits`)."""
-    bsz = vm.shape[0]
+    bsz = vals.shape[0]
     num = np.zeros((bsz, wn))
     den = np.zeros((bsz, wd))
+    degenerate = np.zeros(bsz, np.bool_)
+    for i in range(bsz):
+        for j in range(vals.shape[1]):
+            if not (np.isfinite(vals[i, j]) and vals[i, j] >= 0.0):
+                return num, den, False, degenerate
     for i in range(bsz):
         sums = []
         for k in range(6):
             out = np.zeros(widths[k])
-            v = vn[i] if k < 2 else vm[i]
+            v = vals[i, e1:] if k < 2 else vals[i, :e1]
             _monomial_sum(v, prog_uses[k], prog_power[k], widths[k], out)
             sums.append(out)
         ny, dy = sums[0], sums[1]
         if not np.any(ny != 0.0) and not np.any(dy != 0.0):
-            continue  # a degenerate network (a loop of shorts, a port cut off by opens): left all zero,
-            # for the caller's general route
+            degenerate[i] = True  # a degenerate network: left all zero
+            continue
         # Y_m = K ny / (dy + (R_w + s L_w) ny)
         pn = gain * ny
         pd = np.zeros(max(dy.size, ny.size + 1))
@@ -933,4 +940,7 @@ def strut_polys(vm, vn, prog_uses, prog_power, widths, gain, winding_l, winding_
             pd = np.ones(1)
         _layout_sum(sums[2], sums[3], pn, pd, num, i)
         _layout_sum(sums[4], sums[5], pn, pd, den, i)
-    return num, den
+    for i in range(bsz):
+        if not np.any(num[i] != 0.0) and not np.any(den[i] != 0.0):
+            degenerate[i] = True
+    return num, den, True, degenerate

@@ -199,19 +199,16 @@ class StrutModel:
             if a.size not in (1, bsz):
                 return None
             vals[:, j] = a
-        if not np.isfinite(vals).all() or (vals < 0.0).any():
-            return None  # the general route gives the one-line error
         from suspbench.physics import kernel
 
-        e1 = prog["n_mech"]
-        num, den = kernel.strut_polys(
-            np.ascontiguousarray(vals[:, :e1]), np.ascontiguousarray(vals[:, e1:]), prog["uses"],
-            prog["power"], prog["widths"], self.motor_gain, self.winding_l, self.winding_r, prog["wn"],
-            prog["wd"],
+        num, den, valid, degenerate = kernel.strut_polys(
+            vals, prog["n_mech"], prog["uses"], prog["power"], prog["widths"], self.motor_gain,
+            self.winding_l, self.winding_r, prog["wn"], prog["wd"],
         )  # fmt: skip
+        if not valid:
+            return None  # the general route gives the one-line error
         # an element at 0 is exact in the cleared form (a short's or an open's factor is 0), except where
         # both sums vanish (a loop of shorts, a node cut off by opens): those members by the general route
-        degenerate = ~np.any(num != 0.0, axis=1) & ~np.any(den != 0.0, axis=1)
         if degenerate.any():
             if params is None:
                 return None
@@ -224,13 +221,10 @@ class StrutModel:
         from suspbench.physics import kernel
 
         prog = self._program
-        e1 = prog["n_mech"]
-        good = vals[positive]
         fast = kernel.strut_polys(
-            np.ascontiguousarray(good[:, :e1]), np.ascontiguousarray(good[:, e1:]), prog["uses"],
-            prog["power"], prog["widths"], self.motor_gain, self.winding_l, self.winding_r, prog["wn"],
-            prog["wd"],
-        )  # fmt: skip
+            np.ascontiguousarray(vals[positive]), prog["n_mech"], prog["uses"], prog["power"], prog["widths"],
+            self.motor_gain, self.winding_l, self.winding_r, prog["wn"], prog["wd"],
+        )[:2]  # fmt: skip
         idx = np.flatnonzero(~positive)
         sub = {
             k: (np.asarray(v, dtype=float).reshape(-1)[idx] if np.size(v) > 1 else v)
