@@ -8,7 +8,7 @@
 #   optimise.nested_searches  local searches from the degree-(n-1) optimum plus a small inerter-like
 #                             branch eps*s, at three sizes (suspbench.optimise.job.NESTED_FRACTIONS), at
 #                             every degree of the nested ladder;
-#   evaluator: exact-checked  members whose strut realisation the exact route cannot vouch for (poles
+#   evaluator: exact          members whose strut realisation the modal sum cannot vouch for (poles
 #                             spanning many decades: a large branch with a fast pole) re-evaluated on a
 #                             dense grid. Without it a local search from the inerter branch found
 #                             4.826404, an artefact (the dense grid gives 4.831329, infeasible).

@@ -1,10 +1,8 @@
-# The network-level positive-real bound in series with the `exact-guarded` evaluator: exact-checked plus
-# a guard against the exact route's artefact at a nearly shorted port (README, "Known defects" (4)): a
-# member with a strut pole above exact.FAST_POLE_LIMIT (1e10 rad/s) is evaluated on the dense grid.
-# Under exact-checked one of the five degree-3 ladders without constraints (configs/
-# pr_bound_network_resonance.yaml, seed 1) ended on that artefact, 4.771492 exact against 5 on the grid,
-# and every series Eq. 15 optimum that the exact route puts below 5 is the passive car on the grid. Here
-# the same ladder (8 PSO restarts per degree, all three nested-search kinds) runs with the guard:
+# The network-level positive-real bound in series, with the exact evaluator's guard against a nearly
+# shorted port: a member with a mode above exact.FAST_POLE_LIMIT (1e10 rad/s) is evaluated on the dense
+# grid (README, "Evaluators"). Without it one of the five degree-3 ladders without constraints (configs/
+# pr_bound_network_resonance.yaml, seed 1) ended on the modal sum's artefact there, 4.771492 against 5 on
+# the grid. Here the same ladder (8 PSO restarts per degree, all three nested-search kinds) runs with the guard:
 # degree 3 without constraints and degree 4 under Eq. 15, seeds 0-4.
 #
 #   make bound                                                   # configs/pr_bound*.yaml

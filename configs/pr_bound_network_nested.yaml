@@ -5,7 +5,7 @@
 # 3 seeds (series) and 2 of 3 (parallel). This runs them as configs/pr_bound_nested.yaml runs the strut:
 # the nested ladder (degree 1 -> 4, each rung seeded with the rung below), local searches from the lower
 # optimum plus a small capacitor-like branch eps*s (optimise.nested_searches), 2 PSO restarts per degree,
-# evaluator exact-checked, seeds 0-4, both layouts, with and without Eq. 15.
+# evaluator exact, seeds 0-4, both layouts, with and without Eq. 15.
 #
 #   make bound                                                 # configs/pr_bound*.yaml
 #   suspbench optimise configs/pr_bound_network_nested.yaml    # 20 jobs -> results/pr_bound_network_nested/

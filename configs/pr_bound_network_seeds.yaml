@@ -4,10 +4,9 @@
 # paper's whole class) and degree 4, in both layouts, with and without Eq. 15, from seeds 1 and 2, at the
 # bound's own budget (PSO 40 x 100, 8 restarts, not nested). SEARCH.md's seed table gets a row per cell.
 #
-# evaluator: exact-checked. With the plain exact route, seed 1 of the parallel / Eq. 15 / degree-4 cell
-# ended on a candidate whose every RMS the Schur fallback gave as a negative variance, clipped to 0: a
-# "feasible" objective of 0 (the grid gives body_acc 7.8 x passive). exact-checked makes it invalid
-# (tests/test_exact_checked.py keeps that candidate).
+# evaluator: exact. A candidate of the parallel / Eq. 15 / degree-4 cell (seed 1) has modes whose
+# damping is below the eigenvalues' rounding; the exact evaluator gives it an infinite RMS, never the
+# clipped 0 that would make it look "feasible" at f = 0 (tests/test_exact_guarantees.py keeps it).
 #
 #   make bound                                                # configs/pr_bound*.yaml
 #   suspbench optimise configs/pr_bound_network_seeds.yaml    # 16 jobs -> results/pr_bound_network_seeds/

@@ -4,9 +4,9 @@
 # 40 x 100, 8 restarts, not nested: the budget of the seed-0 runs). Degrees 2 and 4 run from other seeds in
 # configs/pr_bound_network_seeds.yaml; degree 0 is the best pure resistor (a closed-form check, tests).
 #
-# evaluator: exact-guarded (README, "Evaluators"): exact-checked, and a member with a strut pole above
-# 1e10 rad/s (a nearly shorted port, where the exact route is too optimistic: "Known defects" (4)) is
-# evaluated on the dense grid, so no run can end on that artefact.
+# evaluator: exact (README, "Evaluators"): a member with a mode above 1e10 rad/s (a nearly shorted port,
+# where the modal sum is too optimistic) is evaluated on the dense grid, so no run can end on that
+# artefact.
 #
 #   make bound                                                        # configs/pr_bound*.yaml
 #   suspbench optimise configs/pr_bound_network_seeds_guarded.yaml    # 24 jobs -> results/pr_bound_network_seeds_guarded/
