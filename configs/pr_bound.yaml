@@ -1,4 +1,4 @@
-# The positive-real bound (issue 10): the best objective over ALL passive networks of McMillan degree <= n.
+# The positive-real bound: the best objective over ALL passive networks of McMillan degree <= n.
 #
 #   suspbench optimise configs/pr_bound.yaml        # 28 jobs -> results/pr_bound/
 #   suspbench compare results/pr_bound

@@ -1,5 +1,5 @@
-# The strut-level positive-real bound at three times the restarts (issue 10: "with several seeds, the
-# bound is reached reliably"). At the bound's own budget (configs/pr_bound.yaml and pr_bound_seeds.yaml:
+# The strut-level positive-real bound at three times the restarts (with several seeds, so that the
+# bound is known to be reached reliably). At the bound's own budget (configs/pr_bound.yaml and pr_bound_seeds.yaml:
 # PSO 40 x 100 with 8 restarts per job) degrees 3 and 4 without constraints end apart by up to 3.7e-3
 # from seed to seed, and under Eq. 15 degree 4 by 1e-2 and degree 2 for one seed of five. Here the same
 # jobs (static spring kept, nested) run with 24 restarts from seeds 0, 1 and 2. The restarts of a seed are

@@ -1,5 +1,5 @@
-# The strut-level positive-real bound by a second route (issue 10: "with several seeds, the bound is reached
-# reliably"). The strut row of configs/pr_bound.yaml that PSO does not reach from every seed even at 24
+# The strut-level positive-real bound by a second route (with several seeds, so that the bound is known to be reached
+# reliably). The strut row of configs/pr_bound.yaml that PSO does not reach from every seed even at 24
 # restarts, degree 4 under Eq. 15 (static spring kept, nested: each degree's run starts from the optimum of
 # the degree below), optimised by multistart local search instead of PSO (suspbench.optimise.multistart: a
 # scrambled Sobol design of 2048 points, then local searches from its 16 best, well-spaced points), from

@@ -1,5 +1,5 @@
-# The strut-level positive-real bound, degree 4, from every seed (issue 10: "with several seeds, the
-# bound is reached reliably"). configs/pr_bound_seeds.yaml's nested PSO reaches the degree-4 Eq. 15 row
+# The strut-level positive-real bound, degree 4, from every seed (with several seeds, so that the
+# bound is known to be reached reliably). configs/pr_bound_seeds.yaml's nested PSO reaches the degree-4 Eq. 15 row
 # (4.838402) from 1 seed in 5, and multistart (pr_bound_multistart.yaml) from 1 in 3. Its optimum is the
 # degree-3 optimum plus a small parallel inerter-like branch (a pole at infinity: b = 2.7 kg), a basin
 # the swarm seeded with the degree-3 optimum (through a cancelled factor) rarely finds.

@@ -1,5 +1,5 @@
 # The network-level positive-real bound (the motor terminals' admittance Y_e of degree <= 4, any
-# topology) from every seed (issue 10: "with several seeds, the bound is reached reliably").
+# topology) from every seed (with several seeds, so that the bound is known to be reached reliably).
 # configs/pr_bound.yaml (seed 0) and pr_bound_network_seeds.yaml (seeds 1, 2) run the degree-4 rows at
 # the bound's own budget (PSO 8 restarts, not nested): without Eq. 15 they reach the best value from 1 of
 # 3 seeds (series) and 2 of 3 (parallel). This runs them as configs/pr_bound_nested.yaml runs the strut:

@@ -1,5 +1,5 @@
 # The network-level positive-real bound (the motor terminals' admittance Y_e of degree <= n, any topology)
-# from other seeds (issue 10: "with several seeds, the bound is reached reliably"). configs/pr_bound.yaml
+# from other seeds (with several seeds, so that the bound is known to be reached reliably). configs/pr_bound.yaml
 # runs each network row from seed 0 only; this runs degree 2 (every network with one L and one C: the
 # paper's whole class) and degree 4, in both layouts, with and without Eq. 15, from seeds 1 and 2, at the
 # bound's own budget (PSO 40 x 100, 8 restarts, not nested). SEARCH.md's seed table gets a row per cell.

@@ -1,6 +1,6 @@
 # The network-level positive-real bound rows that configs/pr_bound.yaml runs from seed 0 only, and no other
 # config from any other seed: degrees 1 and 3, in both layouts, with and without Eq. 15, from seeds 0, 1
-# and 2 (issue 10: "with several seeds, the bound is reached reliably"), at the bound's own budget (PSO
+# and 2 (with several seeds, so that the bound is known to be reached reliably), at the bound's own budget (PSO
 # 40 x 100, 8 restarts, not nested: the budget of the seed-0 runs). Degrees 2 and 4 run from other seeds in
 # configs/pr_bound_network_seeds.yaml; degree 0 is the best pure resistor (a closed-form check, tests).
 #

@@ -1,5 +1,5 @@
-# The strut-level positive-real bound from other seeds (issue 10: "with several seeds, the bound is reached
-# reliably"). The same jobs as the strut rows of configs/pr_bound.yaml (static spring kept, nested, degree
+# The strut-level positive-real bound from other seeds (with several seeds, so that the bound is known to be reached
+# reliably). The same jobs as the strut rows of configs/pr_bound.yaml (static spring kept, nested, degree
 # 1-4, with and without Eq. 15, PSO 40 x 100 with 8 restarts), run again from seeds 1 to 4; seed 0 is
 # configs/pr_bound.yaml itself. Only the optimisation road is evaluated (evaluate: []): the question is
 # the optimum, not its time-domain response.

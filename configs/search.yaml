@@ -1,4 +1,4 @@
-# The structure search (issue 13): every electrical network with one L, one C and at most three R
+# The structure search: every electrical network with one L, one C and at most three R
 # (65 of them, `suspbench structures list --elements "L=1,C=1,R=0..3"`), on both strut layouts, at the
 # paper's inertance and a small one, with and without the paper's Eq. 15 constraints, each optimised
 # on the paper's optimisation road; plus the fair baseline (the best passive strut) and a variant where

@@ -1,4 +1,4 @@
-# The structure search's second route (issue 13): the cells where networks beat the best passive strut,
+# The structure search's second route: the cells where networks beat the best passive strut,
 # re-optimised by a different optimiser (scipy's differential evolution, not the PSO and its polish).
 # Every network with one L, one C and at most three R, series layout, both inertances, with and without
 # Eq. 15, with c_r tuned together with the network; plus the baseline.

@@ -1,4 +1,4 @@
-# A second recheck round (issue 13): the networks on which the two routes of the structure search still
+# A second recheck round: the networks on which the two routes of the structure search still
 # disagree after the first recheck, in the same cell (series layout, Eq. 15, c_r tuned with the network).
 # Same problem as configs/search_de_recheck.yaml there, from a third seed and at a larger budget
 # (results/search_de_recheck2/). The report merges it with the first pass and the first recheck (`--recheck` /

@@ -1,4 +1,4 @@
-# The third route (issue 13): multistart local search on the networks where PSO and DE still disagree
+# The third route: multistart local search on the networks where PSO and DE still disagree
 # after two recheck rounds, in the same cell (series layout, Eq. 15, c_r tuned with the network).
 # No swarm and no population: a scrambled Sobol design of 1024 points, then a local search from each of the
 # 16 best design points that lie 10 % of the cube's diagonal apart (suspbench.optimise.multistart).

@@ -1,4 +1,4 @@
-# The third route's second round (issue 13): multistart local search, from a new seed at a larger budget, on
+# The third route's second round: multistart local search, from a new seed at a larger budget, on
 # the disagreements of PSO and DE that the first round (configs/search_multistart.yaml) did not resolve
 # (it did not reach the lower of the two values within 1e-4). Same problem; a Sobol design of 4096 points
 # and 32 local searches (first round: 1024 and 16). Results in results/search_multistart2/; the report

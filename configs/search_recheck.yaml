@@ -1,4 +1,4 @@
-# A second look at the networks on which the two routes of the structure search disagree (issue 13), in
+# A second look at the networks on which the two routes of the structure search disagree, in
 # the cell where they disagree most: series layout, Eq. 15, c_r tuned with the network. Same problem as
 # configs/search.yaml there, from a new seed and at a larger budget (results/search_recheck/). The report
 # merges it with results/search/ (`--recheck` / `--crosscheck`) and the ranking keeps each network's best
