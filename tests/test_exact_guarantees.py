@@ -281,12 +281,7 @@ def test_compiled_strut_polynomials_equal_the_general_route_at_every_zero_patter
         strut = build_car(PAPER_VEHICLE, layout, net, None).struts["lr"]
         assert strut._program is not None
         fast = strut.polys(params)
-        memo = strut.__dict__["_program_memo"]
-        object.__setattr__(strut, "_program_memo", None)  # the general route
-        try:
-            slow = strut.polys(params)
-        finally:
-            object.__setattr__(strut, "_program_memo", memo)
+        slow = strut._general_polys(params)
         with np.errstate(all="ignore"):
             yf = polyval(fast[0], s) / polyval(fast[1], s)
             ys = polyval(slow[0], s) / polyval(slow[1], s)

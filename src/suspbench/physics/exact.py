@@ -627,19 +627,19 @@ def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
     route = np.full(len(rank), MODAL)
     if not rank.any():
         return total, route
-    for i in np.flatnonzero(rank == 1):
+    for i in np.flatnonzero(rank == kernel.RANK_LYAPUNOV):
         alone = _lyapunov_member(car, road, params, polys, int(i), method)
         route[i] = LYAPUNOV
         total[i] = [alone[name] for name in METRICS]
-    to_grid = np.flatnonzero(rank == 2)
+    to_grid = np.flatnonzero(rank == kernel.RANK_GRID)
     if len(to_grid):
         lo, hi, n = DENSE_GRID_HZ
         dense = spectral.rms(car, road, _subset(params, to_grid), grid=spectral.log_grid(lo, hi, int(n)))
         route[to_grid] = DENSE_GRID
         for j, name in enumerate(METRICS):
             total[to_grid, j] = dense[name] ** 2
-    total[rank == 3] = np.inf
-    total[rank == 4] = np.nan
+    total[rank == kernel.RANK_INFINITE] = np.inf
+    total[rank == kernel.RANK_NAN] = np.nan
     return total, route
 
 

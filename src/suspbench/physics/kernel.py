@@ -790,7 +790,8 @@ def realise_batch(nums, dens, zero_tol, check_hz):
 
 #: Precedence of the parts' statuses for a set (the higher wins): the modal sum, the Lyapunov route,
 #: the dense grid, infinite (a growing or marginal mode), NaN (an unrealisable strut). Indexed by status.
-RANK = np.array([0, 4, 3, 1, 2, 1])  # OK, UNREALISABLE, UNSTABLE, ILL_CONDITIONED, FAST_MODE, NEGATIVE
+RANK_MODAL, RANK_LYAPUNOV, RANK_GRID, RANK_INFINITE, RANK_NAN = 0, 1, 2, 3, 4
+RANK = np.array([RANK_MODAL, RANK_NAN, RANK_INFINITE, RANK_LYAPUNOV, RANK_GRID, RANK_LYAPUNOV])  # by status
 
 
 @nb.njit(cache=True, error_model="numpy")

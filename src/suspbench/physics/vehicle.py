@@ -154,8 +154,10 @@ class StrutModel:
 
     def _polys(self, params):
         fast = self._compiled_polys(params)
-        if fast is not None:
-            return fast
+        return fast if fast is not None else self._general_polys(params)
+
+    def _general_polys(self, params):
+        """:meth:`_polys` by the netlist solver (any strut; exact limits at shorts and opens)."""
         mech, _ = self._split(params)
         if isinstance(self.layout, PositiveRealFamily):
             return self.layout.polys(mech)
@@ -230,12 +232,7 @@ class StrutModel:
             k: (np.asarray(v, dtype=float).reshape(-1)[idx] if np.size(v) > 1 else v)
             for k, v in params.items()
         }
-        memo = self.__dict__.get("_program_memo")
-        object.__setattr__(self, "_program_memo", None)  # the general route for these members
-        try:
-            slow = self._polys(sub)
-        finally:
-            object.__setattr__(self, "_program_memo", memo)
+        slow = self._general_polys(sub)
         out = []
         for f, s in zip(fast, slow, strict=True):
             width = max(f.shape[1], s.shape[1])
