@@ -6,10 +6,10 @@ STAMP := $(VENV)/.installed
 
 .PHONY: install test lint format bench fuzz reproduce search bound roadtest-evidence clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
-	$(BIN)/pip install -q -e '.[dev,plot,dask]'
+	$(BIN)/pip install -q -c constraints.txt -e '.[dev,plot,dask]'  # constraints.txt: the versions the committed results were made with
 	$(BIN)/python -c "from suspbench.physics.exact import warm_up; warm_up()"  # compile the kernel once
 	touch $(STAMP)
 
