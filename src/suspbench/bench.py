@@ -31,6 +31,9 @@ search_job    ``search_job_s``: wall time of one polish-heavy job of configs/sea
 sweep         ``paper_sweep_s``; ``speedup_2_workers``: the median over ``speedup_2_workers_runs`` (3) runs
               of the 1- over the 2-worker wall time of a 6-job matrix, ``speedup_2_workers_min`` and
               ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times
+speedup       (``--only speedup``; not in the default run) the speed-up keys of ``sweep`` alone, without
+              ``paper_sweep_s``: an untimed short run of the matrix on 2 workers first starts the fork
+              server, as the paper sweep does in ``sweep``
 search        ``search_s``: configs/search.yaml (the structure search) from scratch on 2 workers
 structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5 elements, <= 2 reactive
 ============  =========================================================================================
@@ -184,42 +187,78 @@ def speedup_summary(times: Sequence[tuple[float, float]]) -> dict[str, float]:
     }
 
 
+def _speedup_jobs(cfg_path: str, *overrides: str) -> list[Any]:
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand
+
+    return expand(load_config(cfg_path, list(overrides)))
+
+
+#: The speed-up matrix: configs/paper.yaml's six jobs with 10x the iterations and one restart (2-5 s each
+#: on the reference machine), so that the measurement is about parallel scaling rather than start-up.
+SPEEDUP_SET = ("optimise.pso.iterations=1000", "optimise.restarts=1")
+
+
+def _speedup_runs(
+    tmp: str, runs: int, say: Callable[[str], None], jobs: Sequence[Any]
+) -> list[tuple[float, float]]:
+    """``runs`` pairs of (1-worker, 2-worker) wall times of ``jobs``, the order alternating (2-1, 1-2, ...).
+
+    Each timed run is a whole ``run_jobs`` call as ``suspbench optimise --workers N`` makes it: with 2
+    workers its clock includes starting the pool's workers (forked from the fork server) and shutting
+    them down; the fork server itself, started once per process, is started before (see the callers)."""
+    from suspbench.runner.run import run_jobs
+
+    def timed(workers: int, run: int) -> float:
+        say(f"speed-up run {run + 1}/{runs}: 6 long jobs on {workers} worker{'s' if workers > 1 else ''}")
+        t0 = time.perf_counter()
+        run_jobs(jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False)
+        return time.perf_counter() - t0
+
+    times = []
+    for run in range(runs):
+        order = (2, 1) if run % 2 == 0 else (1, 2)
+        t = {w: timed(w, run) for w in order}
+        times.append((t[1], t[2]))
+    return times
+
+
 def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = None) -> dict[str, float]:
     """configs/paper.yaml end to end (2 workers), and the 1- vs 2-worker speed-up on a 6-job matrix,
     measured ``runs`` times (the order of the 1- and 2-worker runs alternates, so that a drift in the
-    machine's load does not favour one); see :func:`speedup_summary`. ``note(text)`` is told each step."""
+    machine's load does not favour one); see :func:`speedup_summary`. ``note(text)`` is told each step.
+    The paper sweep starts this process's fork server, which the speed-up runs then fork workers from."""
     say = note or (lambda text: None)
-    from suspbench.config.loader import load_config
-    from suspbench.config.sweep import expand
     from suspbench.runner.run import run_jobs
 
     cfg_path = os.path.join(os.getcwd(), "configs", "paper.yaml")
-    jobs = expand(load_config(cfg_path))
-    # the speed-up matrix: the same six jobs with 10x the iterations (~15 s each), so that the measurement
-    # is about parallel scaling rather than worker start-up (~2 s to spawn and import)
-    long_jobs = expand(load_config(cfg_path, ["optimise.pso.iterations=1000", "optimise.restarts=1"]))
+    jobs = _speedup_jobs(cfg_path)
+    long_jobs = _speedup_jobs(cfg_path, *SPEEDUP_SET)
     out = {}
-    times = []
     with tempfile.TemporaryDirectory() as tmp:
         say("configs/paper.yaml on 2 workers")
         t0 = time.perf_counter()
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
-
-        def timed(workers: int, run: int) -> float:
-            say(f"speed-up run {run + 1}/{runs}: 6 long jobs on {workers} worker{'s' if workers > 1 else ''}")
-            t0 = time.perf_counter()
-            run_jobs(
-                long_jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False
-            )
-            return time.perf_counter() - t0
-
-        for run in range(runs):
-            order = (2, 1) if run % 2 == 0 else (1, 2)
-            t = {w: timed(w, run) for w in order}
-            times.append((t[1], t[2]))
+        times = _speedup_runs(tmp, runs, say, long_jobs)
     out.update(speedup_summary(times))
     return out
+
+
+def bench_speedup(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = None) -> dict[str, float]:
+    """The speed-up of :func:`bench_sweep` alone (its keys but ``paper_sweep_s``): an untimed 2-worker run
+    of the matrix at 5 iterations first starts the fork server, as the paper sweep does in ``sweep``."""
+    say = note or (lambda text: None)
+    from suspbench.runner.run import run_jobs
+
+    cfg_path = os.path.join(os.getcwd(), "configs", "paper.yaml")
+    warm = _speedup_jobs(cfg_path, "optimise.pso.iterations=5", "optimise.restarts=1")
+    long_jobs = _speedup_jobs(cfg_path, *SPEEDUP_SET)
+    with tempfile.TemporaryDirectory() as tmp:
+        say("starting the fork server: the matrix at 5 iterations on 2 workers (not timed)")
+        run_jobs(warm, os.path.join(tmp, "warm"), workers=2, quiet=True, progress=False)
+        times = _speedup_runs(tmp, runs, say, long_jobs)
+    return speedup_summary(times)
 
 
 def bench_search() -> float:
@@ -659,10 +698,13 @@ BENCHMARKS: dict[str, Callable[..., dict[str, Any]]] = {
     "optimum": lambda note: bench_optimum(),
     "search_job": lambda note: bench_search_job(),
     "sweep": lambda note: bench_sweep(note=note),
+    "speedup": lambda note: bench_speedup(note=note),
     "search": lambda note: {"search_s": bench_search()},
     "structures": lambda note: bench_structures(),
 }
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
+#: Parts run only when named with ``--only`` (``speedup`` repeats what ``sweep`` measures).
+ON_REQUEST: frozenset[str] = frozenset({"speedup"})
 
 
 def bench_eig_bound(batch: int = 40) -> float:
@@ -707,7 +749,7 @@ def run_benchmarks(
     exact_min_time: float = EXACT_MIN_TIME,
     compile_repeats: int = COMPILE_REPEATS,
 ) -> dict[str, Any]:
-    """Run the benchmark ``parts`` (default all, in :data:`PARTS` order).
+    """Run the benchmark ``parts`` (default all but :data:`ON_REQUEST`, in :data:`PARTS` order).
 
     ``progress(part, i, n)`` is called before part ``i`` of ``n``; ``note(text)`` by a long part for each
     of its steps. ``baseline`` is the commit whose exact evaluator the ``exact`` part compares with
@@ -719,7 +761,7 @@ def run_benchmarks(
     for p in parts or ():
         if p not in BENCHMARKS:
             raise UsageError("--only", p, f"one of {', '.join(BENCHMARKS)}")
-    todo = [p for p in BENCHMARKS if not parts or p in parts]
+    todo = [p for p in BENCHMARKS if (p in parts if parts else p not in ON_REQUEST)]
     if "exact" in todo and baseline is not None:
         resolve_commit(baseline)
     opts = {

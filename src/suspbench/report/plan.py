@@ -9,10 +9,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+# the per-job estimate lives below the runner, which orders jobs by it; imported here for plan's callers
+from suspbench.optimise.cost import LOCAL_SEARCH_EVALUATIONS as LOCAL_SEARCH_EVALUATIONS
+from suspbench.optimise.cost import RESONANCE_MODES as RESONANCE_MODES
+from suspbench.optimise.cost import job_evaluations
 from suspbench.report.tables import Column, Table
-
-#: modes in band of a typical car (body, wheels, the strut's own): the ``resonance`` searches per rung
-RESONANCE_MODES = 4
 
 
 def _fmt(value: Any) -> str:
@@ -43,10 +44,6 @@ WARN_SECONDS = 3600.0
 WARN_BATCH = 10_000
 #: ... or evaluates more points than this in all (about 5 h at 5000 evaluations/s on one core).
 WARN_EVALUATIONS = 10**8
-#: Evaluations of one local search of a multistart run, about (the polish: SLSQP with batched finite
-#: differences, its discrete moves and boundary walk; measured 300-4,300 under Eq. 15, from design points
-#: that are still infeasible).
-LOCAL_SEARCH_EVALUATIONS = 4000
 #: The probe that measures the evaluation rate when no earlier run of the config has done so.
 PROBE_BATCH_MAX = 200
 
@@ -126,40 +123,6 @@ def format_seconds(t: float) -> str:
     if t < 172800:
         return f"{t / 3600:.1f} h"
     return f"{t / 86400:.1f} days"
-
-
-def job_evaluations(cfg: Any) -> tuple[int, int]:
-    """(objective evaluations at most, points per batch) of one job's resolved config."""
-    from suspbench.config.build import build_experiment
-    from suspbench.optimise.job import NESTED_FRACTIONS, RESONANCE_FRACTIONS, tuned_names
-    from suspbench.optimise.profile import DEFAULT_COST
-
-    opt = cfg.optimise
-    car = build_experiment(cfg).car
-    family = car.struts[car.tuned[0]].family
-    d = len(family.names) if family is not None else len(tuned_names(car, opt.active_bounds))
-    if d == 0:
-        return 0, 0
-    runs = int(getattr(opt, "restarts", 1))  # independent restarts, each polished (a few hundred more)
-    searches = 0
-    if family is not None and opt.nested:  # the nested ladder solves every lower degree once more
-        rungs = family.degree - family.min_degree + 1
-        runs *= rungs
-        # optimise.nested_searches: len(NESTED_FRACTIONS) local searches per kind on each raised rung;
-        # resonance: len(RESONANCE_FRACTIONS) per mode of the car two rungs down (about 4 in band)
-        kinds = list(getattr(opt, "nested_searches", []))
-        searches = (rungs - 1) * len([k for k in kinds if k != "resonance"]) * len(NESTED_FRACTIONS)
-        if "resonance" in kinds:
-            searches += max(0, rungs - 2) * RESONANCE_MODES * len(RESONANCE_FRACTIONS)
-    extra = searches * LOCAL_SEARCH_EVALUATIONS
-    if opt.method == "pso":
-        per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
-        return runs * opt.pso.particles * (opt.pso.iterations + 1) * per + extra, opt.pso.particles
-    if opt.method == "multistart":  # the design, then the local searches, which dominate: their
-        ms = opt.multistart  # batches are finite-difference gradients of 2d + 1 points (the probe's)
-        return runs * (ms.samples + ms.starts * LOCAL_SEARCH_EVALUATIONS) + extra, 2 * d + 1
-    batch = opt.de.popsize * d
-    return runs * batch * (opt.de.maxiter + 1) + extra, batch
 
 
 #: The budget keys of each optimiser, named by the hint of a long estimate.

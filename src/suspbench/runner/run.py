@@ -14,7 +14,7 @@ import json
 import signal
 import sys
 import threading
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -39,6 +39,9 @@ from suspbench.runner.store import (
 
 #: The job function of suspbench's optimisation experiments.
 DEFAULT_FN = "suspbench.optimise.job:run_job"
+#: The cost estimate of :data:`DEFAULT_FN`'s jobs (objective evaluations at most, from the config alone):
+#: the key of the longest-first dispatch (:func:`dispatch_order`).
+DEFAULT_COST = "suspbench.optimise.cost:job_cost"
 
 RESUME_HINT = "re-run the same command to resume"
 #: One JSON line per run (``run.json`` is the last run that computed something). Both are logs of when,
@@ -122,6 +125,62 @@ def job_label(job: Mapping[str, Any], head: Mapping[str, Any] | None = None) -> 
     return f"{' '.join(parts) or 'job'} ({job['job_id']}{extra})"
 
 
+def keeps_order(job: Mapping[str, Any]) -> bool:
+    """Whether ``job`` is a rung of a nested positive-real ladder: its config's ``suspension.layout`` or
+    ``suspension.network`` is a ``{positive_real: ...}`` family and ``optimise.nested`` is not false (unset
+    means the family's default, the ladder). A degree-n rung may reuse the degree-(n-1) optimum of the same
+    settings when that job finished first, so such jobs are never moved ahead of each other."""
+    cfg = job.get("config")
+    if not isinstance(cfg, Mapping):
+        return False
+    sus = cfg.get("suspension")
+    opt = cfg.get("optimise")
+    if not isinstance(sus, Mapping):
+        return False
+    family = any(isinstance(sus.get(k), Mapping) and "positive_real" in sus[k] for k in ("layout", "network"))
+    return family and (opt.get("nested") if isinstance(opt, Mapping) else None) is not False
+
+
+def _cost_of(cost: Callable[[Mapping[str, Any]], float], job: Mapping[str, Any]) -> float:
+    try:
+        return float(cost(job))
+    except Exception:  # noqa: BLE001 - a job whose config does not build fails in its worker, with its error
+        return 0.0
+
+
+def dispatch_order(
+    jobs: Sequence[Mapping[str, Any]], cost: Callable[[Mapping[str, Any]], float] | None
+) -> list[Mapping[str, Any]]:
+    """The order in which ``jobs`` are submitted: longest first by ``cost(job)`` (LPT), so that the jobs
+    left when the pool's queue runs dry are the short ones and the workers finish close together.
+
+    Jobs of equal cost keep their given order (the sort is stable). Nested positive-real jobs
+    (:func:`keeps_order`) keep their places in the sequence, so their order (the ladder's rungs, lowest
+    degree first) is the given one; the other jobs are sorted into the remaining places. ``cost`` None,
+    or a cost that raises (such a job counts as 0), changes nothing else. The results do not depend on
+    the order: every job's seed and settings are its own, and the tables are sorted.
+    """
+    jobs = list(jobs)
+    if cost is None:
+        return jobs
+    free = [i for i, job in enumerate(jobs) if not keeps_order(job)]
+    key = {i: _cost_of(cost, jobs[i]) for i in free}
+    out = list(jobs)
+    for slot, i in zip(free, sorted(free, key=lambda i: -key[i]), strict=True):
+        out[slot] = jobs[i]
+    return out
+
+
+def _resolve_cost(
+    cost: str | Callable[[Mapping[str, Any]], float] | None, fn: str
+) -> Callable[[Mapping[str, Any]], float] | None:
+    if cost is None:
+        cost = DEFAULT_COST if fn == DEFAULT_FN else None
+    if cost is None or cost == "given":
+        return None
+    return load_function(cost) if isinstance(cost, str) else cost
+
+
 def _say(message: str) -> None:
     tqdm.write(message, file=sys.stderr)
 
@@ -137,6 +196,7 @@ def run_jobs(
     force: bool = False,
     quiet: bool = False,
     progress: bool = True,
+    cost: str | Callable[[Mapping[str, Any]], float] | None = None,
 ) -> RunSummary:
     """Run ``fn`` (``"module:function"``) on every job and store the results in ``out_dir``.
 
@@ -151,6 +211,10 @@ def run_jobs(
     new job starts, jobs in flight are abandoned, finished parts are kept, the tables are assembled from
     what is done and a message tells how to resume. The tables are assembled at the end of every run.
     The progress bar (to stderr) is shown only if ``progress``, not ``quiet`` and stdout is a terminal.
+
+    Jobs are submitted longest first by ``cost`` (a callable of the job dict, or its import string; see
+    :func:`dispatch_order`); the default is :data:`DEFAULT_COST` for :data:`DEFAULT_FN`'s jobs and the
+    given order for other job functions; ``"given"`` keeps the given order. The results do not depend on it.
     """
     jobs = _check_jobs(jobs)
     out_dir = Path(out_dir)
@@ -167,6 +231,8 @@ def run_jobs(
         if j["job_id"] in done_before and j.get("stage") and job_stage(parts[j["job_id"]]) != job_stage(j):
             write_part(out_dir, {**parts[j["job_id"]], "stage": job_stage(j)})
     todo = [j for j in jobs if j["job_id"] not in done_before]
+    cost_fn = _resolve_cost(cost, fn)  # a bad import string fails here, before any job runs
+    todo = dispatch_order(todo, cost_fn)
     summary = RunSummary(done=0, skipped=len(jobs) - len(todo), total=len(jobs), out_dir=out_dir)
     started = provenance.utc_now()
 
