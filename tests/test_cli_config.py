@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from suspbench.cli import app
-from suspbench.physics.metrics import METRICS
+from suspbench.physics.metrics import EXTRA_METRICS, METRICS
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 runner = CliRunner()
@@ -64,10 +64,11 @@ def _check_metrics_object(out: dict) -> None:
     assert list(out) == ["passive", "candidate", "change_pct"]
     for case in out.values():
         assert list(case) == ["rms", "p2p"]
-        for stat in case.values():
-            assert list(stat) == list(METRICS)
-    for stat in ("rms", "p2p"):
-        for m in METRICS:
+        # the stationary RMS also gives the ISO 2631-1 weighted accelerations; a pulse's p2p does not
+        assert list(case["rms"]) == [*METRICS, *EXTRA_METRICS]
+        assert list(case["p2p"]) == list(METRICS)
+    for stat, names in (("rms", METRICS + EXTRA_METRICS), ("p2p", METRICS)):
+        for m in names:
             p, c, ch = (out[k][stat][m] for k in ("passive", "candidate", "change_pct"))
             assert p is not None and c is not None and p >= 0 and c >= 0
             if ch is not None:

@@ -21,6 +21,7 @@ LAYERS = {
     "runner": 5,
     "report": 6,
     "study": 6,
+    "frontstudy": 6,
     "bench": 6,
     "cli": 7,
 }

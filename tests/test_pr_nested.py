@@ -91,7 +91,7 @@ def _cfg(layout, constraints="none", particles=12, iterations=12, restarts=1, ne
                 "seed": 0,
                 "pso": {"particles": particles, "iterations": iterations},
                 "restarts": restarts,
-                "nested": nested,
+                **({} if nested is None else {"nested": nested}),  # None: the family's default
                 **optimise_extra,
             },
             "evaluate": [],
@@ -125,15 +125,24 @@ def test_nested_bound_never_rises_with_the_degree(static):
 
 
 def test_new_options_at_their_default_keep_job_ids():
+    # a config without a positive-real family: nested off, no searches, and the id is the one of a
+    # config that does not write them
+    net = {"suspension": {"layout": "series", "network": "bridge_a"}, "evaluate": []}
+    plain_net = job_id(validate_config(net))
+    assert job_id(validate_config({**net, "optimise": {"nested": False, "nested_searches": []}})) == plain_net
+    # a positive-real family: the default strategy is the nested ladder with every search it admits
     base = {"suspension": {"layout": {"positive_real": {"degree": 2}}, "network": "bridge_a"}, "evaluate": []}
     plain = job_id(validate_config(base))
-    explicit = {**base, "optimise": {"nested": False}}
+    every = ["pole_at_infinity", "pole_at_zero", "resonance"]
+    explicit = {**base, "optimise": {"nested": True, "nested_searches": every}}
     layout = {"positive_real": {"degree": 2, "static": None}}
     explicit["suspension"] = {"layout": layout, "network": "bridge_a"}
     assert job_id(validate_config(explicit)) == plain
-    assert job_id(validate_config({**base, "optimise": {"nested": True}})) != plain
+    assert job_id(validate_config({**base, "optimise": {"nested": False}})) != plain
     spring = {**base, "suspension": {"layout": {"positive_real": {"degree": 2, "static": "spring"}}}}
-    assert job_id(validate_config(spring)) != plain
+    cfg = validate_config(spring)
+    assert cfg.optimise.nested and cfg.optimise.nested_searches == ["pole_at_infinity", "resonance"]
+    assert job_id(cfg) != plain
 
 
 COEFFICIENTS_SPRING = {"degree": 2, "static": "spring", "parametrisation": "coefficients"}
@@ -186,15 +195,22 @@ def test_plan_counts_the_family_and_the_nested_ladder():
 
     layout = {"positive_real": {"degree": 3, "static": "spring"}}
     budget = {"particles": 10, "iterations": 4, "restarts": 2}
-    one = _cfg(layout, **budget)
-    nested = _cfg(layout, nested=True, **budget)
+    one = _cfg(layout, nested=False, **budget)
+    nested = _cfg(layout, nested=True, nested_searches=[], **budget)
     assert job_evaluations(one) == (2 * 10 * 5, 10)  # the family's coordinates are tuned: not 0
     assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3
     searches = _cfg(layout, nested=True, nested_searches=["pole_at_infinity"], **budget)
-    from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS
+    from suspbench.optimise.job import RESONANCE_FRACTIONS
+    from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS, RESONANCE_MODES
 
     # degrees 2 and 3 are raised from the one below: 3 local searches each
     assert job_evaluations(searches) == (3 * 2 * 10 * 5 + 2 * 3 * LOCAL_SEARCH_EVALUATIONS, 10)
+    # the default strategy (nothing set): the ladder, the pole at infinity and, on degree 3 (from
+    # degree 1), a resonant branch per mode; no pole at zero under the static spring
+    default = _cfg(layout, nested=None, **budget)
+    assert default.optimise.nested and default.optimise.nested_searches == ["pole_at_infinity", "resonance"]
+    resonance = RESONANCE_MODES * len(RESONANCE_FRACTIONS) * LOCAL_SEARCH_EVALUATIONS
+    assert job_evaluations(default) == (job_evaluations(searches)[0] + resonance, 10)
 
 
 def test_static_free_is_the_default_and_de_nests_too():
@@ -301,7 +317,8 @@ def test_nested_searches_never_end_above_the_plain_nested_run():
 @pytest.mark.parametrize(
     ("optimise_opts", "path"),
     [
-        ({"nested_searches": ["pole_at_infinity"]}, "optimise.nested_searches"),
+        ({"nested": False, "nested_searches": ["pole_at_infinity"]}, "optimise.nested_searches"),
+        ({"nested": True, "coefficients": True}, "optimise.nested"),
         ({"nested": True, "nested_searches": ["pole_at_infinity"] * 2}, "optimise.nested_searches"),
         ({"nested": True, "nested_searches": ["a_pole"]}, "optimise.nested_searches"),
         ({"nested": True, "nested_searches": ["pole_at_zero"], "static": True}, "optimise.nested_searches"),
@@ -311,6 +328,8 @@ def test_nested_searches_misuse_is_a_one_line_error(optimise_opts, path):
     spec = {"degree": 2}
     if optimise_opts.pop("static", False):  # a fixed static spring has no pole at 0 to add
         spec["static"] = "spring"
+    if optimise_opts.pop("coefficients", False):  # only the factored parametrisation nests
+        spec["parametrisation"] = "coefficients"
     with pytest.raises(UserError) as err:
         validate_config({"suspension": {"layout": {"positive_real": spec}}, "optimise": optimise_opts})
     assert path in str(err.value) and "\n" not in str(err.value)

@@ -214,7 +214,12 @@ def fake_config(monkeypatch):
 
     def load_config(path, overrides=()):
         seen["args"] = (path, list(overrides))
-        return types.SimpleNamespace(name="fakecfg", routes=None, fail=any(o == "fail=1" for o in overrides))
+        return types.SimpleNamespace(
+            name="fakecfg",
+            routes=None,
+            optimise=types.SimpleNamespace(front=None),
+            fail=any(o == "fail=1" for o in overrides),
+        )
 
     def expand_jobs(cfg):
         jobs = jobs_(3)

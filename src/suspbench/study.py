@@ -297,8 +297,15 @@ def study_stages(cfg: Config, state: StudyState | None = None) -> list[Stage]:
     return stages
 
 
-def _runner_jobs(jobs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    return [{k: v for k, v in j.items() if k != "problem"} for j in jobs]
+def _runner_jobs(jobs: list[dict[str, Any]], ladder: str | None = None) -> list[dict[str, Any]]:
+    """The runner's job dicts; with ``ladder`` (a folder), nested positive-real jobs share their
+    lower-degree rungs there (:func:`suspbench.optimise.job._lower_degree_optimum`)."""
+    extra = {"ladder": ladder} if ladder else {}
+    return [{**{k: v for k, v in j.items() if k != "problem"}, **extra} for j in jobs]
+
+
+#: The folder under a study's ``parts/`` where the rungs of its nested positive-real ladders are kept.
+LADDER_FOLDER = "ladder"
 
 
 @dataclass
@@ -350,7 +357,10 @@ def run_study(
         if not stage.jobs:
             continue
         say(f"{stage.label}: {len(stage.jobs)} job{'s' if len(stage.jobs) != 1 else ''}")
-        summary = run_jobs(_runner_jobs(stage.jobs), out_dir, **run_kwargs)
+        from suspbench.runner.store import parts_dir
+
+        ladder = str(parts_dir(out_dir) / LADDER_FOLDER)
+        summary = run_jobs(_runner_jobs(stage.jobs, ladder), out_dir, **run_kwargs)
         run_kwargs["force"] = False
         out.stages.append((stage, summary))
         if not summary.ok:

@@ -75,7 +75,13 @@ def optimise_command(
                 "--executor", "dask", "the dask extra to be installed: pip install 'suspbench[dask]'"
             ) from None
     cfg = load_config(config, sets or [])
-    if cfg.routes is not None:
+    front = cfg.optimise.front is not None  # a two-objective front: suspbench.frontstudy runs it
+    if front:
+        from suspbench.frontstudy import check_front_metrics, front_plan_jobs
+
+        check_front_metrics(cfg)
+        jobs = front_plan_jobs(cfg)
+    elif cfg.routes is not None:
         from suspbench.study import first_pass
 
         jobs = first_pass(cfg)
@@ -91,11 +97,18 @@ def optimise_command(
 
     done = set() if force else done_ids(out_dir)  # once: it reads every part file
     todo = len([j for j in jobs if j["job_id"] not in done])
-    if todo == 1 and job_fn == DEFAULT_FN and not quiet and executor == "process" and cfg.routes is None:
+    single = cfg.routes is None and not front
+    if todo == 1 and job_fn == DEFAULT_FN and not quiet and executor == "process" and single:
         job_fn = "suspbench.optimise.job:run_job_with_progress"  # in-process, with a bar over iterations
     run = dict(fn=job_fn, workers=workers, executor=executor, scheduler=scheduler, force=force, quiet=quiet)
     try:
-        if cfg.routes is not None:  # every route and round of the study, into this one folder
+        if front:  # anchors, epsilon points, NSGA-II and reruns, into this one folder
+            from suspbench.frontstudy import run_front_study
+
+            say = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))
+            summary = run_front_study(cfg, out_dir, say=say, **run)
+            jobs = summary.jobs
+        elif cfg.routes is not None:  # every route and round of the study, into this one folder
             from suspbench.study import run_study
 
             say = (lambda m: None) if quiet else (lambda m: typer.echo(m, err=True))

@@ -86,8 +86,9 @@ def compare_cmd(
     table: Annotated[
         str | None,
         typer.Option(
-            help="parameters | rms | p2p | objective | ranking (default rms, or p2p with --excitation "
-            "pulse; ranking: a structure search, one row per network and cell)."
+            help="parameters | rms | p2p | objective | ranking | front (default rms, or p2p with "
+            "--excitation pulse; ranking: a structure search, one row per network and cell; front: one "
+            "row per epsilon point of a front)."
         ),
     ] = None,
     excitation: Annotated[str | None, typer.Option(help="random | pulse.")] = None,
@@ -157,7 +158,7 @@ def compare_cmd(
 def plot_cmd(
     results_dir: Annotated[Path, typer.Argument(help="Results directory.")],
     kind: Annotated[
-        str, typer.Option(help="frequency | pulse | convergence | impedance | roadtest.")
+        str, typer.Option(help="frequency | pulse | convergence | impedance | roadtest | front.")
     ] = "convergence",
     networks: Annotated[
         list[str] | None, typer.Option(help="Only these networks (repeat or comma-separate).")

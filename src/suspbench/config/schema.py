@@ -45,6 +45,7 @@ from suspbench.config.quantities import (
 from suspbench.errors import ConfigError, UserError
 from suspbench.paper import PAPER_VALUES
 from suspbench.physics import library
+from suspbench.physics import metrics as _metric_names
 from suspbench.physics.exact import EXACT_EVALUATORS
 from suspbench.physics.metrics import METRICS
 from suspbench.physics.netlist import Netlist, element_items, parse_netlist
@@ -845,6 +846,11 @@ Scaling = Literal["linear", "log"]
 #: Eq. 16 per element kind: the default bounds of a network element that ``bounds`` does not name.
 KIND_BOUNDS: dict[str, tuple[float, float]] = {"R": (0.0, 5000.0), "L": (0.0, 100e-3), "C": (0.0, 10e-3)}
 
+#: The nested searches a positive-real family runs by default (``optimise.nested_searches`` unset): every
+#: kind, ``pole_at_zero`` left out under a static spring (the strut's k/s is fixed). The bound of a degree
+#: is then the best of the restarts, the lower degree's optimum and a small branch of each kind added to it.
+DEFAULT_NESTED_SEARCHES: tuple[str, ...] = ("pole_at_infinity", "pole_at_zero", "resonance")
+
 
 class ObjectiveConfig(_Model):
     """Objective terms ``{metric: weight}``; f = sum weight * rms / rms_passive. Default Eq. 13.
@@ -893,6 +899,104 @@ def _bound_pair(pair: Any, dimension: str, subpath: str, nullable: bool = False)
     return (lo_hi[0], lo_hi[1])
 
 
+# --------------------------------------------------------------------------- two-objective fronts
+
+#: Metrics a front may name beyond :data:`METRICS`: computed by the objective on request
+#: (``body_acc_wk``: the ISO 2631-1 W_k-weighted body acceleration). Which names the objective really
+#: accepts is checked once more when a front study is planned (suspbench.frontstudy).
+FRONT_EXTRA_METRICS: tuple[str, ...] = tuple(getattr(_metric_names, "EXTRA_METRICS", ("body_acc_wk",)))
+#: The dimension of each metric unit (a front's ``range`` is given in the limited metric's unit).
+_UNIT_DIMENSIONS = {"m/s^2": "acceleration", "m": "length", "N": "force"}
+
+
+def front_metric_unit(metric: str) -> str:
+    """The SI unit of a front metric (``body_acc_wk``: m/s^2, like ``body_acc``)."""
+    from suspbench.physics.metrics import UNITS
+
+    return UNITS.get(metric, "m/s^2")
+
+
+def _front_metric(v: Any) -> str:
+    names = (*METRICS, *FRONT_EXTRA_METRICS)
+    if not isinstance(v, str) or v not in names:
+        close = difflib.get_close_matches(str(v), names, n=1)
+        hint = f"did you mean '{close[0]}'? " if close else ""
+        fail(f"a metric name; {hint}one of {', '.join(names)}", value=v)
+    return v
+
+
+class FrontPointSpec(_Model):
+    """Which job of a front this is: set by the front study for each job (suspbench.frontstudy), not
+    written by hand. ``role``: ``least_x`` / ``least_y`` (the anchors: the limited or the minimised metric
+    alone), ``point`` (y minimised subject to x <= ``epsilon``, SI) or ``nsga2`` (the population route)."""
+
+    role: Literal["least_x", "least_y", "point", "nsga2"]
+    epsilon: float | None = None
+    #: 0: first run; k: the k-th rerun of a point with a larger budget
+    round: _integer(0) = 0
+
+
+class NSGAConfig(_Model):
+    """The second route of a front: NSGA-II (pymoo) on (x, y) under the config's constraints."""
+
+    population: _integer(4) = 40
+    generations: _integer(1) = 60
+
+
+class FrontConfig(_Model):
+    """A two-objective front by the epsilon-constraint method: for each structure, ``points`` optima of
+    ``minimise`` (y, RMS in SI) subject to ``limit`` (x) <= epsilon plus the config's constraints, epsilon
+    evenly spaced over ``range`` (SI or with the limited metric's units) or, without it, between the
+    anchors (the least x, and x at the least y). ``nsga2`` (null: none) runs the population route;
+    an epsilon point that an NSGA-II point beats by more than ``tolerance`` (relative to y) is rerun with
+    ``rerun_factor`` times the budget, for ``rounds`` rounds."""
+
+    minimise: str
+    limit: str
+    points: _integer(1) = 9
+    range: tuple[float, float] | None = None
+    nsga2: NSGAConfig | None = Field(default_factory=NSGAConfig)
+    tolerance: _quantity("dimensionless", what="a relative tolerance >= 0") = 1e-3  # type: ignore[valid-type]
+    rerun_factor: _integer(2) = 2
+    rounds: _integer(0) = 1
+    point: FrontPointSpec | None = None
+
+    @field_validator("minimise", "limit", mode="before")
+    @classmethod
+    def _metric(cls, v: Any) -> Any:
+        return _front_metric(v)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _range_in_units(cls, data: Any) -> Any:
+        if not isinstance(data, dict) or data.get("range") is None:
+            return data
+        pair, limit = data["range"], data.get("limit")
+        unit = front_metric_unit(limit) if isinstance(limit, str) else "m/s^2"
+        dim = _UNIT_DIMENSIONS.get(unit)
+        if not isinstance(pair, list | tuple) or len(pair) != 2:
+            fail(f"[lo, hi] in {unit} (the unit of optimise.front.limit)", subpath="range", value=pair)
+        out = []
+        for i, q in enumerate(pair):
+            try:
+                out.append(
+                    parse_quantity(q, dim, "", nonnegative=True)
+                    if dim is not None
+                    else parse_quantity(q, "dimensionless", "", nonnegative=True)
+                )
+            except UserError as err:
+                fail(f"{err.expected} ({unit})", subpath=f"range.{i}", value=q)
+        if not out[0] <= out[1]:
+            fail(f"lo <= hi, in {unit}", subpath="range", value=pair)
+        return {**data, "range": tuple(out)}
+
+    @model_validator(mode="after")
+    def _two_metrics(self) -> FrontConfig:
+        if self.minimise == self.limit:
+            fail("a metric other than optimise.front.minimise", subpath="limit", value=self.limit)
+        return self
+
+
 class OptimiseConfig(_Model):
     """Optimisation of the network element values (paper Section 3).
 
@@ -915,17 +1019,17 @@ class OptimiseConfig(_Model):
     polish: bool = True
     polish_method: Literal["slsqp", "trust-constr", "nelder-mead"] = "slsqp"
     #: positive-real families only: optimise degree n - 1 first (recursively) and seed degree n's first
-    #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree
-    nested: bool = False
+    #: run with that optimum (suspbench.optimise.job), so the bound never rises with the degree.
+    #: Default: true for a positive-real family, false otherwise (there is no degree to nest)
+    nested: bool | None = None
     #: nested runs only: also start a local search (the polish) from the lower-degree optimum plus a
     #: small parallel branch of each kind listed, ``pole_at_infinity`` (an inerter-like eps s) or
     #: ``pole_at_zero`` (a spring-like eps / s; not with a static spring), at three sizes
     #: (suspbench.optimise.job.NESTED_FRACTIONS), or ``resonance`` (from the optimum two degrees lower
     #: plus a resonant branch eps s / (s^2 + 2 zeta w s + w^2) tuned to each of that car's modes,
-    #: suspbench.optimise.job.RESONANCE_FRACTIONS); the best of these and of the restarts is the result
-    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero", "resonance"]] = Field(
-        default_factory=list
-    )
+    #: suspbench.optimise.job.RESONANCE_FRACTIONS); the best of these and of the restarts is the result.
+    #: Default: every kind the family admits when nested (:data:`DEFAULT_NESTED_SEARCHES`), else none
+    nested_searches: list[Literal["pole_at_infinity", "pole_at_zero", "resonance"]] | None = None
     #: one tuned coordinate (e.g. ``c``) set for every candidate by an exact inner 1-D search, the swarm
     #: searching the others (suspbench.optimise.profile): for a thin feasible slab across it. PSO only
     profile: str | None = None
@@ -974,6 +1078,8 @@ class OptimiseConfig(_Model):
     ] = Field(default_factory=lambda: dict(KIND_BOUNDS))
     objective: ObjectiveConfig = Field(default_factory=ObjectiveConfig)
     constraints: Literal["paper", "none"] = "paper"
+    #: a two-objective front (suspbench.frontstudy); null: one optimum of ``objective``
+    front: FrontConfig | None = None
 
     @field_validator("kind_bounds", mode="before")
     @classmethod
@@ -1030,13 +1136,13 @@ class OptimiseConfig(_Model):
                     subpath="profile",
                     value=self.profile,
                 )
-        if self.nested_searches and not self.nested:
+        if self.nested_searches and self.nested is False:
             fail(
                 "optimise.nested: true (the searches start from the lower-degree optimum)",
                 subpath="nested_searches",
                 value=self.nested_searches,
             )
-        if len(set(self.nested_searches)) != len(self.nested_searches):
+        if self.nested_searches and len(set(self.nested_searches)) != len(self.nested_searches):
             fail("each kind at most once", subpath="nested_searches", value=self.nested_searches)
         full = {name: "log" for name, b in self.bounds.items() if b is not None}
         full.update(self.scaling)
@@ -1318,6 +1424,28 @@ class Config(_Model):
     def _nested_searches_fit_the_family(self) -> Config:
         lay = self.suspension.layout
         static = isinstance(lay, PositiveRealSpec) and lay.positive_real.static == "spring"
+        spec = lay if isinstance(lay, PositiveRealSpec) else self.suspension.network
+        family = isinstance(spec, PositiveRealSpec)
+        # only the factored parametrisation embeds a lower degree (PositiveRealFamily.embed)
+        nests = family and spec.positive_real.parametrisation == "factors"
+        opt = self.optimise
+        if opt.nested is None:  # the bound's default strategy: the nested ladder and every search
+            object.__setattr__(opt, "nested", nests)
+        if opt.nested and family and not nests:
+            fail(
+                "optimise.nested: false with parametrisation 'coefficients' (only 'factors' nests)",
+                subpath="optimise.nested",
+                value=True,
+            )
+        if opt.nested_searches is None:
+            kinds = [k for k in DEFAULT_NESTED_SEARCHES if not (static and k == "pole_at_zero")]
+            object.__setattr__(opt, "nested_searches", kinds if (family and opt.nested) else [])
+        if opt.nested_searches and not opt.nested:
+            fail(
+                "optimise.nested: true (the searches start from the lower-degree optimum)",
+                subpath="optimise.nested_searches",
+                value=opt.nested_searches,
+            )
         if static and "pole_at_zero" in self.optimise.nested_searches:
             fail(
                 "pole_at_infinity only: with a static spring the strut's k/s is fixed (no pole at 0 to add)",

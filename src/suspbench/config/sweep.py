@@ -62,6 +62,7 @@ ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
     ("optimise.nested_searches", []),
     ("optimise.profile", None),
     ("optimise.multistart", {"samples": 1024, "starts": 16, "spacing": 0.1}),
+    ("optimise.front", None),
     ("suspension.layout.positive_real.static", None),
     ("suspension.network.positive_real.static", None),
 )

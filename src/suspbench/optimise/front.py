@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from suspbench.optimise.space import SearchSpace
 
-__all__ = ["FrontPoint", "epsilon_front", "epsilon_levels", "hypervolume_2d", "pareto_mask"]
+__all__ = ["FrontPoint", "epsilon_front", "epsilon_levels", "hypervolume_2d", "pareto_mask", "vertical_gap"]
 
 #: The slack of a limit, relative to the range of the limited metric (a limit at the least x is met
 #: only to rounding).
@@ -141,3 +141,27 @@ def epsilon_front(
         y, x, viol = metrics_at(res.x)
         out.append(FrontPoint(float(eps), np.asarray(res.x, dtype=float), x, y, bool(res.feasible)))
     return out
+
+
+def vertical_gap(a: ArrayLike, b: ArrayLike) -> tuple[float, float, float]:
+    """The largest vertical gaps between two fronts of (x, y) points over their common x range, at the
+    points of ``a`` (an epsilon front: exact points, few of them) against ``b`` drawn as the line through
+    its non-dominated points sorted by x (a dense set, e.g. NSGA-II's): ``(above, below, at)``, the most
+    by which ``a`` lies above ``b`` (>= 0), the most by which it lies below (>= 0), and the x of the
+    larger. NaN if the ranges do not overlap.
+
+    >>> vertical_gap([[0, 2], [1, 1.2], [2, 0]], [[0, 1.5], [1, 1], [2, 0.5]])
+    (0.5, 0.5, 0.0)
+    """
+    fa, fb = (np.asarray(p, dtype=float).reshape(-1, 2) for p in (a, b))
+    fa, fb = (f[pareto_mask(f)] for f in (fa, fb))
+    fa, fb = (f[np.lexsort((f[:, 1], f[:, 0]))] for f in (fa, fb))
+    lo, hi = max(fa[0, 0], fb[0, 0]), min(fa[-1, 0], fb[-1, 0])
+    if not len(fa) or not len(fb) or lo > hi:
+        return (np.nan, np.nan, np.nan)
+    inside = (fa[:, 0] >= lo) & (fa[:, 0] <= hi)
+    xs, ya = fa[inside, 0], fa[inside, 1]
+    d = ya - np.interp(xs, fb[:, 0], fb[:, 1])
+    above, below = float(max(d.max(), 0.0)) + 0.0, float(max(-d.min(), 0.0)) + 0.0
+    at = float(xs[np.argmax(d)] if above >= below else xs[np.argmin(d)])
+    return (above, below, at)

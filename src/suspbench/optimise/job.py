@@ -41,11 +41,14 @@ def tuned_names(car, bounds: dict[str, tuple[float, float]]) -> tuple[str, ...]:
 NESTED_VIOLATION_FLOOR = 1e-12
 
 
-def optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
+def optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: str | None = None):
     """Run the configured optimiser (restarts, polish).
 
+    ``ladder``: a folder where a nested positive-real run keeps each rung's optimum
+    (:func:`_lower_degree_optimum`), so that the jobs of one ladder share their lower degrees.
+
     Returns (names, OptimiseResult, Objective, passive_rms)."""
-    return _optimise(exp, cfg, progress)[:4]
+    return _optimise(exp, cfg, progress, ladder)[:4]
 
 
 def build_objective(exp, names):
@@ -74,7 +77,7 @@ def build_objective(exp, names):
     return objective, passive_rms
 
 
-def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
+def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: str | None = None):
     """:func:`optimise`, plus the nested ladder's lower-degree optimum (:func:`_lower_degree_optimum`,
     or None when not nested)."""
     from suspbench.optimise.space import SearchSpace
@@ -99,7 +102,7 @@ def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None):
 
     x0, lower = None, None
     if family is not None and opt.nested and family.degree > family.min_degree:
-        lower = _lower_degree_optimum(cfg)
+        lower = _lower_degree_optimum(cfg, ladder)
         x0 = np.array([family.embed(lower["values"])[n] for n in names])
     res = solve(objective, space, opt, callback=progress, x0=x0)
     if lower is not None:
@@ -201,10 +204,29 @@ def _nested_searches(objective, space, family, lower, opt, res) -> None:
     res.settings["nested_searches"] = rows
 
 
-def _lower_degree_optimum(cfg) -> dict:
+def ladder_key(cfg) -> str:
+    """The id of a nested rung: its resolved config without ``evaluate`` (which does not change the
+    optimum), hashed as a job id."""
+    from suspbench.config.sweep import job_id
+
+    data = cfg.model_dump(mode="json")
+    data.pop("evaluate", None)
+    return job_id(data)
+
+
+def _lower_degree_optimum(cfg, ladder: str | None = None) -> dict:
     """The optimum of the same job one positive-real degree lower (itself nested): ``values``
     (coordinates of the lower family), ``objective``, ``lower`` (its own lower optimum, or None) and,
-    with ``nested_searches: [resonance]``, ``modes`` (:func:`resonance_frequencies` of its car)."""
+    with ``nested_searches: [resonance]``, ``modes`` (:func:`resonance_frequencies` of its car).
+
+    With ``ladder`` (a folder), the optimum is read from ``ladder/<key>.json`` when a run of the same
+    rung (:func:`ladder_key`) left it there, and written there otherwise. It is the same number either
+    way (the same config and seed give the same optimum), so the rung is solved once per folder instead
+    of once per higher degree.
+    """
+    import json
+    from pathlib import Path
+
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import PositiveRealSpec
 
@@ -215,13 +237,29 @@ def _lower_degree_optimum(cfg) -> dict:
     lower_cfg = cfg.model_copy(
         update={"suspension": sus.model_copy(update={field: spec.model_copy(update={"positive_real": opts})})}
     )
+    path = Path(ladder) / f"{ladder_key(lower_cfg)}.json" if ladder else None
+    if path is not None and path.is_file():
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError):  # a torn or unreadable file: solve the rung again
+            pass
     lower_exp = build_experiment(lower_cfg)
-    names, res, _, _, below = _optimise(lower_exp, lower_cfg)
+    names, res, _, _, below = _optimise(lower_exp, lower_cfg, None, ladder)
     values = dict(zip(names, (float(v) for v in res.x), strict=True))
     out = {"values": values, "objective": float(res.fun), "lower": below}
     if "resonance" in cfg.optimise.nested_searches:  # the modes of the lower optimum's car
         car = lower_exp.car.with_values(values)
         out["modes"] = resonance_frequencies(exact.modes(car)[0])
+    if path is not None:
+        import os
+
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp.write_text(json.dumps(out) + "\n")
+            os.replace(tmp, path)  # atomic: a reader sees the whole file or none
+        except OSError:  # a folder this worker cannot write (e.g. a remote Dask worker): no sharing
+            tmp.unlink(missing_ok=True)
     return out
 
 
@@ -291,7 +329,7 @@ def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
     t0 = time.perf_counter()
     cfg = Config.model_validate(job["config"])
     exp = build_experiment(cfg)
-    names, res, objective, _ = optimise(exp, cfg, progress)
+    names, res, objective, _ = optimise(exp, cfg, progress, job.get("ladder"))
     strut = exp.car.struts[exp.car.tuned[0]]
     if res is None:  # nothing to tune: evaluate the configured values
         values = {}

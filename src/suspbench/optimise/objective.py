@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from suspbench.physics import exact, spectral
-from suspbench.physics.metrics import METRICS
+from suspbench.physics.metrics import EXTRA_METRICS, METRICS, extra_metrics
 from suspbench.physics.positive_real import PR_VIOLATION
 from suspbench.physics.vehicle import CarModel
 
@@ -66,29 +66,62 @@ class Objective:
     #: a lower-degree optimum on an active Eq. 15 constraint, re-evaluated through the cancelled
     #: factor of its embedding, differs by rounding (~1e-15) and must stay feasible
     violation_floor: float = 0.0
+    #: extra upper bounds ``{metric: RMS in SI}`` (a front's limit x <= epsilon): each adds
+    #: ``max(0, rms / bound - 1 - FEAS_TOL)`` to the violation and its margin ``1 + FEAS_TOL - rms /
+    #: bound`` to the margins, whatever ``constraints`` says. Empty (the default): nothing changes
+    limits: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        unknown = [t for t in self.terms if t not in METRICS]
+        known = METRICS + EXTRA_METRICS  # the eleven, and the ISO 2631-1 weighted ones on request
+        unknown = [t for t in self.terms if t not in known]
         if unknown:
-            raise ValueError(f"objective term {unknown[0]!r}: expected one of {', '.join(METRICS)}")
+            raise ValueError(f"objective term {unknown[0]!r}: expected one of {', '.join(known)}")
+        unknown = [m for m in self.limits if m not in known]
+        if unknown:
+            raise ValueError(f"limited metric {unknown[0]!r}: expected one of {', '.join(known)}")
+        #: the on-request metrics a term or a limit names: computed only then
+        self._extra = extra_metrics([t for t, w in self.terms.items() if w != 0] + list(self.limits))
+        self._passive = dict(self.passive_rms)
+        missing = [m for m in self._extra if m not in self._passive]
+        if missing:  # a passive RMS of the eleven only: the weighted ones from the reference car
+            if self.reference is None:
+                raise ValueError(f"metric {missing[0]!r}: needs its passive RMS or a reference car")
+            r = exact.stationary_rms(self.reference, self.road, None, self.evaluator, metrics=missing)
+            self._passive.update({m: float(r[m][0]) for m in missing})
+        self._limits = [(m, float(b)) for m, b in self.limits.items()]
         self.exact = exact.use_exact(self.road, self.evaluator)
         self.grid = None if self.exact else spectral.default_grid(self.road)
-        self._terms = [(t, float(w), float(self.passive_rms[t])) for t, w in self.terms.items() if w != 0]
+        self._terms = [(t, float(w), float(self._passive[t])) for t, w in self.terms.items() if w != 0]
 
     def params(self, X: np.ndarray) -> dict[str, np.ndarray]:
         X = np.atleast_2d(np.asarray(X, dtype=float))
         return {name: X[:, j] for j, name in enumerate(self.names)}
 
     def ratios(self, X: np.ndarray, polys=None) -> dict[str, np.ndarray]:
+        return self._ratios_and_limits(X, polys)[0]
+
+    def limited_rms(self, X: np.ndarray) -> dict[str, np.ndarray]:
+        """The RMS (SI) of each metric of :attr:`limits` at X (n, d)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        return self._ratios_and_limits(X, spectral.strut_polys(self.car, self.params(X)))[1]
+
+    def _ratios_and_limits(self, X: np.ndarray, polys=None) -> tuple[dict, dict]:
+        """The terms' RMS ratios to passive, and the RMS (SI) of the :attr:`limits` metrics."""
         params = self.params(X)
+        lim = [m for m, _ in self._limits]
+        extra = {"metrics": self._extra} if self._extra else {}
         if self.exact:
-            r = exact.stationary_rms(self.car, self.road, params, evaluator=self.evaluator, polys=polys)
-            return {t: r[t] / p for t, _, p in self._terms}
+            r = exact.stationary_rms(
+                self.car, self.road, params, evaluator=self.evaluator, polys=polys, **extra
+            )
+            return {t: r[t] / p for t, _, p in self._terms}, {m: r[m] for m in lim}
         if self.reference is not None:
-            r = spectral.rms_ratio(self.car, self.reference, self.road, params, grid=self.grid, polys=polys)
-            return {t: r[t] for t, _, _ in self._terms}
-        r = spectral.rms(self.car, self.road, params, grid=self.grid)
-        return {t: r[t] / p for t, _, p in self._terms}
+            r = spectral.rms_ratio(
+                self.car, self.reference, self.road, params, grid=self.grid, polys=polys, **extra
+            )
+            return {t: r[t] for t, _, _ in self._terms}, {m: r[m] * self._passive[m] for m in lim}
+        r = spectral.rms(self.car, self.road, params, grid=self.grid, **extra)
+        return {t: r[t] / p for t, _, p in self._terms}, {m: r[m] for m in lim}
 
     def __call__(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Objective (n,) and violation (n,) of the swarm X (n, d)."""
@@ -103,13 +136,16 @@ class Objective:
         self.evaluations += X.shape[0]
         polys = spectral.strut_polys(self.car, self.params(X))  # shared by the RMS and the stability check
         with np.errstate(all="ignore"):
-            ratios = self.ratios(X, polys)
+            ratios, limited = self._ratios_and_limits(X, polys)
             obj = np.zeros(X.shape[0])
             viol = np.zeros(X.shape[0])
             for t, w, _ in self._terms:
                 obj += w * ratios[t]
                 if self.constraints == "paper":
                     viol += np.maximum(0.0, ratios[t] - 1.0 - FEAS_TOL)
+            over = {m: limited[m] / b for m, b in self._limits}
+            for q in over.values():
+                viol += np.maximum(0.0, q - 1.0 - FEAS_TOL)
         if self.violation_floor > 0.0:
             viol = np.where(viol <= self.violation_floor, 0.0, viol)
         bad = ~np.isfinite(obj) | ~np.isfinite(viol)
@@ -118,8 +154,11 @@ class Objective:
         obj[bad] = WORST_OBJECTIVE
         viol[bad] = WORST_VIOLATION
         margins = None
-        if self.constraints == "paper":
-            margins = np.stack([1.0 + FEAS_TOL - ratios[t] for t, _, _ in self._terms], axis=1)
+        if self.constraints == "paper" or self._limits:
+            paper = self.constraints == "paper"
+            cols = [1.0 + FEAS_TOL - ratios[t] for t, _, _ in self._terms] if paper else []
+            cols += [1.0 + FEAS_TOL - q for q in over.values()]
+            margins = np.stack(cols, axis=1)
             margins[bad] = -WORST_VIOLATION
         family = self.car.struts[self.car.tuned[0]].family
         if family is not None:

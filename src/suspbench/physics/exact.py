@@ -58,7 +58,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from suspbench.physics.metrics import CORNERS, METRICS
+from suspbench.physics.metrics import CORNERS, METRICS, WEIGHTED, extra_metrics
 
 #: Road models with a rational spectrum, evaluated exactly.
 RATIONAL_MODELS: tuple[str, ...] = ("filtered", "eq17")
@@ -699,7 +699,9 @@ def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str,
     return out
 
 
-def rms(car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto"):
+def rms(
+    car, road, params: Mapping[str, object] | None = None, polys=None, method: str = "auto", metrics=None
+):
     """Exact stationary RMS of the 11 outputs on a rational random road (``filtered``, ``eq17``).
 
     Parameters
@@ -713,12 +715,17 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
         Strut admittance coefficients already computed (:func:`suspbench.physics.spectral.strut_polys`).
     method : {"auto", "split", "full"}
         How the Lyapunov problem is solved (see the module docstring); ``auto`` picks per batch.
+    metrics : iterable of str, optional
+        On-request metrics to compute as well (:data:`~suspbench.physics.metrics.EXTRA_METRICS`:
+        ``body_acc_wk``, ``roll_acc_we``, ``pitch_acc_we``), by :func:`weighted_variances`; names of
+        :data:`~suspbench.physics.metrics.METRICS` are allowed and change nothing. Default: none, and
+        the eleven are computed exactly as without the argument.
 
     Returns
     -------
     dict of str to ndarray of shape (B,)
-        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N);
-        NaN or inf for an unrealisable or unstable parameter set.
+        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N),
+        then one per requested extra metric; NaN or inf for an unrealisable or unstable parameter set.
 
     Notes
     -----
@@ -746,11 +753,240 @@ def rms(car, road, params: Mapping[str, object] | None = None, polys=None, metho
     0.0
     >>> bool(abs(spectral.rms(car, road)["body_acc"][0] / out["body_acc"][0] - 1) < 5e-4)
     True
+
+    The ISO 2631-1 W_k-weighted body acceleration, on request (the eleven are unchanged):
+
+    >>> wk = rms(car, road, metrics=["body_acc_wk"])
+    >>> round(float(wk["body_acc_wk"][0]), 4), bool(wk["body_acc"][0] == out["body_acc"][0])
+    (0.6748, True)
     """
-    total, _ = _matrix_flagged(car, road, params, polys, method)
+    extra = extra_metrics(metrics)
+    if extra and polys is None:
+        from suspbench.physics import spectral
+
+        polys = spectral.strut_polys(car, params)
+    total, route = _matrix_flagged(car, road, params, polys, method)
     with np.errstate(invalid="ignore"):
         out = np.sqrt(total)  # a negative variance (never expected: the routes refuse it) is NaN
-    return {name: out[:, j] for j, name in enumerate(METRICS)}
+    result = {name: out[:, j] for j, name in enumerate(METRICS)}
+    if extra:
+        var = weighted_variances(car, road, extra, params, polys, method, total, route)
+        with np.errstate(invalid="ignore"):
+            result.update({name: np.sqrt(v) for name, v in var.items()})
+    return result
+
+
+# ------------------------------------------------------------------------- weighted outputs
+def weighted_part(part: PartModel, output: str, weighting: str) -> PartModel:
+    """``part`` with one output passed through an ISO 2631-1 weighting: the filter's states appended.
+
+    Parameters
+    ----------
+    part : PartModel
+        A batched part model (:func:`symmetric_parts`, :func:`full_model`).
+    output : str
+        The name of one of ``part.outputs`` (e.g. ``body_acc``).
+    weighting : str
+        A key of :data:`suspbench.physics.weighting.WEIGHTINGS`.
+
+    Returns
+    -------
+    PartModel
+        States [x, x_w] with x_w' = A_w x_w + B_w y (y = C_j x + D_Fj u_F + D_Rj u_R, the output
+        ``output``), and the single output ``output + "_" + weighting.lower()``: C_w x_w (D_w = 0, every
+        weighting is strictly proper). The A matrix is block lower triangular, so its modes are the
+        car's and the filter's (:func:`suspbench.physics.weighting.state_space`).
+    """
+    from suspbench.physics import weighting as iso
+
+    aw, bw, cw, dw = iso.state_space(weighting)
+    if np.any(dw):
+        raise ValueError(f"weighting {weighting!r} is not strictly proper")
+    j = part.outputs.index(output)
+    bsz, n, _ = part.A.shape
+    nw = aw.shape[0]
+    A = np.zeros((bsz, n + nw, n + nw))
+    A[:, :n, :n] = part.A
+    A[:, n:, :n] = bw[None, :, :] * part.C[:, j, None, :]
+    A[:, n:, n:] = aw
+    BF = np.concatenate([part.BF, bw[None, :, :] * part.DF[:, j, None, :]], axis=1)
+    BR = np.concatenate([part.BR, bw[None, :, :] * part.DR[:, j, None, :]], axis=1)
+    C = np.zeros((bsz, 1, n + nw))
+    C[:, 0, n:] = cw[0]
+    m = part.DF.shape[2]
+    zero = np.zeros((bsz, 1, m))
+    return PartModel(A, BF, BR, C, zero, zero.copy(), (f"{output}_{weighting.lower()}",), part.bad)
+
+
+def modal_variance_batch(part: PartModel, alpha: float, beta: float, mix: np.ndarray, tau: float):
+    """Variance (B,) of the first output of a strictly proper part (D = 0), by the modal sum, batched.
+
+    Parameters
+    ----------
+    part : PartModel
+        Batched, with ``DF`` and ``DR`` zero (as :func:`weighted_part` makes it).
+    alpha, beta : float
+        The road's Ornstein-Uhlenbeck parameters (:meth:`RoadSpec.ou_parameters`).
+    mix : ndarray, shape (m, c)
+        Road channels from independent unit channels (u = mix @ w).
+    tau : float
+        The rear delay, s.
+
+    Returns
+    -------
+    var : ndarray, shape (B,)
+        sum over the channels of r_F P r_F + r_R P r_R + 2 (e^{mu tau} r_F) P r_R (module docstring),
+        r_k = beta (C v_k)(w_k b) / (lambda_k + alpha) and r_0 = -sum_k r_k (D = 0).
+    trusted : ndarray of bool, shape (B,)
+        Where the sum can vouch for its value: every mode in the open left half-plane, the result
+        finite and >= 0, and its sum of absolute terms at most :data:`AMPLIFICATION_LIMIT` times it.
+    """
+    bsz, n, _ = part.A.shape
+    bf, br = part.BF @ mix, part.BR @ mix  # (B, n, c)
+    c = part.C[:, 0, :]
+    finite = np.isfinite(part.A).all(axis=(1, 2)) & ~part.bad
+    a = np.where(finite[:, None, None], part.A, 0.0)
+    lam, vec = np.linalg.eig(a)  # (B, n), (B, n, n)
+    try:
+        winv = np.linalg.inv(vec)
+        inverted = np.ones(bsz, dtype=bool)
+    except np.linalg.LinAlgError:  # a singular eigenvector matrix (defective): one by one
+        winv = np.zeros_like(vec)
+        inverted = np.zeros(bsz, dtype=bool)
+        for i in range(bsz):
+            try:
+                winv[i] = np.linalg.inv(vec[i])
+                inverted[i] = True
+            except np.linalg.LinAlgError:
+                pass
+    cv = np.einsum("bn,bnk->bk", c, vec)  # (B, n)
+    mu = np.concatenate([lam, np.full((bsz, 1), -alpha)], axis=1)  # (B, n + 1)
+    p = -1.0 / (mu[:, :, None] + mu[:, None, :])
+    lag = np.exp(mu * tau)
+    var = np.zeros(bsz)
+    size = np.zeros(bsz)
+    for ch in range(mix.shape[1]):
+        rs = []
+        for b in (bf, br):
+            wb = np.einsum("bkn,bn->bk", winv, b[:, :, ch])
+            r = beta * cv * wb / (lam + alpha)
+            rs.append(np.concatenate([r, -r.sum(axis=1, keepdims=True)], axis=1))
+        r_f, r_r = rs
+        lf = lag * r_f
+        terms = (
+            np.einsum("bk,bkl,bl->b", r_f, p, r_f)
+            + np.einsum("bk,bkl,bl->b", r_r, p, r_r)
+            + 2.0 * np.einsum("bk,bkl,bl->b", lf, p, r_r)
+        )
+        var += terms.real
+        ap = np.abs(p)
+        size += (
+            np.einsum("bk,bkl,bl->b", np.abs(r_f), ap, np.abs(r_f))
+            + np.einsum("bk,bkl,bl->b", np.abs(r_r), ap, np.abs(r_r))
+            + 2.0 * np.einsum("bk,bkl,bl->b", np.abs(lf), ap, np.abs(r_r))
+        )
+    trusted = (
+        finite
+        & inverted
+        & np.all(lam.real < 0.0, axis=1)
+        & np.isfinite(var)
+        & (var >= 0.0)
+        & np.isfinite(size)
+        & (size <= AMPLIFICATION_LIMIT * var)
+    )
+    return var, trusted
+
+
+def weighted_variances(
+    car, road, metrics, params=None, polys=None, method: str = "auto", total=None, route=None
+) -> dict[str, np.ndarray]:
+    """Exact stationary variances (B,) of ISO 2631-1 weighted outputs, one Lyapunov solve per set.
+
+    Parameters
+    ----------
+    car, road, params, polys, method
+        As in :func:`rms`.
+    metrics : iterable of str
+        Names of :data:`~suspbench.physics.metrics.WEIGHTED` (e.g. ``body_acc_wk``).
+    total, route : ndarray, optional
+        The eleven variances (B, 11) and the route (B,) of each set from the plain evaluation
+        (:func:`_matrix_flagged`); computed here when not given.
+
+    Returns
+    -------
+    dict of str to ndarray of shape (B,)
+        The variance of each requested metric (SI units squared).
+
+    Notes
+    -----
+    The weighted output is the output of the car, struts and road filter cascaded with the weighting's
+    state space (:func:`weighted_part`): its variance is that of the augmented Lyapunov problem of
+    :func:`lyapunov_variance` (front and undelayed rear copies, the delay as e^{M tau} on the lag term),
+    exact, with no frequency grid. Under the symmetric split a weighted metric lives in one part
+    (``body_acc`` and ``pitch_acc`` in the symmetric part, ``roll_acc`` in the antisymmetric part),
+    weighted by (1 + rho)/2 or (1 - rho)/2.
+
+    The whole batch is assembled and solved at once by the modal sum of the module docstring
+    (:func:`modal_variance_batch`: batched eigendecompositions of the cascaded state matrix); a set
+    whose modal sum cannot vouch for itself (a sum of absolute terms above :data:`AMPLIFICATION_LIMIT`
+    times the result, a mode not in the open left half-plane, a non-finite or negative result) is
+    solved on its own by the Schur / Bartels-Stewart route (:func:`lyapunov_variance`:
+    ``scipy.linalg.solve_continuous_lyapunov`` and ``scipy.linalg.expm``).
+
+    Each set follows the route of its plain evaluation: an infinite or NaN plain variance of the metric
+    it weights stays infinite or NaN; a set that went to the dense frequency grid (:data:`DENSE_GRID`)
+    is weighted on that grid (:func:`suspbench.physics.spectral.rms`), and so is a set whose weighted
+    Lyapunov solve is not finite or negative while its plain variance is.
+    """
+    from suspbench.physics import spectral
+
+    names = extra_metrics(metrics)
+    polys = polys if polys is not None else spectral.strut_polys(car, params)
+    if total is None or route is None:
+        total, route = _matrix_flagged(car, road, params, polys, method)
+    method = _method(car, method)
+    alpha, beta = road.ou_parameters()
+    rho = float(road.coherence)
+    tau = float(road.delay)
+    bsz = total.shape[0]
+    reals = strut_realisations(car, params, polys)
+    if method == "split":
+        sym, anti = symmetric_parts(car, None, None, reals)
+        parts = [(sym, 0.5 * (1.0 + rho)), (anti, 0.5 * (1.0 - rho))]
+    else:
+        parts = [(full_model(car, None, None, reals), None)]
+    s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
+    out: dict[str, np.ndarray] = {}
+    to_grid = np.zeros(bsz, dtype=bool)
+    for name in names:
+        base, weighting = WEIGHTED[name]
+        plain = total[:, METRICS.index(base)]
+        solve = np.isfinite(plain) & (route != DENSE_GRID)
+        var = np.where(solve, 0.0, plain)
+        to_grid |= np.isfinite(plain) & (route == DENSE_GRID)
+        for part, w in parts:
+            if base not in part.outputs or w == 0.0:
+                continue
+            mix = np.array([[s, d], [s, -d]]) if w is None else np.array([[np.sqrt(w)]])
+            aug = weighted_part(part, base, weighting)
+            with np.errstate(all="ignore"):
+                modal, trusted = modal_variance_batch(aug, alpha, beta, mix, tau)
+            var = np.where(solve & trusted, var + modal, var)
+            for i in np.flatnonzero(solve & ~trusted):
+                var[i] += float(lyapunov_variance(aug, int(i), alpha, beta, mix, tau)[0])
+        failed = solve & ~(np.isfinite(var) & (var >= 0.0))
+        to_grid |= failed
+        out[name] = var
+    idx = np.flatnonzero(to_grid)
+    if len(idx):
+        lo, hi, n = DENSE_GRID_HZ
+        grid = spectral.log_grid(lo, hi, int(n))
+        dense = spectral.rms(car, road, _subset(params, idx), grid=grid, metrics=names)
+        for name in names:
+            plain = total[idx, METRICS.index(WEIGHTED[name][0])]
+            ok = np.isfinite(plain)
+            out[name][idx[ok]] = dense[name][ok] ** 2
+    return out
 
 
 # ------------------------------------------------------------------- what the modal sum vouches for
@@ -816,7 +1052,9 @@ def use_exact(road, evaluator: str = "auto") -> bool:
     return False
 
 
-def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) -> dict[str, np.ndarray]:
+def stationary_rms(
+    car, road, params=None, evaluator: str = "auto", polys=None, metrics=None
+) -> dict[str, np.ndarray]:
     """RMS of the 11 outputs by the configured evaluator: exact for rational roads, else the grid.
 
     Parameters
@@ -827,11 +1065,17 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
         ``auto``: :func:`rms` for a rational road (``filtered``, ``eq17``) and the frequency grid
         (:func:`suspbench.physics.spectral.rms`) for ``iso8608``; ``exact`` on ``iso8608`` is an
         error.
+    metrics : iterable of str, optional
+        Extra metrics, computed only when named here: the ISO 2631-1 weighted accelerations of
+        :data:`~suspbench.physics.metrics.EXTRA_METRICS` (``body_acc_wk``, ``roll_acc_we``,
+        ``pitch_acc_we``). Names of :data:`~suspbench.physics.metrics.METRICS` are allowed (they are
+        always returned); an unknown name is a ValueError. Default: none (the eleven only, exactly as
+        computed without this argument).
 
     Returns
     -------
     dict of str to ndarray of shape (B,)
-        As in :func:`rms`.
+        As in :func:`rms`: the eleven, then the requested extra metrics.
 
     Raises
     ------
@@ -853,12 +1097,18 @@ def stationary_rms(car, road, params=None, evaluator: str = "auto", polys=None) 
     Traceback (most recent call last):
     ...
     ValueError: evaluator 'exact' needs a rational road (filtered, eq17), got 'iso8608'
+    >>> sorted(set(stationary_rms(car, road, metrics=["body_acc_wk"])) - set(stationary_rms(car, road)))
+    ['body_acc_wk']
     """
     if use_exact(road, evaluator):
-        return rms(car, road, params, polys)
+        if metrics is None:
+            return rms(car, road, params, polys)
+        return rms(car, road, params, polys, metrics=metrics)
     from suspbench.physics import spectral
 
-    return spectral.rms(car, road, params)
+    if metrics is None:
+        return spectral.rms(car, road, params)
+    return spectral.rms(car, road, params, metrics=metrics)
 
 
 def warm_up() -> None:

@@ -1,6 +1,10 @@
 """The eleven output metrics: names, units, order and the statistics taken of them.
 
 Every table, Parquet column and JSON output reads names and units from here.
+
+Besides the eleven, the frequency-weighted accelerations of ISO 2631-1 (:data:`WEIGHTED`) are computed
+on request only (the ``metrics`` argument of :func:`suspbench.physics.exact.stationary_rms`): they are in
+no default table or results file.
 """
 
 from __future__ import annotations
@@ -24,12 +28,27 @@ METRICS: tuple[str, ...] = (
     "dtl_rr",
 )
 
+#: ISO 2631-1 frequency-weighted RMS accelerations, computed only when asked for: name -> (the metric
+#: that is weighted, the weighting of :data:`suspbench.physics.weighting.WEIGHTINGS`). W_k weights the
+#: vertical acceleration of the body's centre of gravity, W_e its roll and pitch angular accelerations.
+WEIGHTED: dict[str, tuple[str, str]] = {
+    "body_acc_wk": ("body_acc", "Wk"),
+    "roll_acc_we": ("roll_acc", "We"),
+    "pitch_acc_we": ("pitch_acc", "We"),
+}
+
+#: The metrics computed on request, in their canonical order.
+EXTRA_METRICS: tuple[str, ...] = tuple(WEIGHTED)
+
 UNITS: dict[str, str] = {
     "body_acc": "m/s^2",
     "roll_acc": "rad/s^2",
     "pitch_acc": "rad/s^2",
     **{f"sws_{c}": "m" for c in CORNERS},
     **{f"dtl_{c}": "N" for c in CORNERS},
+    "body_acc_wk": "m/s^2",
+    "roll_acc_we": "rad/s^2",
+    "pitch_acc_we": "rad/s^2",
 }
 
 _SIDES = {"lf": "front-left", "rf": "front-right", "lr": "rear-left", "rr": "rear-right"}
@@ -48,10 +67,43 @@ DESCRIPTIONS: dict[str, str] = {
     "pitch_acc": "body pitch angular acceleration",
     **{f"sws_{c}": f"suspension working space {c} (wheel minus body attachment)" for c in CORNERS},
     **{f"dtl_{c}": f"dynamic tyre load {c}, K_t (Q - Z)" for c in CORNERS},
+    "body_acc_wk": "vertical acceleration of the body centre of mass, ISO 2631-1 W_k weighted",
+    "roll_acc_we": "body roll angular acceleration, ISO 2631-1 W_e weighted",
+    "pitch_acc_we": "body pitch angular acceleration, ISO 2631-1 W_e weighted",
 }
 
 #: The seven metrics the paper's tables report (left side only; the vehicle is symmetric).
 PAPER_METRICS: tuple[str, ...] = ("body_acc", "roll_acc", "pitch_acc", "sws_lf", "dtl_lf", "sws_lr", "dtl_lr")
+
+
+def extra_metrics(metrics) -> tuple[str, ...]:
+    """The on-request metrics (:data:`EXTRA_METRICS`) among ``metrics``, in canonical order.
+
+    Parameters
+    ----------
+    metrics : iterable of str or None
+        Metric names; names of :data:`METRICS` are allowed (and left out of the result), any other name
+        is a ValueError. None: no extra metric.
+
+    Returns
+    -------
+    tuple of str
+
+    Examples
+    --------
+    >>> extra_metrics(["body_acc", "body_acc_wk"])
+    ('body_acc_wk',)
+    >>> extra_metrics(None)
+    ()
+    """
+    if metrics is None:
+        return ()
+    names = [metrics] if isinstance(metrics, str) else list(metrics)
+    unknown = [m for m in names if m not in METRICS and m not in WEIGHTED]
+    if unknown:
+        raise ValueError(f"metric {unknown[0]!r}: expected one of {', '.join(METRICS + EXTRA_METRICS)}")
+    return tuple(m for m in EXTRA_METRICS if m in names)
+
 
 #: Statistic per excitation.
 STATISTICS = {"random": "rms", "pulse": "p2p"}

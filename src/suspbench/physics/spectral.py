@@ -26,7 +26,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from suspbench.physics.metrics import CORNERS, METRICS
+from suspbench.physics.metrics import CORNERS, METRICS, WEIGHTED, extra_metrics
 from suspbench.physics.netlist import polyval
 from suspbench.physics.vehicle import CarModel
 
@@ -273,7 +273,7 @@ def wheel_frf(car: CarModel, f: np.ndarray, params: Mapping[str, object] | None 
 
 
 def rms(
-    car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True
+    car: CarModel, road, params=None, grid=None, method: str = "auto", refine: bool = True, metrics=None
 ) -> dict[str, np.ndarray]:
     """Stationary RMS of the 11 outputs on a random road, by quadrature of the output PSD.
 
@@ -299,14 +299,23 @@ def rms(
         integral is taken again on the grid's nodes plus 81 extra points, and the difference to the
         grid's own integral over that window is added. Without this an optimiser finds and exploits
         the quadrature error.
+    metrics : iterable of str, optional
+        On-request metrics to compute as well (:data:`~suspbench.physics.metrics.EXTRA_METRICS`, e.g.
+        ``body_acc_wk``); names of :data:`~suspbench.physics.metrics.METRICS` are allowed and change
+        nothing. Default: none.
 
     Returns
     -------
     dict of str to ndarray of shape (B,)
-        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N).
+        One entry per :data:`~suspbench.physics.metrics.METRICS` name, SI units (m/s², rad/s², m, N),
+        then one per requested extra metric.
 
     Notes
     -----
+    A weighted metric (:data:`~suspbench.physics.metrics.WEIGHTED`) is the quadrature of
+    |W(j 2 pi f)|^2 S_y(f), S_y the PSD of the metric it weights, on the same nodes and with the same
+    refinement windows (the weighting multiplies the road PSD G in both the smooth and the Filon term).
+
     The grid agrees with the exact evaluator to about 5e-4 relative. For ratios to a reference car
     (Eq. 13) use :func:`rms_ratio`, which integrates both on the same nodes so that the grid's error
     cancels (to ~1e-5).
@@ -331,7 +340,7 @@ def rms(
     >>> float(rms(car, replace(road, coherence=1.0))["roll_acc"][0])
     0.0
     """
-    var, _ = _variance_pair(car, None, road, params, grid, method, refine)
+    var, _ = _variance_pair(car, None, road, params, grid, method, refine, extra=extra_metrics(metrics))
     return {name: np.sqrt(np.maximum(v, 0.0)) for name, v in var.items()}
 
 
@@ -344,34 +353,56 @@ def rms_ratio(
     method: str = "auto",
     refine: bool = True,
     polys=None,
+    metrics=None,
 ) -> dict[str, np.ndarray]:
     """RMS of ``car`` divided by the RMS of ``reference`` (e.g. passive), each (B,).
 
     Both are integrated on the same nodes (the grid plus each parameter set's refinement windows), so
     the quadrature error of the smooth vehicle modes cancels in the ratio: to ~1e-5 where separate
     evaluations agree only to ~5e-4. This is what an objective of RMS ratios (Eq. 13) should call.
+    ``metrics``: on-request metrics whose ratios are returned as well, as in :func:`rms`.
     """
-    var, ref = _variance_pair(car, reference, road, params, grid, method, refine, polys)
+    extra = extra_metrics(metrics)
+    var, ref = _variance_pair(car, reference, road, params, grid, method, refine, polys, extra)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return {name: np.sqrt(np.maximum(var[name], 0.0) / ref[name]) for name in METRICS}
+        return {name: np.sqrt(np.maximum(var[name], 0.0) / ref[name]) for name in METRICS + extra}
 
 
-def _variance_pair(car, reference, road, params, grid, method, refine, polys=None):
-    """Variances (B,) per metric of ``car`` and, if given, of ``reference`` on the same nodes."""
+def _variance_pair(car, reference, road, params, grid, method, refine, polys=None, extra=()):
+    """Variances (B,) per metric of ``car`` and, if given, of ``reference`` on the same nodes;
+    ``extra``: weighted metrics (:data:`~suspbench.physics.metrics.WEIGHTED`) to add."""
+    var, ref = _variance_pair_of(car, reference, road, params, grid, method, refine, polys, None)
+    done: dict[str, tuple] = {}
+    for name in extra:
+        base, weighting = WEIGHTED[name]
+        if weighting not in done:  # one pass per weighting (W_e serves roll and pitch)
+            done[weighting] = _variance_pair_of(
+                car, reference, road, params, grid, method, refine, polys, weighting
+            )
+        v, r = done[weighting]
+        var[name] = v[base]
+        if ref is not None:
+            ref[name] = r[base]
+    return var, ref
+
+
+def _variance_pair_of(car, reference, road, params, grid, method, refine, polys, weighting):
+    """:func:`_variance_pair` of the eleven metrics, each output PSD weighted by ``weighting`` (a key
+    of :data:`~suspbench.physics.weighting.WEIGHTINGS`, or None: unweighted, with the tyre-load tail)."""
     f, w = grid if grid is not None else default_grid(road)
     if method == "auto":
         method = "fast" if car.symmetric else "general"
     rmethod = "fast" if reference is None or reference.symmetric else "general"
     polys = polys if polys is not None else strut_polys(car, params)
     W, WE = w[:, None], _grid_filon(f, road.delay)[:, None]
-    var = {n: v[:, 0] for n, v in _variances(car, road, params, f, W, WE, method, polys).items()}
+    var = {n: v[:, 0] for n, v in _variances(car, road, params, f, W, WE, method, polys, weighting).items()}
     bsz = len(var["body_acc"])
     ref = None
     if reference is not None:
         rpolys = strut_polys(reference, None)
         ref = {
             n: np.repeat(v[:, 0], bsz)
-            for n, v in _variances(reference, road, None, f, W, WE, rmethod, rpolys).items()
+            for n, v in _variances(reference, road, None, f, W, WE, rmethod, rpolys, weighting).items()
         }
     if refine:
         sharp = sharp_windows(car, params, f, polys)
@@ -380,11 +411,21 @@ def _variance_pair(car, reference, road, params, grid, method, refine, polys=Non
             nodes, Wn, WEn = _window_rules_batch(f, [sharp[i] for i in idx], road.delay)
             if method == "fast":
                 d = _variances(
-                    car, road, _member(params, idx), nodes, Wn, WEn, method, _member_polys(car, polys, idx)
+                    car,
+                    road,
+                    _member(params, idx),
+                    nodes,
+                    Wn,
+                    WEn,
+                    method,
+                    _member_polys(car, polys, idx),
+                    weighting,
                 )
             else:  # the general solve takes one frequency vector: one set at a time
                 parts = [
-                    _variances(car, road, _member(params, i), nodes[k], Wn[k], WEn[k], method, None)
+                    _variances(
+                        car, road, _member(params, i), nodes[k], Wn[k], WEn[k], method, None, weighting
+                    )
                     for k, i in enumerate(idx)
                 ]
                 d = {n: np.concatenate([p[n] for p in parts]) for n in METRICS}
@@ -393,16 +434,26 @@ def _variance_pair(car, reference, road, params, grid, method, refine, polys=Non
             if ref is not None:
                 if rmethod == "fast":
                     dr = _variances(
-                        reference, road, None, nodes, Wn, WEn, rmethod, strut_polys(reference, None)
+                        reference,
+                        road,
+                        None,
+                        nodes,
+                        Wn,
+                        WEn,
+                        rmethod,
+                        strut_polys(reference, None),
+                        weighting,
                     )
                 else:
                     parts = [
-                        _variances(reference, road, None, nodes[k], Wn[k], WEn[k], rmethod, None)
+                        _variances(reference, road, None, nodes[k], Wn[k], WEn[k], rmethod, None, weighting)
                         for k in range(len(idx))
                     ]
                     dr = {n: np.concatenate([p[n] for p in parts]) for n in METRICS}
                 for name in METRICS:
                     ref[name][idx] += dr[name][:, 0] - dr[name][:, 1]
+    if weighting is not None:  # the weightings fall as f^-3 above 100 Hz: no tail beyond the grid
+        return var, ref
     tail = _tail_variance(car, road, float(f[-1]))
     for name in _DTL:
         var[name] = var[name] + tail
@@ -605,11 +656,18 @@ def _tail_variance(car: CarModel, road, fmax: float) -> float:
 _DTL = tuple(m for m in METRICS if m.startswith("dtl_"))
 
 
-def _variances(car: CarModel, road, params, f, W, WE, method: str, polys) -> dict[str, np.ndarray]:
+def _variances(
+    car: CarModel, road, params, f, W, WE, method: str, polys, weighting: str | None = None
+) -> dict[str, np.ndarray]:
     """Variance contributions of the 11 outputs, (B, K) each, for K quadrature rules on the nodes f:
     W (F, K) real weights for the smooth part of |H|^2 G, WE (F, K) complex Filon weights for the
-    front/rear cross term. No tail correction."""
+    front/rear cross term. No tail correction. ``weighting``: G is multiplied by |W(j 2 pi f)|^2 of
+    that ISO 2631-1 weighting (:mod:`suspbench.physics.weighting`)."""
     g = np.asarray(road.psd(f), dtype=float)
+    if weighting is not None:
+        from suspbench.physics import weighting as iso
+
+        g = g * iso.magnitude(weighting, f) ** 2
     gw, gwe = g[..., None] * W, g[..., None] * WE
     rho = float(road.coherence)
     per_row = gw.ndim == 3  # (B, F, K): each parameter set on its own nodes

@@ -450,6 +450,7 @@ def random_rms(
     solver: str = "discrete",
     rtol: float = 1e-6,
     atol: float = 1e-9,
+    metrics=None,
 ) -> dict[str, float]:
     """RMS of each metric over ``duration`` s of a seeded random road, after ``discard`` s of warm-up.
 
@@ -457,14 +458,32 @@ def random_rms(
     ``solver="discrete"`` runs the exact discretisation (:func:`simulate`, with ``hold``); a
     ``scipy.integrate.solve_ivp`` method name (``"RK45"``, ``"LSODA"``, ...) integrates the same model
     with that general ODE solver instead (``rtol``, ``atol``), see :func:`solve_ivp_rms`.
+
+    ``metrics``: on-request metrics to add (:data:`~suspbench.physics.metrics.EXTRA_METRICS`, e.g.
+    ``body_acc_wk``): the simulated output they weight is filtered over the whole record, warm-up
+    included, by :func:`suspbench.physics.weighting.filter_signal` (from rest, at the sampling rate
+    1/``dt``), and the RMS taken after ``discard`` like the others. The filter's discretisation (bilinear)
+    puts |W| at f where the analogue weighting has it at (1/(pi dt)) tan(pi f dt): within 0.3 % of it up
+    to 10 Hz at dt = 5 ms. Default: none.
     """
+    from suspbench.physics.metrics import WEIGHTED, extra_metrics
+
+    extra = extra_metrics(metrics)
     ss = state_space(car, params)
     q, n_skip = road_record(road, duration, dt, seed, discard)
     if solver == "discrete":
         y = simulate(ss, q, dt, hold=hold)
     else:
         y = _solve_ivp_outputs(ss, q, dt, solver, rtol, atol)
-    return {m: float(v) for m, v in zip(ss.outputs, _rms(y[:, n_skip:], axis=1), strict=True)}
+    out = {m: float(v) for m, v in zip(ss.outputs, _rms(y[:, n_skip:], axis=1), strict=True)}
+    if extra:
+        from suspbench.physics import weighting
+
+        for name in extra:
+            base, w = WEIGHTED[name]
+            yw = weighting.filter_signal(w, y[ss.outputs.index(base)], 1.0 / dt)
+            out[name] = float(_rms(yw[n_skip:]))
+    return out
 
 
 def solve_ivp_rms(car, road, method: str = "RK45", **run) -> dict[str, float]:

@@ -55,6 +55,7 @@ coincides with a pole of another.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -344,6 +345,11 @@ def state_space(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     >>> round(abs(h), 4)  # 0.967 in ISO 2631-1 Table 3
     0.9672
     """
+    return tuple(m.copy() for m in _state_space(_weighting(name).name))
+
+
+@functools.cache
+def _state_space(name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     A = np.zeros((0, 0))
     B = np.zeros((0, 1))
     C = np.zeros((1, 0))
@@ -409,7 +415,7 @@ def sos(name: str, fs: float) -> np.ndarray:
     return np.array([_bilinear_biquad(b, a, float(fs)) for b, a in sections(name)])
 
 
-def filter_signal(name: str, x, fs: float, axis: int = -1) -> np.ndarray:
+def filter_signal(name: str, x, fs: float, axis: int = -1, initial: str = "rest") -> np.ndarray:
     """Apply a weighting to a sampled signal in the time domain (bilinear-transformed sections).
 
     Parameters
@@ -423,6 +429,10 @@ def filter_signal(name: str, x, fs: float, axis: int = -1) -> np.ndarray:
         Sampling rate, Hz.
     axis : int, optional
         The time axis (default the last).
+    initial : {"rest", "steady"}, optional
+        The filter's initial state: ``rest`` (zero, the default), or ``steady``: the steady state of a
+        constant input equal to each signal's first sample (``scipy.signal.sosfilt_zi``), which removes
+        the start-up step of a record that does not start at zero (a measured one).
 
     Returns
     -------
@@ -431,7 +441,7 @@ def filter_signal(name: str, x, fs: float, axis: int = -1) -> np.ndarray:
 
     Notes
     -----
-    The filter starts at rest (zero initial state). The slowest start-up transient is that of the
+    With ``initial="rest"`` the filter starts from a zero state. The slowest start-up transient is that of the
     0.4 Hz high-pass, decaying as e^{-sigma t} with sigma = omega_1/(2 Q1) = 1.78 /s, so the first
     8 s or so of the output (down to 1e-6 of the input) are not stationary. The discretisation error
     is that of :func:`sos`: the digital response at f equals |H| at (fs/pi) tan(pi f/fs), within
@@ -446,7 +456,18 @@ def filter_signal(name: str, x, fs: float, axis: int = -1) -> np.ndarray:
     >>> round(float(np.sqrt(2 * np.mean(steady**2))), 3)  # amplitude; |W_k(5 Hz)| = 1.039
     1.039
     """
-    return scipy.signal.sosfilt(sos(name, fs), np.asarray(x, dtype=float), axis=axis)
+    coeffs = sos(name, fs)
+    x = np.asarray(x, dtype=float)
+    if initial == "rest":
+        return scipy.signal.sosfilt(coeffs, x, axis=axis)
+    if initial != "steady":
+        raise SuspbenchError("initial", initial, "'rest' or 'steady'")
+    xm = np.moveaxis(x, axis, -1)  # (..., N)
+    if xm.shape[-1] == 0:
+        return x.copy()
+    step = scipy.signal.sosfilt_zi(coeffs)  # (n_sections, 2): the state for a unit step
+    zi = step.reshape((step.shape[0],) + (1,) * (xm.ndim - 1) + (2,)) * xm[None, ..., :1]
+    return np.moveaxis(scipy.signal.sosfilt(coeffs, xm, axis=-1, zi=zi)[0], -1, axis)
 
 
 def weighted_rms_from_psd(name: str, f_hz, psd) -> np.ndarray | float:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -38,7 +39,7 @@ from suspbench.report.results import (
 )
 from suspbench.report.tables import Column, Table
 
-TABLE_KINDS: tuple[str, ...] = ("parameters", "rms", "p2p", "objective", "ranking")
+TABLE_KINDS: tuple[str, ...] = ("parameters", "rms", "p2p", "objective", "ranking", "front")
 #: Eq. 13 objectives differ from the passive 5 in the fourth decimal: show 7 significant digits.
 OBJECTIVE_DIGITS = 7
 IMPROVEMENT_NOTE = (
@@ -366,6 +367,8 @@ def compare_tables(
         from suspbench.report.ranking import ranking_tables
 
         return ranking_tables(results, networks)
+    if kind == "front":  # two-objective fronts, one table per folder
+        return [front_table(r) for r in results]
     if len(results) == 1 and not with_paper:
         r = results[0]
         if kind == "parameters":
@@ -427,3 +430,186 @@ def compare_tables(
     notes.append(f"network values: {CASE_LABELS[case]} (case '{case}')")
     stat = {"rms": "RMS", "p2p": "Peak-to-peak"}[statistic]
     return [side_by_side(sources, ["group", "metric"], f"{stat} side by side", notes)]
+
+
+# ------------------------------------------------------------------------------------ two-objective fronts
+#: The ``front`` table's columns (one row per epsilon point: the best run of each level).
+FRONT_COLUMNS: tuple[str, ...] = (
+    "structure",
+    "road",
+    "x_metric",
+    "x_unit",
+    "x",
+    "y_metric",
+    "y_unit",
+    "y",
+    "epsilon",
+    "feasible",
+    "round",
+    "values",
+    "job_id",
+)
+
+
+def structure_label(layout: str | None, network: str | None, tuned: set[str]) -> str:
+    """A structure's name in front tables and plots: ``passive`` (the k || c strut), a positive-real
+    family by its label, else the network (and its layout unless series); ``+ c_r`` when the rear damper
+    is tuned with a network.
+
+    >>> structure_label("passive", None, {"c"}), structure_label("series", "bridge_a", {"C1", "c"})
+    ('passive', 'bridge_a + c_r')
+    """
+    if layout == "passive":
+        return "passive"
+    if layout and layout.startswith("positive_real"):
+        return layout
+    name = str(network or layout)
+    if layout and layout != "series":
+        name += f" ({layout})"
+    return name + (" + c_r" if "c" in tuned else "")
+
+
+def _road_label(road_class: Any, speed: float) -> str:
+    cls = f"class {road_class}" if road_class is not None and road_class == road_class else "road"
+    return f"{cls} at {speed:.4g} m/s ({speed * 3.6:.4g} km/h)"
+
+
+def _front_jobs(res: Results) -> list[dict]:
+    """Done jobs of a front (``optimise.front`` in their config): id, config's front spec, base."""
+    from suspbench.frontstudy import base_key
+
+    out = []
+    for _, row in res.done.iterrows():
+        try:
+            config = json.loads(row["config_json"])
+        except (TypeError, ValueError):
+            continue
+        front = (config.get("optimise") or {}).get("front")
+        if not isinstance(front, dict) or not isinstance(front.get("point"), dict):
+            continue
+        out.append({"row": row, "config": config, "front": front, "base": base_key(config)})
+    return out
+
+
+def _job_labels(res: Results, jobs: list[dict]) -> dict[str, tuple[str, str]]:
+    """job id -> (structure, road) of front jobs."""
+    ids = [j["row"]["job_id"] for j in jobs]
+    params = res.parameters[res.parameters["job_id"].isin(ids)]
+    tuned = params.groupby("job_id")["element"].agg(set).to_dict()
+    m = res.metrics[res.metrics["job_id"].isin(ids) & (res.metrics["case"] != "passive")]
+    first = m.drop_duplicates("job_id").set_index("job_id")
+    out = {}
+    for j in jobs:
+        row, jid = j["row"], j["row"]["job_id"]
+        road = j["config"].get("road") or {}
+        if jid in first.index:
+            rc, sp = first.loc[jid, "road_class"], float(first.loc[jid, "speed_mps"])
+        else:
+            rc, sp = road.get("class"), float(road.get("speed") or math.nan)
+        lay = row.get("layout")
+        out[jid] = (structure_label(lay, row.get("network"), tuned.get(jid, set())), _road_label(rc, sp))
+    return out
+
+
+def front_points(res: Results) -> pd.DataFrame:
+    """The epsilon points of every front in ``res``: the best run of each (base, level) (feasible first,
+    then the lower y), with structure, road, the metrics, x and y (SI), epsilon, the values, and the
+    ``base`` it belongs to. Sorted by structure, road, metrics and x."""
+    jobs = [j for j in _front_jobs(res) if j["front"]["point"]["role"] == "point"]
+    cols = [*FRONT_COLUMNS, "base", "family"]
+    if not jobs:
+        return pd.DataFrame(columns=cols)
+    labels = _job_labels(res, jobs)
+    ids = [j["row"]["job_id"] for j in jobs]
+    m = res.metrics[
+        res.metrics["job_id"].isin(ids)
+        & (res.metrics["condition"] == "optimisation")
+        & (res.metrics["case"] == "optimised")
+    ]
+    val = {(r.job_id, r.metric): r.value for r in m.itertuples()}
+    p = res.parameters[res.parameters["job_id"].isin(ids)]
+    values = {
+        jid: "; ".join(f"{r.element}={r.value:.6g} {r.unit}" for r in g.itertuples())
+        for jid, g in p.groupby("job_id", sort=False)
+    }
+    rows = []
+    for j in jobs:
+        row, f = j["row"], j["front"]
+        jid = row["job_id"]
+        structure, road = labels[jid]
+        rows.append(
+            {
+                "structure": structure,
+                "road": road,
+                "x_metric": f["limit"],
+                "x_unit": UNITS.get(f["limit"], "m/s^2"),
+                "x": val.get((jid, f["limit"]), math.nan),
+                "y_metric": f["minimise"],
+                "y_unit": UNITS.get(f["minimise"], "m/s^2"),
+                "y": val.get((jid, f["minimise"]), math.nan),
+                "epsilon": float(f["point"]["epsilon"]),
+                "feasible": bool(row["feasible"]),
+                "round": int(f["point"].get("round") or 0),
+                "values": values.get(jid, ""),
+                "job_id": jid,
+                "base": j["base"],
+                "family": row.get("family"),
+            }
+        )
+    df = pd.DataFrame(rows, columns=cols)
+    df["_rank"] = list(zip(~df["feasible"], df["y"].fillna(math.inf), strict=True))
+    df = df.sort_values("_rank", kind="stable").drop_duplicates(["base", "epsilon"]).drop(columns="_rank")
+    return df.sort_values(["structure", "road", "x_metric", "y_metric", "x"], kind="stable").reset_index(
+        drop=True
+    )
+
+
+def nsga_points(res: Results) -> pd.DataFrame:
+    """The NSGA-II non-dominated sets of every front in ``res``: structure, road, the metrics, x, y (SI)
+    and ``base``, one row per point."""
+    from suspbench.optimise.front_job import NSGA_CONDITION
+
+    jobs = [j for j in _front_jobs(res) if j["front"]["point"]["role"] == "nsga2"]
+    cols = ["structure", "road", "x_metric", "x", "y_metric", "y", "base", "job_id"]
+    if not jobs:
+        return pd.DataFrame(columns=cols)
+    labels = _job_labels(res, jobs)
+    m = res.metrics[res.metrics["condition"] == NSGA_CONDITION]
+    rows = []
+    for j in jobs:
+        jid, f = j["row"]["job_id"], j["front"]
+        sub = m[m["job_id"] == jid].pivot_table(index="case", columns="metric", values="value")
+        if sub.empty or f["limit"] not in sub or f["minimise"] not in sub:
+            continue
+        for _, r in sub.iterrows():
+            rows.append(
+                {
+                    "structure": labels[jid][0],
+                    "road": labels[jid][1],
+                    "x_metric": f["limit"],
+                    "x": float(r[f["limit"]]),
+                    "y_metric": f["minimise"],
+                    "y": float(r[f["minimise"]]),
+                    "base": j["base"],
+                    "job_id": jid,
+                }
+            )
+    return pd.DataFrame(rows, columns=cols).sort_values(["structure", "road", "x"]).reset_index(drop=True)
+
+
+def front_table(res: Results) -> Table:
+    """``compare --table front``: one row per epsilon point of every front in ``res``."""
+    df = front_points(res)
+    if df.empty:
+        raise ResultsError(str(res.path), "no front points", "the results of a config with optimise.front")
+    kinds = {"feasible": "bool", "round": "int", "x": "value", "y": "value", "epsilon": "value"}
+    columns = [
+        Column(c, kinds.get(c, "text"), digits=7 if c in ("x", "y", "epsilon") else None)
+        for c in FRONT_COLUMNS
+    ]
+    rows = [[r[c] for c in FRONT_COLUMNS] for _, r in df.iterrows()]
+    notes = [
+        "each row: min y subject to x <= epsilon (and the config's constraints), the best run of its level; "
+        "x, y, epsilon: RMS in SI (x_unit, y_unit)"
+    ]
+    return Table("Two-objective fronts (epsilon-constraint points)", columns, rows, notes)

@@ -10,10 +10,17 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from suspbench.physics.metrics import METRICS, STATISTICS, UNITS, change_pct_or_none
+from suspbench.physics.metrics import EXTRA_METRICS, METRICS, STATISTICS, UNITS, change_pct_or_none
 from suspbench.report.tables import Column, Table
 
 Evaluation = dict[str, dict[str, dict[str, float | None]]]
+
+
+def _metrics(stat: str) -> tuple[str, ...]:
+    """The metrics of a statistic: the eleven, and for the stationary RMS also the ISO 2631-1 weighted
+    accelerations (:data:`~suspbench.physics.metrics.EXTRA_METRICS`; weightings apply to random
+    vibration, not to a pulse's peak-to-peak)."""
+    return METRICS + EXTRA_METRICS if stat == "rms" else METRICS
 
 
 def _finite(x: float) -> float | None:
@@ -24,8 +31,10 @@ def evaluate_experiment(cfg: Any) -> Evaluation:
     """The ``evaluate --json`` object of one resolved config.
 
     ``{"passive": {"rms": {...}, "p2p": {...}}, "candidate": {...}, "change_pct": {...}}`` with the eleven
-    metric names of :mod:`suspbench.physics.metrics`, in SI; change % is signed (negative = reduction)
-    and null where the passive value is a numerical zero.
+    metric names of :mod:`suspbench.physics.metrics`, in SI; ``rms`` also has the ISO 2631-1 weighted
+    accelerations ``body_acc_wk``, ``roll_acc_we`` and ``pitch_acc_we`` (computed on request by
+    :func:`suspbench.physics.exact.stationary_rms`); change % is signed (negative = reduction) and null
+    where the passive value is a numerical zero.
     """
     from suspbench.config.build import build_experiment, require_values
     from suspbench.physics import exact, timedomain
@@ -34,15 +43,15 @@ def evaluate_experiment(cfg: Any) -> Evaluation:
     ex = build_experiment(cfg)
     out: Evaluation = {"passive": {}, "candidate": {}, "change_pct": {}}
     for case, car in (("passive", ex.passive), ("candidate", ex.car)):
-        r = exact.stationary_rms(car, ex.road, None, cfg.evaluator)
-        out[case]["rms"] = {m: _finite(float(r[m].reshape(-1)[0])) for m in METRICS}
+        r = exact.stationary_rms(car, ex.road, None, cfg.evaluator, metrics=EXTRA_METRICS)
+        out[case]["rms"] = {m: _finite(float(r[m].reshape(-1)[0])) for m in _metrics("rms")}
         p = timedomain.pulse_p2p(car, ex.pulse, ex.pulse_dt)
         out[case]["p2p"] = {m: _finite(float(p[m])) for m in METRICS}
     for stat in STATISTICS.values():
         pas, cand = out["passive"][stat], out["candidate"][stat]
         out["change_pct"][stat] = {
             m: None if pas[m] is None or cand[m] is None else change_pct_or_none(cand[m], pas[m])
-            for m in METRICS
+            for m in _metrics(stat)
         }
     return out
 
@@ -81,7 +90,7 @@ def metrics_table(res: Evaluation, title: str = "") -> Table:
             impr(res["change_pct"][stat][m]),
         ]
         for stat in STATISTICS.values()
-        for m in METRICS
+        for m in _metrics(stat)
     ]
     cols = [
         Column("stat", "text"),

@@ -6,6 +6,14 @@ optionally, a ``time`` column. Signals are taken in the SI units of :data:`suspb
 nothing is filtered, resampled or rescaled. The only preprocessing is the optional removal of the mean or of a
 least-squares linear trend (``detrend``), and :class:`Measured.preprocessing` says exactly what was done.
 
+Frequency-weighted RMS (ISO 2631-1): where the record has the body acceleration (roll, pitch
+acceleration), :attr:`Measured.weighted` also holds ``body_acc_wk`` (``roll_acc_we``, ``pitch_acc_we``):
+the same detrended signal filtered by the weighting (:func:`suspbench.physics.weighting.filter_signal`,
+bilinear sections at the record's rate, started in the steady state of the first sample so that a
+record that does not start at zero has no start-up step), with its RMS, interval and peak-to-peak as
+for the others. They are kept apart from :attr:`Measured.series` (the signals as recorded) and are not
+compared with a results directory (whose files hold the eleven metrics only).
+
 Confidence intervals (:func:`rms_interval`): a 10 s record is one sample of a random process, so its RMS
 scatters from record to record (about 6 % for body acceleration, 12 % for working space in our model).
 The 95 % interval of each RMS comes from the record's own spectrum: for a stationary Gaussian signal the
@@ -40,7 +48,7 @@ from pathlib import Path
 import numpy as np
 
 from suspbench.errors import ResultsError
-from suspbench.physics.metrics import METRICS, UNITS, p2p, rms
+from suspbench.physics.metrics import METRICS, UNITS, WEIGHTED, p2p, rms
 
 DETREND: tuple[str, ...] = ("none", "mean", "linear")
 CI_LEVEL = 0.95
@@ -82,6 +90,13 @@ class Measured:
     detrend: str
     series: list[Series]
     preprocessing: list[str] = field(default_factory=list)
+    #: ISO 2631-1 weighted versions of the recorded accelerations (``body_acc_wk`` ...), see the module
+    weighted: list[Series] = field(default_factory=list)
+
+    @property
+    def all_series(self) -> list[Series]:
+        """:attr:`series`, then :attr:`weighted`."""
+        return list(self.series) + list(self.weighted)
 
     @property
     def rate_hz(self) -> float:
@@ -92,7 +107,7 @@ class Measured:
         return self.n * self.dt
 
     def values(self, statistic: str = "rms") -> dict[str, float]:
-        return {s.metric: getattr(s, statistic) for s in self.series}
+        return {s.metric: getattr(s, statistic) for s in self.all_series}
 
     def to_dict(self) -> dict:
         return {
@@ -117,7 +132,7 @@ class Measured:
                     "trend_slope": s.slope,
                     "removed": s.removed,
                 }
-                for s in self.series
+                for s in self.all_series
             },
         }
 
@@ -274,11 +289,14 @@ def measure(
     mapping: dict[str, str] | None = None,
     rate: float | None = None,
     detrend: str = "none",
+    weighted: bool = True,
 ) -> Measured:
     """RMS and peak-to-peak of each mapped signal of a CSV file.
 
     ``mapping`` is metric -> column; when empty, every column named like a metric is used. Sampling comes
     from a ``time`` column (checked to be even) or else from ``rate`` (Hz, default 200 = the paper's 0.005 s).
+    ``weighted``: also the ISO 2631-1 weighted RMS of the recorded accelerations (:attr:`Measured.weighted`,
+    see the module docstring).
     """
     path = Path(path)
     if detrend not in DETREND:
@@ -342,31 +360,58 @@ def measure(
         + ")"
     )
 
-    series = []
+    def one(metric: str, col: str, x: np.ndarray, y: np.ndarray, slope, removed: str) -> Series:
+        lo, hi, nu, var = rms_interval(y)
+        return Series(
+            metric=metric,
+            column=col,
+            unit=UNITS[metric],
+            n=n,
+            mean=float(x.mean()),
+            slope=slope,
+            removed=removed,
+            rms=float(rms(y)),
+            p2p=float(p2p(y)),
+            rms_lo=lo,
+            rms_hi=hi,
+            dof=nu,
+            ms_var=var,
+        )
+
+    series, detrended = [], {}
     for metric in (m for m in METRICS if m in mapping):
         col = mapping[metric]
         x = _numeric(path, header, rows, lines, col)
         y, slope, removed = _detrend(x, t, detrend)
-        lo, hi, nu, var = rms_interval(y)
-        series.append(
-            Series(
-                metric=metric,
-                column=col,
-                unit=UNITS[metric],
-                n=n,
-                mean=float(x.mean()),
-                slope=slope,
-                removed=removed,
-                rms=float(rms(y)),
-                p2p=float(p2p(y)),
-                rms_lo=lo,
-                rms_hi=hi,
-                dof=nu,
-                ms_var=var,
+        detrended[metric] = (x, y, slope, removed)
+        series.append(one(metric, col, x, y, slope, removed))
+    extra = []
+    if weighted:
+        from suspbench.physics import weighting
+
+        for name, (base, w) in WEIGHTED.items():
+            if base not in detrended:
+                continue
+            x, y, slope, removed = detrended[base]
+            yw = weighting.filter_signal(w, y, 1.0 / dt, initial="steady")
+            extra.append(one(name, mapping[base], x, yw, slope, f"{removed}; then ISO 2631-1 {w} weighted"))
+        if extra:
+            steps.append(
+                ", ".join(s.metric for s in extra)
+                + ": the recorded "
+                + ", ".join(WEIGHTED[s.metric][0] for s in extra)
+                + " filtered by the ISO 2631-1 weighting (these rows only; W_k vertical, W_e rotational; "
+                f"bilinear sections at {1.0 / dt:.6g} Hz, started in the steady state of the first sample)"
             )
-        )
     return Measured(
-        path=str(path), n=n, dt=dt, dt_source=dt_source, detrend=detrend, series=series, preprocessing=steps
+        path=str(path),
+        n=n,
+        dt=dt,
+        dt_source=dt_source,
+        detrend=detrend,
+        series=series,
+        preprocessing=steps,
+        weighted=extra,
     )
 
 
@@ -387,7 +432,7 @@ def measured_table(m: Measured):
     if m.detrend == "linear":
         cols.append(Column("trend slope /s"))
     rows = []
-    for s in m.series:
+    for s in m.all_series:
         row = [s.metric, s.column, s.unit, s.rms, s.rms_lo, s.rms_hi, s.p2p, s.mean]
         if m.detrend == "linear":
             row.append(s.slope)
@@ -472,8 +517,8 @@ def compare_records(a: Measured, b: Measured, level: float = CI_LEVEL):
 
     from suspbench.report.tables import Column, Table
 
-    sb = {s.metric: s for s in b.series}
-    common = [s for s in a.series if s.metric in sb]
+    sb = {s.metric: s for s in b.all_series}
+    common = [s for s in a.all_series if s.metric in sb]
     if not common:
         raise ResultsError(
             "--compare",

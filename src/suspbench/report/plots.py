@@ -44,7 +44,7 @@ from suspbench.report.figures import save as _save
 
 KINDS: tuple[str, ...] = ("frequency", "pulse", "convergence", "impedance")
 #: Kinds plotted from other directories: ``roadtest`` (``suspbench roadtest``, report/roadtest.py).
-OTHER_KINDS: tuple[str, ...] = ("roadtest",)
+OTHER_KINDS: tuple[str, ...] = ("roadtest", "front")
 EXTENSIONS: tuple[str, ...] = (".png", ".pdf", ".svg")
 #: Which network values to draw: the optimised ones, the config's own (e.g. the paper's Table 2), or both.
 CASES: tuple[str, ...] = ("optimised", "configured", "both")
@@ -628,6 +628,10 @@ def plot(
         from suspbench.report.roadtest import plot_roadtest
 
         return plot_roadtest(results_dir, path, metrics=metrics)
+    if kind == "front":  # two-objective fronts (report/front_plots.py)
+        from suspbench.report.front_plots import plot_front
+
+        return plot_front(results_dir, path, dpi=dpi)
     res, _ = results.load_view(results_dir)  # a study: its primary route
     fn = {
         "frequency": plot_frequency,
