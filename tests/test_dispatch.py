@@ -55,7 +55,7 @@ def test_a_cost_that_raises_counts_as_zero():
     assert _ids(dispatch_order(jobs, cost)) == ["job002", "job000", "job001"]
 
 
-def test_nested_positive_real_ladders_keep_their_places_and_order():
+def test_nested_positive_real_ladders_keep_their_places_lowest_degree_first():
     # rungs cost more with the degree, so a longest-first sort would put degree 3 before degree 1
     jobs = [
         fake.make_job(0, seed=1),
@@ -72,12 +72,12 @@ def test_nested_positive_real_ladders_keep_their_places_and_order():
     order = dispatch_order(jobs, _cost_of_seed)
     assert _ids(order) == [
         "job003",  # 5
-        "net_d1",
-        "net_d2",
-        "free_d2",  # 4
+        "net_d1",  # the nested places, lowest degree first (stable within a degree)
         "strut_d1",
-        "net_d3",
+        "free_d2",  # 4
+        "net_d2",
         "strut_d2",
+        "net_d3",
         "job009",  # 3
         "free_d1",  # 2
         "job000",  # 1
@@ -88,7 +88,7 @@ def test_nested_positive_real_ladders_keep_their_places_and_order():
     assert not keeps_order({"job_id": "x", "config": {"suspension": "bridge_a"}})
 
 
-def test_a_real_positive_real_study_keeps_its_degrees_ascending():
+def test_a_real_positive_real_study_runs_its_degrees_ascending():
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
 
@@ -96,7 +96,16 @@ def test_a_real_positive_real_study_keeps_its_degrees_ascending():
     assert all(keeps_order(j) for j in jobs)
     costs = [job_cost(j) for j in jobs]
     assert costs != sorted(costs, reverse=True)  # longest first would reorder them
-    assert dispatch_order(jobs, job_cost) == jobs
+    order = dispatch_order(jobs, job_cost)
+    assert sorted(j["job_id"] for j in order) == sorted(j["job_id"] for j in jobs)
+    degrees = [_degree(j) for j in order]
+    assert degrees == sorted(degrees) and degrees != [_degree(j) for j in jobs]
+
+
+def _degree(job) -> int:
+    sus = job["config"]["suspension"]
+    spec = sus["layout"] if isinstance(sus["layout"], dict) else sus["network"]
+    return spec["positive_real"]["degree"]
 
 
 def test_job_cost_is_the_plan_estimate():

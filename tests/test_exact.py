@@ -317,7 +317,7 @@ def test_fallback_names_scipys_near_singular_warning_once(monkeypatch):
 
 
 #: A degree-4 positive-real strut (static spring) at which a multistart run reported f = 0 (job
-#: b5284b8786b0 of a 64-search pr_bound_multistart run, not committed): alone it is a violent strut (body_acc
+#: b5284b8786b0 of a 64-search multistart bound run, not committed): alone it is a violent strut (body_acc
 #: RMS 634 m/s^2);
 #: in a batch with other candidates its symmetric part is flagged for the Lyapunov fallback, which returns
 #: negative variances (-5.2e6), and rms() clips them to an RMS of exactly 0.

@@ -72,7 +72,7 @@ def _reference_grid(car, road, params):
 
 
 def _network_bound_experiment(layout: str, degree: int, constraints: str):
-    """The network-level bound's experiment (configs/pr_bound.yaml's road and objective)."""
+    """The network-level bound's experiment (configs/bound.yaml's road and objective)."""
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
     from suspbench.optimise.reference import OPTIMISATION_ROAD

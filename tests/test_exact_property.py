@@ -1,7 +1,7 @@
 """Property tests of the exact evaluator (``exact.rms``), with candidates from three sources:
 
 1. the positive-real families of degree 1-4 (``physics.positive_real.PositiveRealFamily``): the strut
-   level with the car's k_r as static spring (``configs/pr_bound.yaml``'s strut rows) and without, the
+   level with the car's k_r as static spring (``configs/bound.yaml``'s strut rows) and without, the
    network level in both layouts, each coordinate drawn from its search box (``bounds()``: the zero
    floor, the floor ``upper 10^-decades``, the upper bound, log-uniform between) and also log-uniform
    down to 1e-17 of the upper bound; the ``coefficients`` parametrisation (network level) gives non-PR,

@@ -178,3 +178,20 @@ def test_a_bad_front_limit_is_a_one_line_error_naming_its_key(tmp_path):
     err = res.stderr.strip() if res.stderr else res.output.strip()
     assert len(err.splitlines()) == 1 and "optimise.front.limit" in err and "dtl_rx" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_report_pareto_puts_the_damper_on_its_own_front(front_run, tmp_path):
+    """The damper against itself: no improvement, no hypervolume gain, never dominating; the file is
+    written from the folder alone."""
+    from suspbench.report.pareto import pareto_frame
+    from suspbench.report.results import load_results
+
+    _, out, _ = front_run
+    df = pareto_frame(load_results(out))
+    assert list(df["structure"]) == ["passive"]
+    row = df.iloc[0]
+    assert row["improvement_pct"] == 0.0 and row["hv_gain_pct"] == 0.0 and not row["dominates"]
+    md = tmp_path / "PARETO.md"
+    res = runner.invoke(app, ["report", "pareto", str(out), "--out", str(md)])
+    assert res.exit_code == 0, res.output
+    assert "| passive |" in md.read_text(encoding="utf-8")

@@ -428,3 +428,26 @@ def test_resonance_searches_start_from_two_degrees_down_at_each_mode():
     assert np.allclose(sorted({r["frequency_hz"] for r in rows}), np.array(w) / (2 * np.pi))
     assert b.fun <= a.fun + 1e-12 and " of " + str(len(rows)) + " local searches" in b.optimality
     assert job_id(more) != job_id(plain)
+
+
+def test_a_shared_ladder_gives_the_same_optimum_and_solves_each_rung_once(tmp_path, monkeypatch):
+    """The jobs of one folder share their rungs (``ladder``): the degree-1 job keeps its optimum, the
+    degree-2 job reads it instead of solving degree 1 again, and ends exactly where it ends alone."""
+    import suspbench.optimise.solve as solve_mod
+
+    calls = []
+    real = solve_mod.solve
+    monkeypatch.setattr(solve_mod, "solve", lambda *a, **k: calls.append(1) or real(*a, **k))
+    budget = {"particles": 6, "iterations": 3, "nested_searches": [], "polish": False}
+    d1 = _cfg({"positive_real": {"degree": 1, "static": "spring"}}, nested=True, **budget)
+    d2 = _cfg({"positive_real": {"degree": 2, "static": "spring"}}, nested=True, **budget)
+    _, alone, _, _ = optimise(build_experiment(d2), d2)
+    assert len(calls) == 2  # degree 1, then degree 2
+    ladder = str(tmp_path / "ladder")
+    calls.clear()
+    _, low, _, _ = optimise(build_experiment(d1), d1, ladder=ladder)
+    _, high, _, _ = optimise(build_experiment(d2), d2, ladder=ladder)
+    assert len(calls) == 2  # degree 1 once (its own job), degree 2 once: the rung was read
+    assert len(list((tmp_path / "ladder").glob("*.json"))) == 2
+    assert high.fun == alone.fun and np.array_equal(high.x, alone.x)
+    assert high.settings["nested_from"]["objective"] == low.fun

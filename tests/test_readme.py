@@ -13,8 +13,9 @@ reductions keep the suite fast and on one core:
   scratch directory writes to ``results/<name>-small`` instead, so that the commands after it read the
   committed results as a user's checkout has them.
 * A study too large to run even so (:data:`PLANNED_ONLY`: ``configs/search.yaml``, 1,444 first-pass
-  jobs, whose DE route's ``zip`` sets its own budgets per cell) is checked with ``suspbench plan`` instead
-  of ``optimise``: every route's job matrix is expanded and validated, and its stages listed.
+  jobs, whose DE route's ``zip`` sets its own budgets per cell; ``configs/bound.yaml``, whose 84
+  first-pass jobs each run the nested ladder's local searches, which no budget key reduces) is checked
+  with ``suspbench plan`` instead of ``optimise``: every route's job matrix is expanded and validated, and its stages listed.
 * ``bench`` measures only its PSO part; a virtual road test runs 20 tests on one worker instead of the
   documented count; a command that needs a Dask scheduler on another machine is only checked for its
   flags (``--help``).
@@ -72,7 +73,7 @@ SMALL = [a for k, v in SMALL_SET.items() for a in ("-s", f"{k}={v}")]
 #: the committed results folders copied into the scratch directory
 COPIED_RESULTS = ("paper", "search", *BOUND_RESULTS)
 #: studies checked by `suspbench plan` instead of run (see the module docstring)
-PLANNED_ONLY = {"configs/search.yaml"}
+PLANNED_ONLY = {"configs/search.yaml", "configs/bound.yaml"}
 _PLANNED_OK: set[str] = set()  # PLANNED_ONLY configs whose `plan` has passed in this session
 
 

@@ -241,6 +241,32 @@ def reproduction_cmd(
     typer.echo(str(out))
 
 
+@report_app.command("bound")
+@user_errors
+def bound_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="Results of configs/bound.yaml (e.g. results/bound).")],
+    out: Annotated[Path, typer.Option(help="Markdown file to write.")] = Path("BOUND.md"),
+) -> None:
+    """Write BOUND.md: the positive-real bound per row, the seeds that reached it, the dense grid's value
+    at each optimum and the referee's. Every route and round is read from RESULTS_DIR."""
+    from suspbench.report import bound
+
+    typer.echo(str(bound.write_bound_report(results_dir, out)))
+
+
+@report_app.command("pareto")
+@user_errors
+def pareto_cmd(
+    results_dir: Annotated[Path, typer.Argument(help="Results of a front study (e.g. results/pareto).")],
+    out: Annotated[Path, typer.Option(help="Markdown file to write.")] = Path("PARETO.md"),
+) -> None:
+    """Write PARETO.md: each structure's front against the tuned damper's (dominance, the largest
+    improvement at equal x, the hypervolume gain) and its gap to the bound."""
+    from suspbench.report import pareto
+
+    typer.echo(str(pareto.write_pareto_report(results_dir, out)))
+
+
 @report_app.command("search")
 @user_errors
 def search_cmd(

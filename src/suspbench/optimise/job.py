@@ -109,6 +109,8 @@ def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: 
         res.settings["nested_from"] = {"degree": family.degree - 1, "objective": lower["objective"]}
         if opt.nested_searches:
             _nested_searches(objective, space, family, lower, opt, res)
+    if ladder and family is not None and opt.nested:  # this optimum is a rung of the higher degrees
+        _write_rung(ladder, cfg, _rung_record(exp, cfg, names, res, lower))
     return names, res, objective, passive_rms, lower
 
 
@@ -244,23 +246,35 @@ def _lower_degree_optimum(cfg, ladder: str | None = None) -> dict:
         except (OSError, ValueError):  # a torn or unreadable file: solve the rung again
             pass
     lower_exp = build_experiment(lower_cfg)
-    names, res, _, _, below = _optimise(lower_exp, lower_cfg, None, ladder)
+    names, res, _, _, below = _optimise(lower_exp, lower_cfg, None, ladder)  # writes the rung's file
+    return _rung_record(lower_exp, lower_cfg, names, res, below)
+
+
+def _rung_record(exp, cfg, names, res, below) -> dict:
+    """What :func:`_lower_degree_optimum` returns for the optimum ``res`` of the rung ``cfg``."""
     values = dict(zip(names, (float(v) for v in res.x), strict=True))
     out = {"values": values, "objective": float(res.fun), "lower": below}
-    if "resonance" in cfg.optimise.nested_searches:  # the modes of the lower optimum's car
-        car = lower_exp.car.with_values(values)
+    if "resonance" in cfg.optimise.nested_searches:  # the modes of the optimum's car
+        car = exp.car.with_values(values)
         out["modes"] = resonance_frequencies(exact.modes(car)[0])
-    if path is not None:
-        import os
-
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            tmp.write_text(json.dumps(out) + "\n")
-            os.replace(tmp, path)  # atomic: a reader sees the whole file or none
-        except OSError:  # a folder this worker cannot write (e.g. a remote Dask worker): no sharing
-            tmp.unlink(missing_ok=True)
     return out
+
+
+def _write_rung(ladder: str, cfg, record: dict) -> None:
+    """Keep ``record`` as ``<ladder>/<ladder_key(cfg)>.json``, for every job of the folder whose ladder
+    passes through this rung (the finished job of a lower degree, or a rung solved inside a higher one)."""
+    import json
+    import os
+    from pathlib import Path
+
+    path = Path(ladder) / f"{ladder_key(cfg)}.json"
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(record) + "\n")
+        os.replace(tmp, path)  # atomic: a reader sees the whole file or none
+    except OSError:  # a folder this worker cannot write (e.g. a remote Dask worker): no sharing
+        tmp.unlink(missing_ok=True)
 
 
 def evaluate_conditions(exp, values: dict[str, float], configured: bool = False) -> list[dict]:

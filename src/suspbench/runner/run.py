@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import signal
 import sys
 import threading
@@ -141,6 +142,17 @@ def keeps_order(job: Mapping[str, Any]) -> bool:
     return family and (opt.get("nested") if isinstance(opt, Mapping) else None) is not False
 
 
+def _ladder_degree(job: Mapping[str, Any]) -> float:
+    """The positive-real degree of a nested job (:func:`keeps_order`); inf when its config has none."""
+    sus = job["config"]["suspension"]
+    for k in ("layout", "network"):
+        spec = sus.get(k)
+        if isinstance(spec, Mapping) and isinstance(spec.get("positive_real"), Mapping):
+            degree = spec["positive_real"].get("degree")
+            return float(degree) if isinstance(degree, int | float) else math.inf
+    return math.inf
+
+
 def _cost_of(cost: Callable[[Mapping[str, Any]], float], job: Mapping[str, Any]) -> float:
     try:
         return float(cost(job))
@@ -155,10 +167,12 @@ def dispatch_order(
     left when the pool's queue runs dry are the short ones and the workers finish close together.
 
     Jobs of equal cost keep their given order (the sort is stable). Nested positive-real jobs
-    (:func:`keeps_order`) keep their places in the sequence, so their order (the ladder's rungs, lowest
-    degree first) is the given one; the other jobs are sorted into the remaining places. ``cost`` None,
-    or a cost that raises (such a job counts as 0), changes nothing else. The results do not depend on
-    the order: every job's seed and settings are its own, and the tables are sorted.
+    (:func:`keeps_order`) keep their places in the sequence and fill them lowest degree first (stable
+    within a degree): a degree-n job then finds the degree-(n - 1) optimum of its ladder kept by the
+    finished lower job (suspbench.optimise.job) instead of solving that rung again. The other jobs are
+    sorted into the remaining places. ``cost`` None, or a cost that raises (such a job counts as 0),
+    changes nothing else. The results do not depend on the order: every job's seed and settings are
+    its own, a rung's optimum is the same whoever solves it, and the tables are sorted.
     """
     jobs = list(jobs)
     if cost is None:
@@ -167,6 +181,9 @@ def dispatch_order(
     key = {i: _cost_of(cost, jobs[i]) for i in free}
     out = list(jobs)
     for slot, i in zip(free, sorted(free, key=lambda i: -key[i]), strict=True):
+        out[slot] = jobs[i]
+    fixed = [i for i, job in enumerate(jobs) if keeps_order(job)]
+    for slot, i in zip(fixed, sorted(fixed, key=lambda i: _ladder_degree(jobs[i])), strict=True):
         out[slot] = jobs[i]
     return out
 
