@@ -15,7 +15,8 @@ reductions keep the suite fast and on one core:
 * A study too large to run even so (:data:`PLANNED_ONLY`: ``configs/search.yaml``, 1,444 first-pass
   jobs, whose DE route's ``zip`` sets its own budgets per cell; ``configs/bound.yaml``, whose 84
   first-pass jobs each run the nested ladder's local searches, which no budget key reduces) is checked
-  with ``suspbench plan`` instead of ``optimise``: every route's job matrix is expanded and validated, and its stages listed.
+  with ``suspbench plan`` instead of ``optimise``: every route's job matrix is expanded and validated,
+  and its stages listed.
 * ``bench`` measures only its PSO part; a virtual road test runs 20 tests on one worker instead of the
   documented count; a command that needs a Dask scheduler on another machine is only checked for its
   flags (``--help``).
