@@ -1,10 +1,10 @@
-"""The published positive-real bound on a second evaluator (BOUND.md's dense-grid column, SEARCH.md's
-reference rows and REPRODUCTION.md's line about it).
+"""The published positive-real bound on a second evaluator (issue 10: SEARCH.md's "Is the bound's value
+right?" and REPRODUCTION.md's line about it).
 
 Known answers: the dense grid reproduces the exact objective of a smooth car (the paper's bridge (a) with
 Table 2's values) to its discretisation error, and a car against itself to rounding; on the committed
 results every published bound agrees with the grid except the series Eq. 15 network rows that the
-exact route puts below the passive plateau, which the grid puts on it.
+exact route puts below the passive plateau (README, "Known defects" (4)), which the grid puts on it.
 """
 
 from __future__ import annotations
@@ -80,8 +80,7 @@ def test_the_committed_bounds_on_the_grid():
     assert len(df) >= 28 and set(df["level"]) == {"network", "strut_spring"}
     assert (df["verdict"] == "agree").all() and (df["difference"].abs() <= GRID_TOL).all()
     rej = rejected_runs(res)
-    # a rejected run (the modal sum's artefact next to a near short, which the exact evaluator now sends
-    # to the dense grid itself) is the passive car on the grid
+    assert len(rej) >= 5  # measured: the series Eq. 15 degree-4 runs at 4.999916 ... 4.99995
     assert ((rej["grid"] - 5.0).abs() < 1e-9).all() and (rej["exact"] < 5.0 - GRID_TOL).all()
     assert set(rej["layout"]) <= {"series", "parallel"}  # network level only
     jobs = ranking.job_frame(res)

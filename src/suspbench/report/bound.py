@@ -18,14 +18,12 @@ import pandas as pd
 from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
 from suspbench.report.bound_check import GRID_TOL, bound_key_columns, verdict, with_grid
-from suspbench.report.search import _cons, _md
+from suspbench.report.search import _md, bound_seed_table
 from suspbench.report.tables import Column, Table
 
 __all__ = [
     "AT_BOUND",
-    "SEED_TOL",
     "bound_frame",
-    "bound_seed_table",
     "bound_table",
     "build_bound_report",
     "write_bound_report",
@@ -57,129 +55,6 @@ def bound_frame(res: results.Results) -> pd.DataFrame:
     if "route" not in jobs:
         jobs["route"], jobs["round"] = "", 0
     return jobs.assign(rejected=ranking.grid_rejected(jobs).to_numpy())
-
-
-#: a bound counts as reached reliably when its runs from different seeds end within this of each other
-SEED_TOL = 1e-4
-
-
-def _budget(job: pd.Series) -> str:
-    """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches";
-    "+ nested searches (pole at infinity, pole at zero)" (``optimise.nested_searches``), the evaluator when
-    it is not the default exact one, "(top degree only)" when the run is not nested (the nested ladder is
-    the bound's default)."""
-    method = str(job.get("method") or "pso")
-    restarts = job.get("restarts")
-    n = int(restarts) if restarts is not None and pd.notna(restarts) else 1
-    if method == "multistart":
-        ms = job.get("multistart") or {}
-        text = f"multistart: {ms.get('samples', '?')} points, {ms.get('starts', '?')} searches" + (
-            f", {n} restarts" if n > 1 else ""
-        )
-    else:
-        text = f"{method.upper()}: {n} restarts"
-    searches = job.get("nested_searches")
-    if isinstance(searches, str) and searches:
-        text += f" + nested searches ({searches.replace('_', ' ')})"
-    evaluator = job.get("evaluator")
-    if isinstance(evaluator, str) and evaluator not in ("auto", "exact", "nan"):
-        text += f"; evaluator {evaluator}"
-    return text + ("" if job.get("nested", True) else " (top degree only)")
-
-
-def bound_seed_table(res: results.Results) -> Table | None:
-    """Per positive-real bound run from more than one seed: each seed's objective and the spread.
-
-    One row per (level, layout, b, constraints, degree, restarts per job: the budget); ``seeds at
-    best`` counts the seeds that ended within :data:`SEED_TOL` of the best (feasible ones, when any is:
-    an estimate of how often one seed reaches the bound at this budget); ``best - bound`` is the row's
-    best minus the best feasible run of that bound by every route (runs the dense grid rejects left out);
-    ``reached`` says whether every seed did: the spread within :data:`SEED_TOL` (every seed feasible, or
-    every seed infeasible) and, where a run is feasible, the row's best within :data:`SEED_TOL` of the
-    bound. None when no bound has more than one seed.
-    """
-    jobs = ranking.job_frame(res)
-    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
-    if jobs.empty:
-        return None
-    order = {"pso": 0, "de": 1, "multistart": 2}  # rows: PSO by restarts, then the other routes
-    rejected = ranking.grid_rejected(jobs)
-    jobs = jobs.assign(
-        budget=[_budget(r) for _, r in jobs.iterrows()],
-        _m=jobs["method"].map(lambda m: order.get(m, 3)),
-        _r=jobs["restarts"].fillna(1).astype(int),
-        _rej=rejected,
-        # a run the dense grid rejects counts with the grid's value (what its optimum really gives)
-        _f=jobs["objective"].where(~rejected, jobs.get("grid_objective")),
-    )
-    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
-    # the bound: the best feasible run of each (level, layout, b, constraints, degree), by every route
-    ok = jobs[jobs["feasible"].astype(bool) & ~rejected]
-    bound = ok.groupby(keys[:5], dropna=False)["objective"].min().to_dict()
-    rows = []
-    for key, g in jobs.groupby(keys, sort=True, dropna=False):
-        if g["seed"].nunique() < 2:
-            continue
-        g = g.sort_values("seed")
-        feas = g["feasible"].astype(bool)
-        f = g["_f"].astype(float)
-        spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
-        pool = f[feas] if feas.any() else f
-        at_best = int((pool <= pool.min() + SEED_TOL).sum())
-        level, layout, b, cons, deg, _, _, budget = key
-        best = float(f[feas].min()) if feas.any() else math.nan
-        gap = best - bound[key[:5]] if feas.any() and key[:5] in bound else math.nan
-        if spread > SEED_TOL:
-            reached = "no"
-        elif gap > SEED_TOL:
-            reached = "no (the seeds agree, above the bound)"
-        else:
-            reached = "yes"
-        rows.append(
-            [
-                ranking.bound_label(level, int(deg)),
-                layout if level == "network" else "whole strut",
-                float(b),
-                _cons(cons),
-                budget,
-                ", ".join(
-                    f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
-                    + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
-                    for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
-                ),
-                best,
-                spread,
-                gap,
-                f"{at_best} of {len(g)}",
-                reached,
-            ]
-        )
-    if not rows:
-        return None
-    cols = [
-        *bound_key_columns(),
-        Column("optimiser: budget per job", "text"),
-        Column("objective per seed", "text"),
-        Column("best"),
-        Column("spread"),
-        Column("best - bound"),
-        Column(f"seeds at best (<= {SEED_TOL:g})", "text"),
-        Column(f"reached (spread and best - bound <= {SEED_TOL:g})", "text"),
-    ]
-    notes = [
-        "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
-        "question is whether a user with another seed gets the same bound; restarts = independent "
-        "swarms per job; a row per optimiser and budget (multistart: suspbench.optimise.multistart, a "
-        "second route with no swarm)",
-        "spread = worst minus best seed (inf when some seeds are feasible and some not)",
-        "best - bound = this row's best minus the best feasible run of the same bound by every route and "
-        "budget (the published value; '-' where no run is feasible); seeds that agree on a value above "
-        "the bound have not reached it",
-        "a run whose optimum the dense grid puts more than "
-        f"{ranking.GRID_TOL:g} above the exact route's value counts with the grid's value, marked "
-        '"rejected" (the next section)',
-    ]
-    return Table("The positive-real bound from several seeds", cols, rows, notes)
 
 
 def _at(values: pd.Series, best: float, tol: float) -> int:

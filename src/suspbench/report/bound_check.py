@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.report import ranking, results
-from suspbench.report.tables import Column
+from suspbench.report.tables import Column, Table
 
 #: The two evaluators agree when the objectives differ by at most this (the dense grid's own error on
 #: the committed optima is below 1e-5, tests/test_bound_seeds.py); it is below the rankings' 1e-4.
@@ -165,3 +165,54 @@ def _yes(x: bool) -> str:
 def bound_key_columns() -> list[Column]:
     """The leading columns of every table of bound runs: which bound, layout, inertance, constraints."""
     return [Column("bound", "text"), Column("layout", "text"), Column("b kg"), Column("constraints", "text")]
+
+
+def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
+    """:func:`bound_grid_frame` as a table (None when the ranking has no bound rows)."""
+    df = bound_grid_frame(res, frame)
+    if df.empty:
+        return None
+    cols = [
+        *bound_key_columns(),
+        Column("f, exact route (published)", digits=7),
+        Column("f, dense grid", digits=7),
+        Column("grid - exact", digits=2),
+        Column(f"Eq. 15 holds: exact / grid (violation <= {GRID_TOL:g})", "text"),
+        Column(f"verdict (tolerance {GRID_TOL:g})", "text"),
+        Column(f"beats passive on the grid (by > {ranking.BEAT_TOL:g})", "text"),
+    ]
+    rows = [
+        [
+            r.label,
+            r.layout,
+            r.b,
+            "Eq. 15" if r.constraints == "paper" else str(r.constraints),
+            r.exact,
+            r.grid,
+            r.difference,
+            "-" if r.constraints != "paper" else f"{_yes(r.feasible)} / {_yes(r.grid_violation <= GRID_TOL)}",
+            r.verdict,
+            _yes(r.beats_passive_grid),
+        ]
+        for r in df.itertuples(index=False)
+    ]
+    n_bad = int((df["verdict"] != "agree").sum())
+    notes = [
+        "the dense grid: suspbench.physics.spectral.rms on "
+        "suspbench.physics.exact.DENSE_GRID_HZ, the car and the passive car on the same nodes; it shares "
+        "no realisation, modal sum or Lyapunov solve with the exact route",
+        f"{len(df) - n_bad} of {len(df)} published bound values agree",
+    ]
+    rej = rejected_runs(res)
+    if len(rej):
+        notes.append(
+            f"not published: {len(rej)} bound runs whose optimum the grid puts more than {GRID_TOL:g} above "
+            "the exact route's value (its artefact at a nearly shorted port, docs/evaluators.md); "
+            "each row above is the best of the other runs: "
+            + "; ".join(
+                f"{r.label}, {r.layout}, {'Eq. 15' if r.constraints == 'paper' else 'no constraints'}, "
+                f"seed {int(r.seed)} ({r.config}): {r.exact:.7g} exact, {r.grid:.7g} on the grid"
+                for r in rej.sort_values(["layout", "constraints", "label", "seed"]).itertuples()
+            )
+        )
+    return Table("The positive-real bound on a second evaluator", cols, rows, notes)

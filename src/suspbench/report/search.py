@@ -195,13 +195,14 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
 def with_bound(
     res: results.Results, bound_dir: str | Path | Sequence[str | Path], verify: bool = False
 ) -> results.Results:
-    """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/bound.yaml``) added, so
+    """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
     that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
 
     Only the bound's positive-real jobs are taken (network level: the cells of their layout; whole strut:
     every cell of their b and constraints); sweep columns the search does not have are dropped (the
-    bound's degree is read from its config). Several directories are added one after the other; the
-    ranking keeps the best run of each bound and counts its seeds.
+    bound's degree is read from its config). Several directories (e.g. the bound and its runs with
+    other seeds, ``configs/pr_bound_seeds.yaml``) are added one after the other; the ranking keeps the
+    best run of each bound and counts its seeds.
 
     ``verify``: evaluate each bound run's optimum again on the dense frequency grid
     (:func:`suspbench.report.bound_check.with_grid`, ~0.1 s a run); the ranking then leaves out a run
@@ -237,6 +238,131 @@ def with_bound(
         add(res.parameters, other.parameters),
         res.history,
     )
+
+
+#: a bound counts as reached reliably when its runs from different seeds end within this of each other
+SEED_TOL = 1e-4
+
+
+def _budget(job: pd.Series) -> str:
+    """A bound run's optimiser and budget: "PSO: 8 restarts", "multistart: 2048 points, 16 searches";
+    "+ nested searches (pole at infinity, pole at zero)" (``optimise.nested_searches``), the evaluator when
+    it is not the default exact one, "(top degree only)" when the run is not nested (the nested ladder is
+    the bound's default)."""
+    method = str(job.get("method") or "pso")
+    restarts = job.get("restarts")
+    n = int(restarts) if restarts is not None and pd.notna(restarts) else 1
+    if method == "multistart":
+        ms = job.get("multistart") or {}
+        text = f"multistart: {ms.get('samples', '?')} points, {ms.get('starts', '?')} searches" + (
+            f", {n} restarts" if n > 1 else ""
+        )
+    else:
+        text = f"{method.upper()}: {n} restarts"
+    searches = job.get("nested_searches")
+    if isinstance(searches, str) and searches:
+        text += f" + nested searches ({searches.replace('_', ' ')})"
+    evaluator = job.get("evaluator")
+    if isinstance(evaluator, str) and evaluator not in ("auto", "exact", "nan"):
+        text += f"; evaluator {evaluator}"
+    return text + ("" if job.get("nested", True) else " (top degree only)")
+
+
+def bound_seed_table(res: results.Results) -> Table | None:
+    """Per positive-real bound run from more than one seed: each seed's objective and the spread.
+
+    One row per (level, layout, b, constraints, degree, restarts per job: the budget); ``seeds at
+    best`` counts the seeds that ended within :data:`SEED_TOL` of the best (feasible ones, when any is:
+    an estimate of how often one seed reaches the bound at this budget); ``best - bound`` is the row's
+    best minus the best feasible run of that bound by every route (runs the dense grid rejects left out);
+    ``reached`` says whether every seed did: the spread within :data:`SEED_TOL` (every seed feasible, or
+    every seed infeasible) and, where a run is feasible, the row's best within :data:`SEED_TOL` of the
+    bound. None when no bound has more than one seed.
+    """
+    jobs = ranking.job_frame(res)
+    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    if jobs.empty:
+        return None
+    order = {"pso": 0, "de": 1, "multistart": 2}  # rows: PSO by restarts, then the other routes
+    rejected = ranking.grid_rejected(jobs)
+    jobs = jobs.assign(
+        budget=[_budget(r) for _, r in jobs.iterrows()],
+        _m=jobs["method"].map(lambda m: order.get(m, 3)),
+        _r=jobs["restarts"].fillna(1).astype(int),
+        _rej=rejected,
+        # a run the dense grid rejects counts with the grid's value (what its optimum really gives)
+        _f=jobs["objective"].where(~rejected, jobs.get("grid_objective")),
+    )
+    keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
+    # the bound: the best feasible run of each (level, layout, b, constraints, degree), by every route
+    ok = jobs[jobs["feasible"].astype(bool) & ~rejected]
+    bound = ok.groupby(keys[:5], dropna=False)["objective"].min().to_dict()
+    rows = []
+    for key, g in jobs.groupby(keys, sort=True, dropna=False):
+        if g["seed"].nunique() < 2:
+            continue
+        g = g.sort_values("seed")
+        feas = g["feasible"].astype(bool)
+        f = g["_f"].astype(float)
+        spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
+        pool = f[feas] if feas.any() else f
+        at_best = int((pool <= pool.min() + SEED_TOL).sum())
+        level, layout, b, cons, deg, _, _, budget = key
+        best = float(f[feas].min()) if feas.any() else math.nan
+        gap = best - bound[key[:5]] if feas.any() and key[:5] in bound else math.nan
+        if spread > SEED_TOL:
+            reached = "no"
+        elif gap > SEED_TOL:
+            reached = "no (the seeds agree, above the bound)"
+        else:
+            reached = "yes"
+        rows.append(
+            [
+                ranking.bound_label(level, int(deg)),
+                layout if level == "network" else "whole strut",
+                float(b),
+                _cons(cons),
+                budget,
+                ", ".join(
+                    f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
+                    + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
+                    for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
+                ),
+                best,
+                spread,
+                gap,
+                f"{at_best} of {len(g)}",
+                reached,
+            ]
+        )
+    if not rows:
+        return None
+    from suspbench.report.bound_check import bound_key_columns
+
+    cols = [
+        *bound_key_columns(),
+        Column("optimiser: budget per job", "text"),
+        Column("objective per seed", "text"),
+        Column("best"),
+        Column("spread"),
+        Column("best - bound"),
+        Column(f"seeds at best (<= {SEED_TOL:g})", "text"),
+        Column(f"reached (spread and best - bound <= {SEED_TOL:g})", "text"),
+    ]
+    notes = [
+        "each seed is a whole job at the bound's own budget (restarts, polish, nested ladder): the "
+        "question is whether a user with another seed gets the same bound; restarts = independent "
+        "swarms per job; a row per optimiser and budget (multistart: suspbench.optimise.multistart, a "
+        "second route with no swarm)",
+        "spread = worst minus best seed (inf when some seeds are feasible and some not)",
+        "best - bound = this row's best minus the best feasible run of the same bound by every route and "
+        "budget (the published value; '-' where no run is feasible); seeds that agree on a value above "
+        "the bound have not reached it",
+        "a run whose optimum the dense grid puts more than "
+        f"{ranking.GRID_TOL:g} above the exact route's value counts with the grid's value, marked "
+        '"rejected" (the next section)',
+    ]
+    return Table("The positive-real bound from several seeds", cols, rows, notes)
 
 
 def _third_section(frame, other, third) -> list[str]:
@@ -377,19 +503,53 @@ def _search_text(
                 t = ranking.ranking_table(ranking.cell_rows(frame, c), c.title, top=top, short=True)
                 out += [f"#### {c.title}", "", _md(t)]
     out += second
-    if bound is not None and (frame["kind"] == "pr_bound").any():
+    seeds_t = bound_seed_table(res) if bound is not None else None
+    if seeds_t is not None:
         out += [
-            "## The positive-real bound",
+            "## Is the positive-real bound reached from any seed?",
             "",
-            "The reference rows `PR bound, degree <= n` are the best run of each row of the bound study "
-            "(`configs/bound.yaml`: every degree from seeds 0-2, their rechecks and a second optimiser), "
-            "each optimum evaluated again on the dense frequency grid; a run that the grid puts above its "
-            "exact value is left out. Its seeds, rounds and both evaluators' values are in "
-            "[BOUND.md](BOUND.md) (`make bound`); the folders read: "
-            + ", ".join(f"`{p}`" for p in results.as_paths(bound))
-            + ".",
+            "A bound is a bound only as far as the optimiser reaches it. The strut-level bound's jobs are "
+            "run again from other seeds, and those the seeds do not agree on at three times the restarts; "
+            "the one that PSO still does not reach from every seed is run by a second route with no "
+            "swarm, multistart local search. The degree-4 strut rows are also run with nested searches "
+            "(after only 2 PSO restarts per degree, local searches from the degree-3 optimum plus a "
+            "small inerter-like branch). The network rows of degree 2 and 4 run again from seeds 1 and 2, "
+            "the degree-4 network rows with nested searches from seeds 0 to 4, and the degree-3 and "
+            "degree-4 network rows without constraints with a third kind, a resonant branch tuned to the "
+            "car's modes. The ranking's reference rows above are the best run of each. The bound runs "
+            "computed by an earlier evaluator at a nearly shorted port can sit below the passive plateau "
+            "in the series layout under Eq. 15; on the dense grid each such optimum is the passive car, "
+            "f = 5 (the next section, and `tests/test_bound_seeds.py`, which checks every network-level "
+            "optimum against the grid), and those rows ran again with an evaluator that sends such "
+            "members to the dense grid, as the exact evaluator now does itself.",
+            "",
+            _md(seeds_t),
+            "Command: `make bound` (the bound's studies, `configs/pr_bound*.yaml`), then `make search`; "
+            "the folders read: " + ", ".join(f"`{p}`" for p in results.as_paths(bound)) + ".",
             "",
         ]
+    if bound is not None:
+        from suspbench.report.bound_check import bound_grid_table
+
+        grid_t = bound_grid_table(res, frame)
+        if grid_t is not None:
+            out += [
+                "## Is the bound's value right? A second evaluator",
+                "",
+                "Every bound value above comes from the exact evaluator that its optimiser used. Every "
+                "bound run is rebuilt from its committed config and values and its optimum evaluated again "
+                "on the dense frequency grid, which shares no realisation, modal sum or Lyapunov solve with "
+                "the exact route. A run that the grid puts above its exact value by more than the tolerance "
+                "is the artefact of an earlier exact evaluator at a nearly shorted port: it is left out, "
+                "and the ranking publishes the best of the other runs (the notes name the runs left out). "
+                "Each published bound, both ways:",
+                "",
+                _md(grid_t),
+                f"Command: `suspbench report search {label} --out SEARCH.md` (this table); "
+                "`tests/test_bound_check.py` and `tests/test_bound_seeds.py` check every bound run "
+                "against the grid.",
+                "",
+            ]
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
         out += ["## Where the paper's six networks rank", "", _md(paper_t)]

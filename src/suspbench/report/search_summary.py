@@ -143,7 +143,7 @@ def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
         return []
     bad = df[df["verdict"] != "agree"]
     text = (
-        "On a second evaluator (the dense frequency grid; BOUND.md), "
+        f'On a second evaluator (the dense frequency grid; SEARCH.md, "Is the bound\'s value right?"), '
         f"{len(df) - len(bad)} of {len(df)} published bound values agree within {GRID_TOL:g}"
     )
     rej = rejected_runs(res)
@@ -204,7 +204,7 @@ def reproduction_section(
     if blines:
         lines += [
             "",
-            "The positive-real bound (`configs/bound.yaml`, BOUND.md): the best objective over *every* "
+            "The positive-real bound (`configs/pr_bound.yaml`, README): the best objective over *every* "
             "passive admittance of McMillan degree <= n on the motor terminals (network) or as the whole "
             "rear strut, any topology and number of resistors; an optimised value, so a bound only as far "
             "as the optimiser reaches it:",
