@@ -259,3 +259,23 @@ def test_realisation_names_the_network_and_says_when_none_does():
     assert realise([0.3, 100.0], [0.02, 10.0, 0.0], nets) == []
     assert realisation_summary([1.0], [0.0])["structure_id"] == "short"
     assert realisation_summary([2e-3, 4e-3], [1.0, 2.0])["values"]["R1"] == pytest.approx(500.0)
+
+
+def test_polys_keeps_the_last_member_and_gives_the_same_arrays():
+    """The kept result of the last call is the computed one (bit for bit), is not shared with the
+    caller (mutating a result does not reach the next call), and other coordinates are computed anew."""
+    import suspbench.physics.positive_real as pr
+
+    fam = PositiveRealFamily(3, level="strut", static_stiffness=22e3)
+    rng = np.random.default_rng(5)
+    a = {n: rng.uniform(0.05, 1.0, 4) for n in fam.names}
+    b = {n: v * 0.9 for n, v in a.items()}
+    fresh = fam._polys(a)
+    first = fam.polys(a)
+    first[0][:] = np.nan  # the caller's copy
+    again = fam.polys(a)
+    assert all(np.array_equal(x, y) for x, y in zip(again, fresh, strict=True))
+    assert pr._LAST_POLYS["key"] == pr._polys_key(fam, a)
+    other = fam.polys(b)
+    assert all(np.array_equal(x, y) for x, y in zip(other, fam._polys(b), strict=True))
+    assert not np.array_equal(other[0], again[0])

@@ -387,6 +387,27 @@ def constant_shift(num, den) -> np.ndarray:
 
 # --------------------------------------------------------------------------- the searchable family
 
+#: The last :meth:`PositiveRealFamily.polys` call of this process: its key (the family and the bytes of
+#: every coordinate), its result, and the family itself (so that its id cannot be reused while kept).
+_LAST_POLYS: dict[str, object] = {}
+
+
+def _polys_key(family, values) -> tuple | None:
+    """The cache key of ``family.polys(values)``, or None when a value is not a plain float array."""
+    if not values:
+        return None
+    parts = [id(family)]
+    for n in family.names:
+        v = values.get(n)
+        if v is None:
+            return None
+        a = np.asarray(v)
+        if a.dtype != np.float64:
+            return None
+        parts.append((n, a.shape, a.tobytes()))
+    return tuple(parts)
+
+
 Level = Literal["network", "strut"]
 Parametrisation = Literal["factors", "coefficients"]
 
@@ -600,7 +621,21 @@ class PositiveRealFamily:
         return num, den
 
     def polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
-        """(num, den) of Y, batched (B, n + 1), highest power first, from the coordinates ``values``."""
+        """(num, den) of Y, batched (B, n + 1), highest power first, from the coordinates ``values``.
+
+        The last call's result is kept (:data:`_LAST_POLYS`): an objective asks for the same member's
+        polynomials twice, for the RMS and for the PR test, and the constant shift is the costly part.
+        The same coordinates give the same arrays either way (copies of the kept ones)."""
+        key = _polys_key(self, values)
+        if key is not None and _LAST_POLYS.get("key") == key:
+            num, den = _LAST_POLYS["value"]
+            return num.copy(), den.copy()
+        num, den = self._polys(values)
+        if key is not None:
+            _LAST_POLYS.update(key=key, value=(num.copy(), den.copy()), family=self)
+        return num, den
+
+    def _polys(self, values: Mapping[str, object] | None) -> tuple[np.ndarray, np.ndarray]:
         num, den = self._pr_polys(values)  # a static spring needs the factors (__post_init__)
         if self.static_stiffness:  # Y = k/s + num/den = (s num + k den) / (s den)
             sden = np.pad(den, ((0, 0), (0, 1)))
