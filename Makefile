@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: install test lint format bench fuzz reproduce search bound roadtest-evidence clean
+.PHONY: install test lint format bench fuzz reproduce search bound pareto roadtest-evidence clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PY) -m venv $(VENV)
@@ -52,6 +52,10 @@ bound: $(STAMP)   # the positive-real bound (results/pr_bound and its other seed
 	$(BIN)/suspbench optimise configs/pr_bound_network_resonance.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/pr_bound_network_guarded.yaml --workers 2 --quiet
 	$(BIN)/suspbench optimise configs/pr_bound_network_seeds_guarded.yaml --workers 2 --quiet
+
+pareto: $(STAMP)   # two-objective fronts of every strut against the tuned damper (one study), then PARETO.md
+	$(BIN)/suspbench optimise configs/pareto.yaml --workers 2 --quiet
+	$(BIN)/suspbench report pareto results/pareto --out PARETO.md
 
 roadtest-evidence: $(STAMP)   # src/suspbench/data/roadtest_evidence.csv (3 x 400 virtual road tests)
 	$(BIN)/python -c "from suspbench.report.roadtest import write_evidence; print(write_evidence())"

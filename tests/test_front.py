@@ -83,3 +83,14 @@ def test_the_passive_cars_c_r_front_is_the_swept_curves_lower_edge():
         assert p.y == pytest.approx(best, rel=1e-6), p.eps
     ys = [p.y for p in front]
     assert all(a >= b - 1e-12 for a, b in zip(ys, ys[1:], strict=False))  # a looser limit never hurts
+
+
+def test_pareto_mask_agrees_with_the_definition_on_random_sets_with_ties():
+    """The sweep against the definition checked pair by pair (ties and duplicates included)."""
+    from suspbench.optimise.front import pareto_mask
+
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        p = rng.integers(0, 6, size=(int(rng.integers(1, 40)), 2)).astype(float)
+        brute = [not np.any(np.all(p <= p[i], axis=1) & np.any(p < p[i], axis=1)) for i in range(len(p))]
+        assert pareto_mask(p).tolist() == brute

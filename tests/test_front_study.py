@@ -60,14 +60,27 @@ def _write(tmp: Path, data: dict) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def front_run(tmp_path_factory):
+def _run(tmp_path_factory, data: dict):
     tmp = tmp_path_factory.mktemp("front")
-    cfg = load_config(_write(tmp, CONFIG), [])
+    cfg = load_config(_write(tmp, data), [])
     out = tmp / "out"
     summary = run_front_study(cfg, out, workers=1, quiet=True)
     assert summary.ok
     return cfg, out, summary
+
+
+@pytest.fixture(scope="module")
+def front_run(tmp_path_factory):
+    return _run(tmp_path_factory, CONFIG)
+
+
+@pytest.fixture(scope="module")
+def front_run_wk(tmp_path_factory):
+    """The same front with the ISO 2631-1 W_k-weighted body acceleration minimised."""
+    data = json.loads(json.dumps(CONFIG))
+    data["optimise"]["front"]["minimise"] = "body_acc_wk"
+    data["optimise"]["front"].pop("nsga2")
+    return _run(tmp_path_factory, data)
 
 
 def _points(out: Path):
@@ -85,10 +98,13 @@ def _exact_front(cfg):
     from suspbench.physics import exact
 
     exp = build_experiment(cfg)
+    ym = cfg.optimise.front.minimise
+    kw = {} if ym == "body_acc" else {"metrics": [ym]}
 
     def metrics(c):
-        r = exact.stationary_rms(exp.car, exp.road, {"c": np.atleast_1d(np.asarray(c, dtype=float))}, "auto")
-        return r["body_acc"], r["dtl_rr"]
+        c = {"c": np.atleast_1d(np.asarray(c, dtype=float))}
+        r = exact.stationary_rms(exp.car, exp.road, c, "auto", **kw)
+        return r[ym], r["dtl_rr"]
 
     c = np.geomspace(100.0, 10_000.0, 4_001)
     y, x = metrics(c)
@@ -108,8 +124,9 @@ def _exact_front(cfg):
     return c, x, y, x_of(10**least.x), best
 
 
-def test_the_runners_front_lies_on_the_exact_c_r_front_and_spans_it(front_run):
-    cfg, out, _ = front_run
+@pytest.mark.parametrize("run", ["front_run", "front_run_wk"])
+def test_the_runners_front_lies_on_the_exact_c_r_front_and_spans_it(run, request):
+    cfg, out, _ = request.getfixturevalue(run)
     pts, _ = _points(out)
     assert len(pts) == 9 and pts["feasible"].all()
     c, x, y, least_x, best = _exact_front(cfg)

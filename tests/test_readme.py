@@ -14,7 +14,9 @@ reductions keep the suite fast and on one core:
   committed results as a user's checkout has them.
 * A study too large to run even so (:data:`PLANNED_ONLY`: ``configs/search.yaml``, 1,444 first-pass
   jobs, whose DE route's ``zip`` sets its own budgets per cell; ``configs/bound.yaml``, whose 84
-  first-pass jobs each run the nested ladder's local searches, which no budget key reduces) is checked
+  first-pass jobs each run the nested ladder's local searches, which no budget key reduces;
+  ``configs/pareto.yaml``, 72 fronts whose NSGA-II populations and nested points no budget key reduces)
+  is checked
   with ``suspbench plan`` instead of ``optimise``: every route's job matrix is expanded and validated,
   and its stages listed.
 * ``bench`` measures only its PSO part; a virtual road test runs 20 tests on one worker instead of the
@@ -52,6 +54,7 @@ PAGES = (
     "optimiser",
     "search",
     "bound",
+    "pareto",
     "roadtest",
     "measured",
     "config",
@@ -72,9 +75,9 @@ SMALL_SET = {
 }
 SMALL = [a for k, v in SMALL_SET.items() for a in ("-s", f"{k}={v}")]
 #: the committed results folders copied into the scratch directory
-COPIED_RESULTS = ("paper", "search", *BOUND_RESULTS)
+COPIED_RESULTS = ("paper", "search", "pareto", *BOUND_RESULTS)
 #: studies checked by `suspbench plan` instead of run (see the module docstring)
-PLANNED_ONLY = {"configs/search.yaml", "configs/bound.yaml"}
+PLANNED_ONLY = {"configs/search.yaml", "configs/bound.yaml", "configs/pareto.yaml"}
 _PLANNED_OK: set[str] = set()  # PLANNED_ONLY configs whose `plan` has passed in this session
 
 
@@ -263,7 +266,7 @@ def test_doc_command_runs(command, scratch):
     res = _run(args, scratch)
     assert res.exit_code == 0, f"{command}\n(ran: {shlex.join(args)})\n{res.output}"
     if planned:
-        assert "first pass" in res.output
+        assert "first pass" in res.output or "anchors" in res.output  # a study's first stage
         _PLANNED_OK.add(args[1])
     if redirect:
         (scratch / redirect).write_text(res.stdout)

@@ -9,7 +9,10 @@ one optimiser. Per base, the study runs
   population run on (x, y) (route ``nsga2``);
 * round 1: the ``points`` epsilon levels between x_lo and x_hi (:func:`suspbench.optimise.front.
   epsilon_levels`; or over ``optimise.front.range``, when the anchors are not run), each minimising y
-  subject to x <= epsilon plus the config's constraints;
+  subject to x <= epsilon plus the config's constraints; where the NSGA-II set reaches a lower x, or a
+  lower y, than an anchor did, its point widens the range (:func:`widened`). A positive-real family
+  with ``optimise.nested`` solves each point from the same point one degree lower (its rungs are kept
+  in the folder, as the bound's are);
 * rounds 2 ... 1 + ``rounds``: every point that an NSGA-II point beats (a feasible NSGA-II point with
   x <= epsilon and a y lower by more than ``tolerance`` relative) is rerun with ``rerun_factor`` times
   the budget per round (restarts, swarm or population, iterations) and the seed plus the round; each
@@ -207,6 +210,31 @@ def beaten(eps: float, o: Outcome, nsga: list[tuple[float, float]], tol: float) 
     return o.y - min(cands) > tol * abs(o.y)
 
 
+def _nsga_set(state: FrontState, job: dict[str, Any] | None) -> list[tuple[float, float]]:
+    o = None if job is None else state.outcomes.get(job["job_id"])
+    return [] if o is None else o.nsga
+
+
+def widened(a_lo: Outcome, a_hi: Outcome, nsga: list[tuple[float, float]]) -> tuple[float, float]:
+    """The range of the limited metric x: from the least x to x at the least y, each from its anchor,
+    or from the NSGA-II set where that found a lower x (resp. a lower y) than the anchor did.
+
+    >>> widened(Outcome(True, 2.0, 5.0), Outcome(True, 4.0, 1.0), [(1.5, 6.0), (5.0, 0.9)])
+    (1.5, 5.0)
+    >>> widened(Outcome(True, 2.0, 5.0), Outcome(True, 4.0, 1.0), [(3.0, 2.0)])
+    (2.0, 4.0)
+    """
+    lo = a_lo.x
+    hi, y_hi = (a_hi.x, a_hi.y) if a_hi.feasible and math.isfinite(a_hi.y) else (a_lo.x, math.inf)
+    pts = [(x, y) for x, y in nsga if math.isfinite(x) and math.isfinite(y)]
+    if pts:
+        lo = min(lo, min(x for x, _ in pts))
+        x_best, y_best = min(pts, key=lambda p: (p[1], p[0]))
+        if y_best < y_hi:
+            hi = x_best
+    return lo, max(lo, hi)
+
+
 def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
     """Every stage of ``cfg``'s front study that the results in ``state`` decide, plus the next one
     undecided (``decided=False``, no jobs) and nothing after it."""
@@ -226,9 +254,10 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
             first += [lo, hi]
         if front.nsga2 is not None:
             first.append(front_job(b, "nsga2"))
+    nsga_of = {j["base"]: j for j in first if j["stage"]["route"] == ROUTE_NSGA}
     stages = [Stage(0, "anchors" + (" and NSGA-II" if front.nsga2 is not None else ""), first)]
     everything = list(first)
-    if not state.known([j for pair in anchors.values() for j in pair]):
+    if not state.known([j for pair in anchors.values() for j in pair] + list(nsga_of.values())):
         return [*stages, Stage(1, "epsilon points", [], decided=False)]
     points: list[dict[str, Any]] = []
     levels: dict[tuple[str, int], float] = {}
@@ -239,7 +268,7 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
             a_lo, a_hi = (state.outcomes[j["job_id"]] for j in anchors[b["key"]])
             if not (a_lo.feasible and math.isfinite(a_lo.x) and math.isfinite(a_hi.x)):
                 continue  # no feasible anchor: no front for this base
-            lo, hi = a_lo.x, max(a_lo.x, a_hi.x if a_hi.feasible else a_lo.x)
+            lo, hi = widened(a_lo, a_hi, _nsga_set(state, nsga_of.get(b["key"])))
         from suspbench.optimise.front import epsilon_levels
 
         for k, eps in enumerate(epsilon_levels(lo, hi, front.points)):
@@ -249,7 +278,7 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
             points.append(j)
     stages.append(Stage(1, "epsilon points", points))
     everything += points
-    nsga_jobs = {j["base"]: j for j in first if j["stage"]["route"] == ROUTE_NSGA}
+    nsga_jobs = nsga_of
     for rnd in range(1, front.rounds + 1):
         if not state.known(everything):
             return [*stages, Stage(1 + rnd, "rerun", [], decided=False)]
@@ -271,9 +300,11 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
     return stages
 
 
-def runner_jobs(jobs: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The jobs as the runner takes them (the study's own keys dropped)."""
-    return [{k: v for k, v in j.items() if k not in ("base", "level", "key")} for j in jobs]
+def runner_jobs(jobs: list[dict[str, Any]], ladder: str | None = None) -> list[dict[str, Any]]:
+    """The jobs as the runner takes them (the study's own keys dropped); with ``ladder`` (a folder), the
+    nested positive-real points share their lower-degree rungs there."""
+    extra = {"ladder": ladder} if ladder else {}
+    return [{**{k: v for k, v in j.items() if k not in ("base", "level", "key")}, **extra} for j in jobs]
 
 
 @dataclass
@@ -307,9 +338,11 @@ def run_front_study(
     then the ones their results decide, until the front is complete or a batch fails or is interrupted.
     ``run_kwargs`` go to :func:`suspbench.runner.run.run_jobs` (its ``fn`` is the front job)."""
     from suspbench.runner.run import run_jobs
-    from suspbench.runner.store import assemble
+    from suspbench.runner.store import assemble, parts_dir
+    from suspbench.study import LADDER_FOLDER
 
     run_kwargs = {**run_kwargs, "fn": FRONT_FN}
+    ladder = str(parts_dir(out_dir) / LADDER_FOLDER)
     check_front_metrics(cfg)
     out = FrontSummary()
     ran: set[int] = set()
@@ -325,7 +358,7 @@ def run_front_study(
         for s in todo:
             if s.jobs:
                 say(f"round {s.round} ({s.kind}): {len(s.jobs)} job{'s' if len(s.jobs) != 1 else ''}")
-        summary = run_jobs(runner_jobs(jobs), out_dir, **run_kwargs)
+        summary = run_jobs(runner_jobs(jobs, ladder), out_dir, **run_kwargs)
         run_kwargs["force"] = False
         out.stages.append((todo, summary))
         if not summary.ok:

@@ -69,11 +69,15 @@ def plan_command(
     from suspbench.runner.executors import default_workers
 
     out_dir = out if out is not None else Path("results") / cfg.name
-    if cfg.routes is not None:  # a study: every stage, and its cost
+    front = cfg.optimise is not None and cfg.optimise.front is not None
+    if cfg.routes is not None or front:  # a study: every stage, and its cost
+        as_plan = (
+            (plan.front_plan, plan.front_plan_json) if front else (plan.study_plan, plan.study_plan_json)
+        )
         if as_json:
-            print_json(plan.study_plan_json(cfg, out_dir))
+            print_json(as_plan[1](cfg, out_dir))
             return
-        table, lines = plan.study_plan(cfg, out_dir, workers or default_workers(), measure)
+        table, lines = as_plan[0](cfg, out_dir, workers or default_workers(), measure)
         typer.echo(render(table), nl=False)
         for line in lines:
             typer.echo(line)

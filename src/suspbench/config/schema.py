@@ -1189,6 +1189,24 @@ NetworkItem = Annotated[
 ]
 
 
+class BestOfConfig(_Model):
+    """``structures.best_of``: the ``count`` best networks of one cell of a structure-search study.
+
+    The cell is named by its axes (strut ``layout``, inertance ``b``, ``constraints`` and whether the
+    rear damper was tuned with the network, ``c_r``); the networks are ranked by their best feasible
+    objective over every route and round in the folder ``study``. The study that runs the config reads
+    that folder (:func:`suspbench.selection.resolve_best_of`), so the choice follows the search's own
+    results and is never copied into a config.
+    """
+
+    study: str = Field(..., min_length=1, max_length=500)
+    count: _integer(1, maximum=1000)
+    layout: Literal["series", "parallel"] = "series"
+    b: _quantity("inertance", what="inertance of the rear inerter in the search cell")
+    constraints: Literal["paper", "none"] = "none"
+    c_r: Literal["tuned", "table1"] = "tuned"
+
+
 class StructuresConfig(_Model):
     """The structure search: one job per network (:mod:`suspbench.config.search` expands it).
 
@@ -1197,12 +1215,18 @@ class StructuresConfig(_Model):
     names, structure ids, or ``{name, netlist, port}``), or all of them when no class is given.
     ``baseline: {c: [lower, upper]}`` (optionally ``k``) adds, for every combination of the other axes,
     the best passive strut: the ``passive`` layout with those elements tuned under the same objective.
+    ``best_of`` adds the best networks of a structure-search study (:class:`BestOfConfig`). ``struts``
+    adds, for every combination of the other axes, one job per strut-level layout (e.g.
+    ``{positive_real: {degree: 2, static: spring}}``: the whole strut tuned, no network, no
+    ``optimise.bounds``).
     """
 
     elements: str | None = Field(None, max_length=200)
     max_elements: _integer(1, optional=True) = None
     max_reactive: _integer(0, optional=True) = None
     networks: list[NetworkItem] = Field(default_factory=list)
+    best_of: BestOfConfig | None = None
+    struts: list[dict[str, Any]] = Field(default_factory=list)
     baseline: Annotated[
         dict[Literal["k", "c"], tuple[float, float]] | None,
         WithJsonSchema(
@@ -1234,8 +1258,11 @@ class StructuresConfig(_Model):
         has_class = (
             self.elements is not None or self.max_elements is not None or self.max_reactive is not None
         )
-        if not has_class and not self.networks:
-            fail("'elements' (e.g. 'L=1,C=1,R=0..3'), 'max_elements'/'max_reactive' or a 'networks' list")
+        if not has_class and not self.networks and self.best_of is None and not self.struts:
+            fail(
+                "'elements' (e.g. 'L=1,C=1,R=0..3'), 'max_elements'/'max_reactive', a 'networks' list, "
+                "'best_of' or 'struts'"
+            )
         return self
 
 

@@ -21,7 +21,14 @@ from typing import Any
 from suspbench.errors import ConfigError, UserError
 from suspbench.physics.netlist import Netlist
 
-__all__ = ["NetworkItem", "baseline_overrides", "network_info", "structure_items"]
+__all__ = [
+    "NetworkItem",
+    "baseline_overrides",
+    "best_of_ids",
+    "extra_overrides",
+    "network_info",
+    "structure_items",
+]
 
 #: Where ids given without a class are looked up: every proper, irreducible network of at most five
 #: elements with at most two reactive ones (Morelli & Smith 2019's class, the paper's networks included).
@@ -105,6 +112,25 @@ def structure_items(structures) -> list[NetworkItem]:
                     "network of at most 5 elements and 2 reactive ones (`suspbench structures list`)",
                 )
             items.append(NetworkItem(s.id, _spec(s), where))
+    best_of = getattr(st, "best_of", None)
+    if best_of is not None:  # the best of a search's cell, except networks already listed
+        listed = {it.label for it in items} | {
+            it.spec.get("name") for it in items if isinstance(it.spec, dict)
+        }
+        for nid, builtin in best_of_ids(best_of):
+            if nid in listed or (builtin is not None and builtin in listed):
+                continue
+            if lookup is None:
+                try:
+                    lookup = {s.id: s for s in _enumerated(None, **DEFAULT_ID_CLASS)}
+                except UserError:
+                    lookup = {}
+            found = enumerated.get(nid) or lookup.get(nid)
+            if found is None:
+                raise ConfigError(
+                    "structures.best_of", nid, "networks of at most 5 elements and 2 reactive ones"
+                )
+            items.append(NetworkItem(nid, _spec(found), "structures.best_of"))
     seen: dict[str, NetworkItem] = {}
     for it in items:
         if it.label in seen:
@@ -127,6 +153,105 @@ def baseline_overrides(structures) -> dict[str, Any] | None:
     for name, pair in structures.baseline.items():
         out[f"optimise.bounds.{name}"] = list(pair)
     return out
+
+
+def extra_overrides(structures) -> list[tuple[str, dict[str, Any]]]:
+    """The jobs a ``structures`` section adds beside its networks, as (where, config paths set): the
+    baseline (:func:`baseline_overrides`), then one per strut-level layout of ``structures.struts``
+    (that layout, no network, no element bounds: the strut's own family is what is tuned)."""
+    out: list[tuple[str, dict[str, Any]]] = []
+    base = baseline_overrides(structures)
+    if base is not None:
+        out.append(("structures.baseline", base))
+    for i, strut in enumerate(getattr(structures, "struts", None) or []):
+        out.append(
+            (
+                f"structures.struts.{i}",
+                {
+                    "suspension.layout": strut,
+                    "suspension.network": None,
+                    "suspension.values": {},
+                    "optimise.bounds": {},
+                },
+            )
+        )
+    return out
+
+
+def _cell_of(jobs, best_of):
+    """The rows of a search's jobs table that belong to ``best_of``'s cell and can be ranked."""
+    import pandas as pd
+
+    def col(name: str):
+        return jobs[name] if name in jobs else pd.Series([None] * len(jobs), index=jobs.index)
+
+    tuned = col("sweep.optimise.bounds.c").map(
+        lambda v: v is not None and not (isinstance(v, float) and v != v)
+    )
+    b = pd.to_numeric(col("sweep.vehicle.b"), errors="coerce")
+    keep = (
+        col("network_id").notna()
+        & col("status").eq("done")
+        & col("feasible").eq(True)
+        & col("layout").eq(best_of.layout)
+        & (b - best_of.b).abs().le(1e-9 * max(1.0, abs(best_of.b)))
+        & col("sweep.optimise.constraints").eq(best_of.constraints)
+        & tuned.eq(best_of.c_r == "tuned")
+        & pd.to_numeric(col("objective"), errors="coerce").notna()
+    )
+    return jobs[keep]
+
+
+def best_of_ids(best_of) -> list[tuple[str, str | None]]:
+    """The ``count`` best networks of ``best_of``'s cell in its study folder, best first, as (structure
+    id, built-in name or None): each network ranked by its lowest feasible objective over every route and
+    round there (ties by id). A one-line :class:`ConfigError` names ``structures.best_of.study`` when the
+    folder holds no structure search, and ``structures.best_of`` when the cell is empty."""
+    from pathlib import Path
+
+    path = Path(best_of.study) / "jobs.parquet"
+    if not path.is_file():
+        raise ConfigError(
+            "structures.best_of.study",
+            best_of.study,
+            "the results folder of a structure search, with jobs.parquet (`make search` writes "
+            "results/search)",
+        )
+    rows = _cell_of(_read_jobs(str(path), path.stat().st_mtime_ns), best_of)
+    if rows.empty:
+        cell = f"{best_of.layout}, b = {best_of.b:g} kg, {best_of.constraints}, c_r {best_of.c_r}"
+        raise ConfigError("structures.best_of", cell, f"a cell with feasible networks in {best_of.study}")
+    best = (
+        rows.assign(_obj=rows["objective"].astype(float))
+        .sort_values(["_obj", "network_id"], kind="stable")
+        .drop_duplicates("network_id")
+        .head(best_of.count)
+    )
+    out = []
+    for nid, builtin in zip(best["network_id"], best.get("network_builtin", [None] * len(best)), strict=True):
+        out.append((str(nid), builtin if isinstance(builtin, str) else None))
+    return out
+
+
+@functools.lru_cache(maxsize=4)
+def _read_jobs(path: str, _mtime: int):
+    import pandas as pd
+
+    cols = [
+        "network_id",
+        "network_builtin",
+        "status",
+        "feasible",
+        "layout",
+        "objective",
+        "sweep.vehicle.b",
+        "sweep.optimise.constraints",
+        "sweep.optimise.bounds.c",
+    ]
+    import pyarrow.parquet as pq
+
+    have = set(pq.read_schema(path).names)
+    return pd.read_parquet(path, columns=[c for c in cols if c in have])
 
 
 #: The network columns of jobs.parquet (see runner.store.SCHEMA).

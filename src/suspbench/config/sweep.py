@@ -152,12 +152,14 @@ def expand(cfg: Config) -> list[Job]:
     if total > _MAX_JOBS:
         raise ConfigError("sweep", f"{total} jobs", f"at most {_MAX_JOBS} jobs")
     combos = [(combo, None) for combo in itertools.product(*(range(len(rows)) for _, _, rows in axes))]
-    from suspbench.config.search import baseline_overrides
+    from suspbench.config.search import extra_overrides
 
-    baseline = baseline_overrides(cfg.structures)
-    if baseline is not None:  # one per combination of the other axes; duplicates collapse below
+    # the baseline and each strut-level layout: one job per combination of the other axes (duplicates
+    # of the baseline collapse below)
+    if cfg.structures is not None:
         rest = [range(len(rows)) for where, _, rows in axes if where != "structures"]
-        combos += [((None, *c), baseline) for c in itertools.product(*rest)]
+        for label, extra in extra_overrides(cfg.structures):
+            combos += [((None, *c), (label, extra)) for c in itertools.product(*rest)]
     jobs: list[Job] = []
     seen: dict[str, int] = {}
     targets: dict[elements.Targets, None] = {}  # distinct, in order
@@ -175,9 +177,11 @@ def expand(cfg: Config) -> list[Job]:
                 given[path] = value
                 origin[path] = label
         if overrides is not None:
-            for path, value in overrides.items():
-                set_path(raw, path, copy.deepcopy(value), where=f"structures.baseline ({path})")
-                if path in given or path == "suspension.network":
+            label, extra = overrides
+            for path, value in extra.items():
+                set_path(raw, path, copy.deepcopy(value), where=f"{label} ({path})")
+                strut = path == "suspension.layout" and label.startswith("structures.struts")
+                if path in given or path == "suspension.network" or strut:
                     given[path] = value
         try:
             job_cfg = validate_config(raw, check_element_keys=False)

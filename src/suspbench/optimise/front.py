@@ -54,13 +54,31 @@ def epsilon_levels(lo: float, hi: float, points: int) -> NDArray[np.float64]:
 
 def pareto_mask(points: ArrayLike) -> NDArray[np.bool_]:
     """Which of the (x, y) points (both minimised) no other point dominates (at least as good in both,
-    better in one). Duplicates are all kept."""
+    better in one). Duplicates are all kept; a point with a NaN coordinate is kept and dominates none.
+
+    One sweep in order of x (then y): a point is dominated exactly when a point of smaller x has a y
+    at most its own, or a point of its own x has a smaller y.
+
+    >>> pareto_mask([[1.0, 2.0], [1.0, 2.0], [1.0, 3.0], [0.5, 2.0]]).tolist()
+    [False, False, False, True]
+    """
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     out = np.ones(len(p), dtype=bool)
-    for i in range(len(p)):
-        better_eq = np.all(p <= p[i], axis=1)
-        strictly = np.any(p < p[i], axis=1)
-        out[i] = not np.any(better_eq & strictly)
+    ok = np.flatnonzero(~np.isnan(p).any(axis=1))
+    q = p[ok]
+    order = ok[np.lexsort((q[:, 1], q[:, 0]))]
+    best = np.inf  # the least y over points of smaller x
+    i = 0
+    while i < len(order):
+        x = p[order[i], 0]
+        j = i
+        while j < len(order) and p[order[j], 0] == x:
+            j += 1
+        group = order[i:j]  # one x, sorted by y
+        y_min = p[group[0], 1]
+        out[group] = (p[group, 1] == y_min) & (y_min < best)
+        best = min(best, y_min)
+        i = j
     return out
 
 

@@ -230,13 +230,46 @@ def _head(job, cfg, exp, started, t0, **fields) -> dict:
     return head
 
 
+def front_optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: str | None = None):
+    """The optimum of one front point (an anchor or an epsilon point): ``(names, res, objective,
+    passive, lower)`` as :func:`suspbench.optimise.job._optimise` gives them. A nested positive-real
+    family starts from the same point's optimum one degree lower (itself nested; kept in ``ladder``,
+    so the jobs of one front share their rungs) and runs the nested searches from it, as the bound does."""
+    from suspbench.optimise.job import _lower_degree_optimum, _nested_searches, _rung_record, _write_rung
+    from suspbench.optimise.solve import solve
+
+    front = cfg.optimise.front
+    opt = cfg.optimise
+    names, space, passive, paper = front_problem(exp, cfg)
+    role = front.point.role
+    minimise = front.limit if role == "least_x" else front.minimise
+    limits = dict(paper)
+    if role == "point":
+        eps = float(front.point.epsilon)
+        limits[front.limit] = min(eps, limits.get(front.limit, np.inf))
+    objective = _objective(exp, cfg, names, passive, minimise, limits)
+    family = exp.car.struts[exp.car.tuned[0]].family
+    x0, lower = None, None
+    if family is not None and opt.nested and family.degree > family.min_degree:
+        lower = _lower_degree_optimum(cfg, ladder, front_optimise)
+        x0 = np.array([family.embed(lower["values"])[n] for n in names])
+    res = solve(objective, space, opt, callback=progress, x0=x0)
+    if lower is not None:
+        res.settings["nested_from"] = {"degree": family.degree - 1, "objective": lower["objective"]}
+        if opt.nested_searches:
+            constrained = bool(limits) or opt.constraints == "paper"
+            _nested_searches(objective, space, family, lower, opt, res, constrained=constrained)
+    if ladder and family is not None and opt.nested:  # this optimum is a rung of the higher degrees
+        _write_rung(ladder, cfg, _rung_record(exp, cfg, names, res, lower))
+    return names, res, objective, passive, lower
+
+
 def run_front_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
     """Run one front job ``{"job_id", "config", "swept"}``; returns the result tables (plain data) in the
     shape of :func:`suspbench.optimise.job.run_job`."""
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import Config
     from suspbench.optimise.objective import degeneracy
-    from suspbench.optimise.solve import solve
 
     started = _now()
     t0 = time.perf_counter()
@@ -252,12 +285,7 @@ def run_front_job(job: dict, progress: Callable[[dict], None] | None = None) -> 
     if role == "nsga2":
         return _run_nsga(job, cfg, exp, names, space, passive, paper, started, t0)
     minimise = front.limit if role == "least_x" else front.minimise
-    limits = dict(paper)
-    if role == "point":
-        eps = float(front.point.epsilon)
-        limits[front.limit] = min(eps, limits.get(front.limit, np.inf))
-    objective = _objective(exp, cfg, names, passive, minimise, limits)
-    res = solve(objective, space, cfg.optimise, callback=progress)
+    names, res, _, _, _ = front_optimise(exp, cfg, progress, job.get("ladder"))
     values = {n: float(v) for n, v in zip(names, res.x, strict=True)}
     y, x = _point_values(exp, cfg, names, passive, res.x)
     strut = exp.car.struts[exp.car.tuned[0]]

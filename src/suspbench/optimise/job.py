@@ -173,14 +173,16 @@ def _branch_starts(family, lower: dict, kind: str):
         yield {"kind": kind, "fraction": frac}, x
 
 
-def _nested_searches(objective, space, family, lower, opt, res) -> None:
+def _nested_searches(objective, space, family, lower, opt, res, constrained: bool | None = None) -> None:
     """Local searches from the lower-degree optimum plus a small branch (``optimise.nested_searches``),
     the best replacing ``res``'s point when it is better under Deb's rules:
     :meth:`PositiveRealFamily.raise_degree` (``pole_at_infinity``, ``pole_at_zero``) from the degree-
     (n - 1) optimum at each :data:`NESTED_FRACTIONS` size, :meth:`PositiveRealFamily.add_resonance`
     (``resonance``) from the degree-(n - 2) optimum at each of its car's modes
     (:func:`resonance_frequencies`) and :data:`RESONANCE_FRACTIONS` size. ``res.settings
-    ["nested_searches"]`` keeps every search's end point (the optimality note counts them)."""
+    ["nested_searches"]`` keeps every search's end point (the optimality note counts them).
+    ``constrained``: whether the polish treats the violation as a constraint (default: under Eq. 15;
+    a front point's limit is one as well)."""
     from suspbench.optimise.polish import polish
     from suspbench.optimise.result import deb_better
 
@@ -188,7 +190,8 @@ def _nested_searches(objective, space, family, lower, opt, res) -> None:
     for kind in opt.nested_searches:
         for row, start in _branch_starts(family, lower, kind):
             u = space.to_unit(np.array([start[n] for n in space.names]))
-            p = polish(objective, space, u, constrained=opt.constraints == "paper", method=opt.polish_method)
+            con = opt.constraints == "paper" if constrained is None else constrained
+            p = polish(objective, space, u, constrained=con, method=opt.polish_method)
             res.evaluations += p.evaluations
             rows.append({**row, "objective": float(p.fun), "violation": float(p.violation)})
             if bool(deb_better(p.fun, p.violation, res.fun, res.violation)):
@@ -216,7 +219,7 @@ def ladder_key(cfg) -> str:
     return job_id(data)
 
 
-def _lower_degree_optimum(cfg, ladder: str | None = None) -> dict:
+def _lower_degree_optimum(cfg, ladder: str | None = None, solver: Callable | None = None) -> dict:
     """The optimum of the same job one positive-real degree lower (itself nested): ``values``
     (coordinates of the lower family), ``objective``, ``lower`` (its own lower optimum, or None) and,
     with ``nested_searches: [resonance]``, ``modes`` (:func:`resonance_frequencies` of its car).
@@ -224,7 +227,8 @@ def _lower_degree_optimum(cfg, ladder: str | None = None) -> dict:
     With ``ladder`` (a folder), the optimum is read from ``ladder/<key>.json`` when a run of the same
     rung (:func:`ladder_key`) left it there, and written there otherwise. It is the same number either
     way (the same config and seed give the same optimum), so the rung is solved once per folder instead
-    of once per higher degree.
+    of once per higher degree. ``solver`` (default :func:`_optimise`) solves a rung: a front point's
+    ladder solves the same point one degree lower.
     """
     import json
     from pathlib import Path
@@ -246,7 +250,8 @@ def _lower_degree_optimum(cfg, ladder: str | None = None) -> dict:
         except (OSError, ValueError):  # a torn or unreadable file: solve the rung again
             pass
     lower_exp = build_experiment(lower_cfg)
-    names, res, _, _, below = _optimise(lower_exp, lower_cfg, None, ladder)  # writes the rung's file
+    solve_rung = _optimise if solver is None else solver
+    names, res, _, _, below = solve_rung(lower_exp, lower_cfg, None, ladder)  # writes the rung's file
     return _rung_record(lower_exp, lower_cfg, names, res, below)
 
 

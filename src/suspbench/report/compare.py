@@ -569,32 +569,46 @@ def nsga_points(res: Results) -> pd.DataFrame:
     and ``base``, one row per point."""
     from suspbench.optimise.front_job import NSGA_CONDITION
 
-    jobs = [j for j in _front_jobs(res) if j["front"]["point"]["role"] == "nsga2"]
+    every = _front_jobs(res)
+    jobs = [j for j in every if j["front"]["point"]["role"] == "nsga2"]
     cols = ["structure", "road", "x_metric", "x", "y_metric", "y", "base", "job_id"]
     if not jobs:
         return pd.DataFrame(columns=cols)
     labels = _job_labels(res, jobs)
+    # an NSGA-II job keeps no tuned values: its structure is named as its base's epsilon points are
+    others = [j for j in every if j["front"]["point"]["role"] != "nsga2"]
+    other_labels = _job_labels(res, others) if others else {}
+    named = {j["base"]: other_labels[j["row"]["job_id"]] for j in others}
+    labels = {j["row"]["job_id"]: named.get(j["base"], labels[j["row"]["job_id"]]) for j in jobs}
     m = res.metrics[res.metrics["condition"] == NSGA_CONDITION]
-    rows = []
+    by_job = dict(tuple(m.groupby("job_id", sort=False)))
+    frames = []
     for j in jobs:
         jid, f = j["row"]["job_id"], j["front"]
-        sub = m[m["job_id"] == jid].pivot_table(index="case", columns="metric", values="value")
+        if jid not in by_job:
+            continue
+        sub = by_job[jid].pivot_table(index="case", columns="metric", values="value")
         if sub.empty or f["limit"] not in sub or f["minimise"] not in sub:
             continue
-        for _, r in sub.iterrows():
-            rows.append(
+        frames.append(
+            pd.DataFrame(
                 {
                     "structure": labels[jid][0],
                     "road": labels[jid][1],
                     "x_metric": f["limit"],
-                    "x": float(r[f["limit"]]),
+                    "x": sub[f["limit"]].astype(float).to_numpy(),
                     "y_metric": f["minimise"],
-                    "y": float(r[f["minimise"]]),
+                    "y": sub[f["minimise"]].astype(float).to_numpy(),
                     "base": j["base"],
                     "job_id": jid,
-                }
+                },
+                columns=cols,
             )
-    return pd.DataFrame(rows, columns=cols).sort_values(["structure", "road", "x"]).reset_index(drop=True)
+        )
+    if not frames:
+        return pd.DataFrame(columns=cols)
+    out = pd.concat(frames, ignore_index=True)
+    return out.sort_values(["structure", "road", "x"], kind="stable").reset_index(drop=True)
 
 
 def front_table(res: Results) -> Table:

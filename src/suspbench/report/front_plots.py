@@ -2,10 +2,13 @@
 
 The damper's front (structure ``passive``: k_r || c_r with c_r tuned) is the reference curve (dashed
 black, drawn on top); every other structure is a curve with markers at its epsilon points; a
-positive-real family (``family`` positive_real*) is the bound of its degree: the lower edge of a shaded
-region (no passive strut of that degree lies below it). NSGA-II's non-dominated sets, where the folder
-has them, are small dots in each structure's colour. Axes: the RMS in SI with units; the x axis is the
-limited metric.
+positive-real family (``family`` positive_real*) is the bound of its degree, and the highest degree of
+the panel the lower edge of a shaded region (no passive strut of that degree lies below it). NSGA-II's
+non-dominated sets, where the folder has them, are small dots in each structure's colour (not for a
+family, whose points the second evaluator checks one by one: :mod:`suspbench.report.front_check`).
+Axes: the RMS in SI with units; the x axis is the limited metric. Each panel shows the window a
+damper user trades in (up to 1.15 times the damper's largest y); a family's points beyond it (e.g. a
+locked strut: no working space at an unbounded acceleration) are in the tables.
 """
 
 from __future__ import annotations
@@ -32,13 +35,13 @@ def _label(metric: str, unit: str) -> str:
 
 def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
     """Write the front figure of ``results_dir`` to ``out``; returns ``out``."""
-    from suspbench.report.compare import front_points, nsga_points
+    from suspbench.report.front_check import family_degree, is_family, verified_points
 
     res = results.load_results(results_dir)
-    pts = front_points(res)
+    pts, ns, _ = verified_points(res)
     if pts.empty:
         raise ResultsError(str(results_dir), "no front points", "the results of a config with optimise.front")
-    ns = nsga_points(res)
+    ns = ns[~ns["family"].map(is_family)]  # a family's NSGA-II set is not checked by the second evaluator
     panels = list(pts.groupby(["road", "x_metric", "y_metric"], sort=True).groups)
     plt = _pyplot()
     n = len(panels)
@@ -47,6 +50,9 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
     fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 4.0 * rows), squeeze=False)
     structures = sorted(s for s in pts["structure"].unique() if s != "passive")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    if len(structures) > len(colours):  # more structures than the cycle: a palette with one per structure
+        cmap = plt.get_cmap("tab20")
+        colours = [cmap(i % 20) for i in range(len(structures))]
     style = {s: (colours[i % len(colours)], MARKERS[i % len(MARKERS)]) for i, s in enumerate(structures)}
     for ax, (road, xm, ym) in zip(axes.flat, panels, strict=False):
         sub = pts[(pts["road"] == road) & (pts["x_metric"] == xm) & (pts["y_metric"] == ym) & pts["feasible"]]
@@ -57,20 +63,24 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             ax.plot(g["x"], g["y"], ".", color=colour, alpha=0.35, markersize=2.5, zorder=1)
         if len(nsub):
             ax.plot([], [], ".", color="0.5", label="NSGA-II sets (each structure's colour)")
+        fams = [
+            s for s in structures if is_family(sub.loc[sub["structure"] == s, "family"].head(1).squeeze())
+        ]
+        bound = max(fams, key=family_degree) if fams else None
         for s in structures:
             g = sub[sub["structure"] == s].sort_values("x")
             if g.empty:
                 continue
             colour, marker = style[s]
-            pr = str(g["family"].iloc[0] or "").startswith("positive_real")
-            if pr:
+            pr = is_family(g["family"].iloc[0])
+            if pr and s == bound:  # the highest degree: the lower edge of what any strut can reach
                 top = ax.get_ylim()[1] if ax.has_data() else float(g["y"].max())
                 ax.fill_between(
                     g["x"],
                     g["y"],
                     np.full(len(g), max(top, float(sub["y"].max()))),
                     color=colour,
-                    alpha=0.12,
+                    alpha=0.08,
                     linewidth=0,
                     zorder=2,
                 )
@@ -82,7 +92,7 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
                 color=colour,
                 markersize=4.5,
                 linewidth=1.3,
-                label=f"{s} (bound)" if pr else s,
+                label=f"any passive strut, degree <= {family_degree(s)} (bound)" if pr else s,
                 zorder=4,
             )
         ref = sub[sub["structure"] == "passive"].sort_values("x")
@@ -99,13 +109,30 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
                 label="passive, c_r tuned",
                 zorder=10,
             )
+        if len(ref):  # the window a damper user trades in: up to 1.15 x the damper's largest y
+            top = 1.15 * float(ref["y"].max())
+            seen = sub[sub["y"] <= top]
+            lo_y = float(seen["y"].min())
+            ax.set_ylim(lo_y - 0.05 * (top - lo_y), top)
+            span = float(seen["x"].max() - seen["x"].min()) or abs(float(seen["x"].max())) or 1.0
+            ax.set_xlim(float(seen["x"].min()) - 0.03 * span, float(seen["x"].max()) + 0.03 * span)
         unit_x, unit_y = sub["x_unit"].iloc[0], sub["y_unit"].iloc[0]
         ax.set_xlabel(_label(xm, unit_x))
         ax.set_ylabel(_label(ym, unit_y))
         ax.set_title(f"{ym} against {xm}, {road}", fontsize=10)
         ax.grid(True, linewidth=0.4, alpha=0.5)
-        ax.legend(fontsize=7.5, frameon=True, framealpha=0.85, loc="upper right")
     for ax in list(axes.flat)[n:]:
         ax.set_visible(False)
-    fig.tight_layout()
+    handles: dict[str, object] = {}  # one legend for the figure: every structure once, in drawing order
+    for ax in list(axes.flat)[:n]:
+        for h, lab in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(lab, h)
+    if len(handles) <= 4 and n == 1:
+        axes.flat[0].legend(handles.values(), handles.keys(), fontsize=7.5, framealpha=0.85)
+        fig.tight_layout()
+    else:
+        ncol = min(4, len(handles))
+        nrow = -(-len(handles) // ncol)
+        fig.legend(handles.values(), handles.keys(), loc="lower center", ncol=ncol, fontsize=8, frameon=False)
+        fig.tight_layout(rect=(0, min(0.3, 0.2 * nrow / (4.0 * rows)), 1, 1))
     return _save(fig, out, dpi)

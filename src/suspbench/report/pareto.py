@@ -27,6 +27,7 @@ import pandas as pd
 from suspbench.errors import ResultsError
 from suspbench.optimise.front import hypervolume_2d, pareto_mask
 from suspbench.report import results
+from suspbench.report.front_check import GRID_RTOL, family_degree, is_family, verified_points
 from suspbench.report.tables import Column, Table, render_markdown
 
 __all__ = [
@@ -34,8 +35,11 @@ __all__ = [
     "envelope",
     "front_at",
     "pareto_frame",
+    "agreement_frame",
+    "bound_excess",
     "build_pareto_report",
     "reference_point",
+    "summary_frame",
     "write_pareto_report",
 ]
 
@@ -44,7 +48,7 @@ __all__ = [
 DOMINANCE_RTOL = 1e-4
 #: The structure whose front is the reference curve.
 DAMPER = "passive"
-#: The hypervolume's reference point: this factor times the panel's largest x and y.
+#: The hypervolume's reference point: this factor times the damper's largest x and y in the panel.
 REFERENCE_MARGIN = 1.05
 
 
@@ -77,38 +81,44 @@ def front_at(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
 
 
 def reference_point(panel: pd.DataFrame) -> tuple[float, float]:
-    """The hypervolume reference of a panel: :data:`REFERENCE_MARGIN` times its largest x and y."""
+    """The hypervolume reference of a panel: :data:`REFERENCE_MARGIN` times the largest x and y of the
+    damper's front (the reference curve), or of the whole panel when it has no damper. Anchored on the
+    damper, the gains measure the region a damper user trades in, not the extremes a family reaches
+    (a locked strut: working space ~0 at an unbounded acceleration)."""
+    d = panel[panel["structure"] == DAMPER]
+    src = d if len(d) else panel
     return (
-        REFERENCE_MARGIN * float(panel["x"].max()),
-        REFERENCE_MARGIN * float(panel["y"].max()),
+        REFERENCE_MARGIN * float(src["x"].max()),
+        REFERENCE_MARGIN * float(src["y"].max()),
     )
 
 
-def _points(res: results.Results) -> pd.DataFrame:
-    from suspbench.report.compare import front_points, nsga_points
+def _points(res: results.Results, checked: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The feasible epsilon points and NSGA-II sets of every front, with ``source``, as
+    :func:`suspbench.report.front_check.verified_points` keeps them (a positive-real family's points
+    the dense grid rejects are left out)."""
+    eps, nsga, _ = verified_points(res, checked)
+    return _merged(eps, nsga)
 
-    eps = front_points(res)
-    eps = eps[eps["feasible"].astype(bool)].assign(source="epsilon")
-    nsga = nsga_points(res).assign(source="nsga2")
-    fam = eps.drop_duplicates("structure").set_index("structure")["family"].to_dict()
-    nsga = nsga.assign(family=nsga["structure"].map(fam))
+
+def _merged(eps: pd.DataFrame, nsga: pd.DataFrame) -> pd.DataFrame:
     cols = ["structure", "family", "road", "x_metric", "y_metric", "x", "y", "source"]
-    return pd.concat([eps[cols], nsga[cols]], ignore_index=True)
+    return pd.concat(
+        [eps.assign(source="epsilon")[cols], nsga.assign(source="nsga2")[cols]], ignore_index=True
+    )
 
 
-def _degree(structure: str) -> int:
-    """The degree of a positive-real family's structure label (``positive_real_deg3_spring``)."""
-    for part in structure.split("_"):
-        if part.startswith("deg") and part[3:].isdigit():
-            return int(part[3:])
-    return -1
+def _fronts(pts: pd.DataFrame) -> pd.DataFrame:
+    """The points that draw the fronts: every point of the networks and the damper, and only the
+    (grid-confirmed) epsilon points of a positive-real family."""
+    return pts[~(pts["family"].map(is_family) & (pts["source"] == "nsga2"))]
 
 
-def pareto_frame(res: results.Results) -> pd.DataFrame:
+def pareto_frame(res: results.Results, pts: pd.DataFrame | None = None) -> pd.DataFrame:
     """One row per (road, x metric, y metric, structure): ``points``, ``dominates`` (bool),
     ``improvement_pct`` and ``at_x`` (SI), ``hv_gain_pct``, ``bound`` (the panel's bound structure) and
     ``gap_to_bound_pct``; the damper's own row has zero improvement and gain."""
-    pts = _points(res)
+    pts = _fronts(_points(res) if pts is None else pts)
     rows = []
     for (road, xm, ym), panel in pts.groupby(["road", "x_metric", "y_metric"], sort=True):
         damper = panel[panel["structure"] == DAMPER]
@@ -116,7 +126,7 @@ def pareto_frame(res: results.Results) -> pd.DataFrame:
         ref = reference_point(panel)
         hv_d = hypervolume_2d(np.column_stack([dx, dy]), ref) if len(dx) else math.nan
         fams = panel[panel["family"].fillna("").str.startswith("positive_real")]["structure"].unique()
-        bound = max(fams, key=_degree) if len(fams) else None
+        bound = max(fams, key=family_degree) if len(fams) else None
         bx, by = envelope(*panel[panel["structure"] == bound][["x", "y"]].T.values) if bound else ([], [])
         for structure, g in panel.groupby("structure", sort=True):
             sx, sy = envelope(g["x"], g["y"])
@@ -179,45 +189,229 @@ def pareto_table(df: pd.DataFrame) -> Table:
         f"{DOMINANCE_RTOL:g} (relative)",
         "improvement = (y_damper(x) - y) / y_damper(x) at the structure's own points within the damper's x "
         "range; negative: every point lies above the damper's front",
-        f"hypervolume: one reference point per panel ({REFERENCE_MARGIN:g} x its largest x and y); gain "
-        "relative to the damper's",
+        f"hypervolume: one reference point per panel ({REFERENCE_MARGIN:g} x the largest x and y of the "
+        "damper's front); gain relative to the damper's",
         "gap to the bound: the largest excess of y over the front of the panel's highest-degree "
-        "positive-real family at the same x (no passive strut of that degree lies below that front)",
+        "positive-real family at the same x (no passive strut of that degree lies below that front; a "
+        "network strut is of higher degree, so its gap can be negative)",
     ]
     return Table("Fronts against the tuned damper", cols, rows, notes)
 
 
-def _summary(df: pd.DataFrame) -> list[str]:
-    """The opening answer: per panel, the best improvement of the paper's networks, of any other
-    network and of the bound."""
-    from suspbench.paper import PAPER_NETWORKS
+def _bound_structures(structures) -> list[str]:
+    """The positive-real families among ``structures``, lowest degree first."""
+    return sorted((s for s in structures if str(s).startswith("positive_real")), key=family_degree)
 
-    def best(g: pd.DataFrame) -> str:
-        if g.empty or not g["improvement_pct"].notna().any():
-            return "none computed"
-        r = g.loc[g["improvement_pct"].idxmax()]
-        return f"{r.improvement_pct:+.3g} % ({r.structure})"
 
-    lines = []
+def _panel_label(road: str, xm: str, ym: str) -> str:
+    return f"{ym} against {xm}, {road}"
+
+
+def summary_frame(df: pd.DataFrame) -> pd.DataFrame:
+    """The opening answer, one row per panel: the largest improvement of y at equal x over the damper
+    (%) of the paper's device (bridge (a)), of the best network (and which), and of each positive-real
+    family (the bound of its degree)."""
+    rows = []
+    fams = _bound_structures(df["structure"].unique())
     for (road, xm, ym), g in df.groupby(["road", "x_metric", "y_metric"], sort=True):
-        paper = g[g["structure"].str.split(" ").str[0].isin(PAPER_NETWORKS)]
-        pr = g[g["structure"].str.startswith("positive_real")]
-        other = g[~g.index.isin(paper.index) & ~g.index.isin(pr.index) & (g["structure"] != DAMPER)]
-        lines.append(
-            f"- {road}, {ym} against {xm}: the paper's networks at best {best(paper)}; the other networks "
-            f"{best(other)}; any passive rear strut of the bound's degree {best(pr)}"
-        )
+        nets = g[~g["structure"].isin(fams) & (g["structure"] != DAMPER)]
+        dev = nets[nets["structure"].str.split(" ").str[0] == PAPER_DEVICE]
+        best = nets.loc[nets["improvement_pct"].idxmax()] if nets["improvement_pct"].notna().any() else None
+        row = {
+            "panel": _panel_label(road, xm, ym),
+            "device_pct": float(dev["improvement_pct"].max()) if len(dev) else math.nan,
+            "best_network": None if best is None else str(best["structure"]),
+            "best_network_pct": math.nan if best is None else float(best["improvement_pct"]),
+        }
+        for f in fams:
+            r = g[g["structure"] == f]
+            row[f"deg{family_degree(f)}_pct"] = float(r["improvement_pct"].max()) if len(r) else math.nan
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def summary_table(sf: pd.DataFrame) -> Table:
+    degs = [c for c in sf.columns if c.startswith("deg") and c.endswith("_pct")]
+    cols = [
+        Column("front", "text"),
+        Column("bridge (a), the paper's device %", digits=3),
+        Column("best network %", digits=3),
+        Column("best network", "text"),
+        *[Column(f"any passive strut, degree <= {c[3:-4]} %", digits=3) for c in degs],
+    ]
+    rows = [
+        [r["panel"], r["device_pct"], r["best_network_pct"], r["best_network"], *[r[c] for c in degs]]
+        for _, r in sf.iterrows()
+    ]
+    notes = [
+        "the largest improvement of the minimised RMS at equal limited RMS over the damper tuned for the "
+        "same trade-off (k_r || c_r, c_r tuned), in % of the damper's value there; <= 0: nowhere better",
+        "networks: the paper's six and the best of the structure search (one L, one C, up to three R), "
+        "each with c_r tuned as well; any passive strut: the whole rear strut as a positive-real "
+        "admittance of that degree with the static spring kept (the bound of that degree)",
+        "the bound of degree n contains the tuned damper (degree 1) but not the network struts: the inerter "
+        "b, c_r in series and the network's L and C each add to a network strut's degree, so a network can "
+        "lie below a low-degree bound",
+    ]
+    return Table("The answer: the best improvement over the tuned damper", cols, rows, notes)
+
+
+def agreement_frame(res: results.Results, pts: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The two routes on each front (structure x panel): the largest gaps of the epsilon points above
+    and below NSGA-II's set (% of the front's least y), and each route's hypervolume with the panel's
+    reference point."""
+    from suspbench.optimise.front import vertical_gap
+
+    pts = _points(res) if pts is None else pts
+    rows = []
+    for (road, xm, ym), panel in pts.groupby(["road", "x_metric", "y_metric"], sort=True):
+        ref = reference_point(panel)
+        for structure, g in panel.groupby("structure", sort=True):
+            e = g[g["source"] == "epsilon"][["x", "y"]].to_numpy()
+            n = g[g["source"] == "nsga2"][["x", "y"]].to_numpy()
+            if not len(e) or not len(n):
+                continue
+            above, below, _ = vertical_gap(e, n)
+            y0 = float(np.min(e[:, 1]))
+            rows.append(
+                {
+                    "panel": _panel_label(road, xm, ym),
+                    "structure": structure,
+                    "above_pct": 100.0 * above / y0,
+                    "below_pct": 100.0 * below / y0,
+                    "hv_epsilon": hypervolume_2d(e[pareto_mask(e)], ref),
+                    "hv_nsga2": hypervolume_2d(n[pareto_mask(n)], ref),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def agreement_table(af: pd.DataFrame) -> Table:
+    cols = [
+        Column("front", "text"),
+        Column("structure", "text"),
+        Column("epsilon above NSGA-II %", digits=3),
+        Column("epsilon below NSGA-II %", digits=3),
+        Column("hypervolume, epsilon (SI)", digits=6),
+        Column("hypervolume, NSGA-II (SI)", digits=6),
+    ]
+    rows = [
+        [r.panel, r.structure, r.above_pct, r.below_pct, r.hv_epsilon, r.hv_nsga2] for r in af.itertuples()
+    ]
+    notes = [
+        "the largest vertical gaps between the epsilon points and the line through NSGA-II's "
+        "non-dominated set, over their common x range, in % of the front's least y; an epsilon point "
+        "above NSGA-II's set by more than the front's tolerance was rerun (the best run is shown)",
+        "hypervolume: the area each route's points dominate up to the panel's reference point "
+        "(product of the two metrics' units)",
+    ]
+    return Table("The two routes: epsilon-constraint points and NSGA-II", cols, rows, notes)
+
+
+def bound_excess(res: results.Results, pts: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Per panel and positive-real family: the largest excess of the family's epsilon points over the
+    damper's front at the same x (% of the damper's y there; <= 0: nowhere above), over the family's
+    points within the damper's x range. The damper's front is drawn linear between its points, above
+    the true (convex) front, so a positive excess is a family point above the damper's front, which
+    the family contains: a failed optimisation."""
+    pts = _fronts(_points(res) if pts is None else pts)
+    rows = []
+    for (road, xm, ym), panel in pts.groupby(["road", "x_metric", "y_metric"], sort=True):
+        dx, dy = envelope(*panel[panel["structure"] == DAMPER][["x", "y"]].T.values)
+        for fam in _bound_structures(panel["structure"].unique()):
+            f = panel[(panel["structure"] == fam) & (panel["source"] == "epsilon")]
+            ex = [
+                (y - front_at(dx, dy, x)) / front_at(dx, dy, x) for x, y in zip(f["x"], f["y"], strict=True)
+            ]
+            ex = [v for v in ex if math.isfinite(v)]
+            rows.append(
+                {
+                    "panel": _panel_label(road, xm, ym),
+                    "structure": fam,
+                    "excess_pct": 100.0 * max(ex) if ex else math.nan,
+                    "points": len(ex),
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def _grid_lines(checked: pd.DataFrame) -> list[str]:
+    """The dense grid's verdict on the family points: how many it confirms, and every one it rejects."""
+    if checked.empty:
+        return ["No positive-real family points to check."]
+    bad = checked[~checked["grid_ok"].astype(bool)]
+    dev = np.maximum(
+        (checked["x_grid"] - checked["x"]).abs() / checked["x"].abs(),
+        (checked["y_grid"] - checked["y"]).abs() / checked["y"].abs(),
+    )
+    good = dev[checked["grid_ok"].astype(bool)]
+    lines = [
+        f"Every epsilon point of a positive-real family is evaluated again on the dense frequency grid "
+        f"(a route sharing no realisation or modal sum with the exact evaluator): {len(checked) - len(bad)} "
+        f"of {len(checked)} agree within {GRID_RTOL:g} (largest difference "
+        f"{(good.max() if len(good) else float('nan')):.2g}); the {len(bad)} others are left out of every "
+        "front above (the exact route's modal sum is off at their coefficients, e.g. a pole near "
+        "1e8 rad/s).",
+    ]
+    if len(bad):
+        cols = [
+            Column("structure", "text"),
+            Column("road", "text"),
+            Column("front", "text"),
+            Column("epsilon (SI)", digits=6),
+            Column("y exact (SI)", digits=6),
+            Column("y grid (SI)", digits=6),
+            Column("x exact (SI)", digits=6),
+            Column("x grid (SI)", digits=6),
+            Column("job", "text"),
+        ]
+        rows = [
+            [
+                r.structure,
+                r.road,
+                f"{r.y_metric} against {r.x_metric}",
+                r.epsilon,
+                r.y,
+                r.y_grid,
+                r.x,
+                r.x_grid,
+                r.job_id,
+            ]
+            for r in bad.sort_values(["structure", "road", "x_metric", "y_metric", "epsilon"]).itertuples()
+        ]
+        table = Table("Family points the dense grid rejects", cols, rows, [])
+        lines += ["", render_markdown(table).split("\n", 2)[2]]
     return lines
 
 
-def build_pareto_report(results_dir: str | Path) -> str:
-    """The text of PARETO.md for the folder of a front study (``configs/pareto.yaml``)."""
+#: The paper's proposed device: the bridge network (a).
+PAPER_DEVICE = "bridge_a"
+#: The figure that ``write_pareto_report`` writes into the results folder and links from PARETO.md.
+FIGURE = "fronts.png"
+
+
+def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> str:
+    """The text of PARETO.md for the folder of a front study (``configs/pareto.yaml``); ``figure``: the
+    relative link of the front figure, when written."""
     folder = Path(results_dir)
     res = results.load_results(folder)
-    df = pareto_frame(res)
+    eps, nsga, checked = verified_points(res)
+    pts = _merged(eps, nsga)
+    df = pareto_frame(res, pts)
     if df.empty:
         raise ResultsError("RESULTS_DIR", str(folder), "the results of a config with optimise.front")
     label = str(folder)
+    sf = summary_frame(df)
+    excess = bound_excess(res, pts)
+    worst = excess["excess_pct"].max() if len(excess) and excess["excess_pct"].notna().any() else math.nan
+    check = (
+        f"No bound front lies above the damper's: the largest excess of a positive-real family's point over "
+        f"the damper's front at the same x is {worst:+.3g} % (<= 0: nowhere above)."
+        if not (worst > 100.0 * DOMINANCE_RTOL)
+        else f"WARNING: a bound front lies above the damper's by up to {worst:.3g} % (a failed optimisation: "
+        "the family contains the damper)."
+    )
+    fig = [f"![every front, the damper's dashed, the bound shaded]({figure})", ""] if figure else []
     return "\n".join(
         [
             "# Pareto fronts against the tuned damper",
@@ -225,17 +419,27 @@ def build_pareto_report(results_dir: str | Path) -> str:
             f"Generated by `suspbench report pareto {label} --out PARETO.md` from the results; do not edit "
             "by hand.",
             "",
-            "How much can a passive rear strut give this car, against a conventional damper tuned for the "
-            "same trade-off? The largest improvement of the minimised RMS at equal limited RMS, per front "
-            "(percent of the damper's value there; negative: never better than the damper):",
+            "Could a passive network on the motor, or any passive rear strut, help this car, and by how "
+            "much at best, against a conventional damper tuned for the same trade-off? Per front: the "
+            "largest improvement of the minimised RMS at equal limited RMS (percent of the tuned damper's "
+            "value there; <= 0: never better than the damper).",
             "",
-            *_summary(df),
+            render_markdown(summary_table(sf)).split("\n", 2)[2],
+            check,
             "",
+            *fig,
             *results.provenance_lines(res, label),
             "",
             "## Every structure",
             "",
             render_markdown(pareto_table(df)).split("\n", 2)[2],
+            "## The two routes",
+            "",
+            render_markdown(agreement_table(agreement_frame(res, pts))).split("\n", 2)[2],
+            "## The two evaluators",
+            "",
+            *_grid_lines(checked),
+            "",
             "## Commands",
             "",
             f"- the fronts: `suspbench compare {label} --table front`",
@@ -246,10 +450,19 @@ def build_pareto_report(results_dir: str | Path) -> str:
     )
 
 
-def write_pareto_report(results_dir: str | Path, out: str | Path) -> Path:
-    """Write PARETO.md (``out``) for the folder ``results_dir``."""
-    out = Path(out)
+def write_pareto_report(results_dir: str | Path, out: str | Path, figure: bool = True) -> Path:
+    """Write PARETO.md (``out``) for the folder ``results_dir`` and, with ``figure``,
+    ``<results_dir>/fronts.png`` linked from it."""
+    import os
+
+    from suspbench.report.front_plots import plot_front
+
+    out, results_dir = Path(out), Path(results_dir)
     if not out.parent.is_dir():
         raise ResultsError("--out", str(out), "a file in an existing directory")
-    out.write_text(build_pareto_report(results_dir), encoding="utf-8")
+    link = None
+    if figure:
+        png = plot_front(results_dir, results_dir / FIGURE)
+        link = os.path.relpath(png, out.parent).replace(os.sep, "/")
+    out.write_text(build_pareto_report(results_dir, link), encoding="utf-8")
     return out

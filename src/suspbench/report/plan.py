@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -220,6 +220,52 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
     return Cost(len(jobs), len(jobs) - len(todo), evaluations, batch, rate, source, workers, rng, methods)
 
 
+#: The columns of a study's plan: one row per stage.
+STAGE_COLUMNS = (
+    Column("round", "int"),
+    Column("stage", "text"),
+    Column("routes", "text"),
+    Column("jobs", "text"),
+    Column("done", "text"),
+    Column("evaluations (at most)", "text"),
+    Column("time", "text"),
+)
+
+
+def stages_json(stages) -> list[dict[str, Any]]:
+    """``plan --json`` of a study's stages: per stage its round, kind, whether it is decided, and its
+    jobs (id, route, round, swept values)."""
+    return [
+        {"round": s.round, "stage": s.kind, "decided": s.decided}
+        | {"jobs": [{"job_id": j["job_id"], **j["stage"], "swept": j["swept"]} for j in s.jobs]}
+        for s in stages
+    ]
+
+
+def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool) -> tuple[list, list[str]]:
+    """The plan's rows of rounds 0 .. n - 1 (``undecided(round)`` for a stage not decided yet) and its
+    time line."""
+    rows, total_s, unknown = [], 0.0, False
+    for rnd in range(n):
+        st = stages.get(rnd)
+        if st is not None and st.decided:
+            cost = plan_cost(st.jobs, out_dir, workers, measure)
+            t = cost.seconds
+            total_s += t or 0.0
+            unknown |= t is None and cost.todo > 0
+            routes_run = ", ".join(sorted({j["stage"]["route"] for j in st.jobs})) or "-"
+            when = "-" if t is None else format_seconds(t)
+            rows.append([rnd, st.kind, routes_run, cost.jobs, cost.done, f"{cost.evaluations:,}", when])
+        else:
+            rows.append(undecided(rnd))
+            unknown = True
+    w = max(1, workers)
+    line = f"decided stages: ~{format_seconds(total_s)} with {w} worker{'s' if w != 1 else ''}" + (
+        " (plus the stages not decided yet)" if unknown else ""
+    )
+    return rows, [line]
+
+
 def study_plan(cfg: Any, out_dir: str | Path, workers: int, measure: bool = True) -> tuple[Table, list[str]]:
     """Every stage of a study (a config with ``routes``, :mod:`suspbench.study`) and its cost.
 
@@ -237,36 +283,14 @@ def study_plan(cfg: Any, out_dir: str | Path, workers: int, measure: bool = True
     shared = checked & per_route.get(routes.primary.name, set())
     n_rounds = len(routes.primary.rounds)
     n_ref = 0 if routes.referee is None else 1 + len(routes.referee.rounds)
-    rows, total_s, unknown = [], 0.0, False
-    for rnd in range(n_rounds + n_ref + 1):
-        st = stages.get(rnd)
-        if st is not None and st.decided:
-            cost = plan_cost(st.jobs, out_dir, workers, measure)
-            t = cost.seconds
-            total_s += t or 0.0
-            unknown |= t is None and cost.todo > 0
-            routes_run = ", ".join(sorted({j["stage"]["route"] for j in st.jobs})) or "-"
-            when = "-" if t is None else format_seconds(t)
-            rows.append([rnd, st.kind, routes_run, cost.jobs, cost.done, f"{cost.evaluations:,}", when])
-        else:  # at most: every shared problem, rerun by each route (the referee: once)
-            kind = "recheck" if rnd <= n_rounds else "referee"
-            n = len(shared) * (1 + len(routes.checks)) if kind == "recheck" else len(shared)
-            rows.append([rnd, kind, "decided by the rounds before it", f"<= {n}", "-", "-", "-"])
-            unknown = True
-    cols = [
-        Column("round", "int"),
-        Column("stage", "text"),
-        Column("routes", "text"),
-        Column("jobs", "text"),
-        Column("done", "text"),
-        Column("evaluations (at most)", "text"),
-        Column("time", "text"),
-    ]
-    w = max(1, workers)
-    lines = [
-        f"decided stages: ~{format_seconds(total_s)} with {w} worker{'s' if w != 1 else ''}"
-        + (" (plus the stages not decided yet)" if unknown else ""),
-    ]
+
+    def undecided(rnd: int) -> list[Any]:  # at most: every shared problem, rerun by each route
+        kind = "recheck" if rnd <= n_rounds else "referee"
+        n = len(shared) * (1 + len(routes.checks)) if kind == "recheck" else len(shared)
+        return [rnd, kind, "decided by the rounds before it", f"<= {n}", "-", "-", "-"]
+
+    rows, lines = _stage_rows(stages, n_rounds + n_ref + 1, undecided, out_dir, workers, measure)
+    cols = list(STAGE_COLUMNS)
     return Table(f"{cfg.name}: a study of {len(rows)} stage(s)", cols, rows), lines
 
 
@@ -275,8 +299,33 @@ def study_plan_json(cfg: Any, out_dir: str | Path) -> list[dict[str, Any]]:
     (id, route, round, swept values)."""
     from suspbench.study import StudyState, study_stages
 
-    return [
-        {"round": s.round, "stage": s.kind, "decided": s.decided}
-        | {"jobs": [{"job_id": j["job_id"], **j["stage"], "swept": j["swept"]} for j in s.jobs]}
-        for s in study_stages(cfg, StudyState.read(out_dir))
-    ]
+    return stages_json(study_stages(cfg, StudyState.read(out_dir)))
+
+
+def front_plan(cfg: Any, out_dir: str | Path, workers: int, measure: bool = True) -> tuple[Table, list[str]]:
+    """Every stage of a front study (a config with ``optimise.front``, :mod:`suspbench.frontstudy`)
+    and its cost. A stage the folder does not decide yet is shown with the most jobs it can have: every
+    epsilon point of every base (its cost then follows once the anchors are known)."""
+    from suspbench.frontstudy import FrontState, front_stages, runner_jobs
+
+    front = cfg.optimise.front
+    stages = {st.round: st for st in front_stages(cfg, FrontState.read(out_dir))}
+    n_bases = len({j["base"] for j in stages[0].jobs})
+
+    def undecided(rnd: int) -> list[Any]:  # at most: every point of every base
+        kind = "epsilon points" if rnd == 1 else "rerun"
+        return [rnd, kind, "decided by the rounds before it", f"<= {n_bases * front.points}", "-", "-", "-"]
+
+    staged = {r: replace(st, jobs=runner_jobs(st.jobs)) for r, st in stages.items()}
+    rows, lines = _stage_rows(staged, 2 + front.rounds, undecided, out_dir, workers, measure)
+    lines.insert(0, f"{n_bases} fronts (structure x road x metrics), {front.points} points each")
+    cols = list(STAGE_COLUMNS)
+    return Table(f"{cfg.name}: a front study of {len(rows)} stage(s)", cols, rows), lines
+
+
+def front_plan_json(cfg: Any, out_dir: str | Path) -> list[dict[str, Any]]:
+    """``plan --json`` of a front study: per stage its round, kind, whether it is decided, and its jobs
+    (id, route, round, swept values)."""
+    from suspbench.frontstudy import FrontState, front_stages
+
+    return stages_json(front_stages(cfg, FrontState.read(out_dir)))

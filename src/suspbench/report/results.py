@@ -240,13 +240,18 @@ def load_view(path: str | Path) -> tuple[Results, str | None]:
 
 def bound_folders(root: str | Path) -> list[Path]:
     """The results folders under ``root`` that hold positive-real bound jobs, by name (the studies the
-    search and reproduction reports read their bound from)."""
+    search and reproduction reports read their bound from). A front study's folder (its jobs carry
+    ``optimise.front``) holds constrained optima of other metrics, not bounds of the objective."""
+    import pyarrow.parquet as pq
+
     out = []
     for d in sorted(p for p in Path(root).iterdir() if p.is_dir()) if Path(root).is_dir() else []:
         f = d / "jobs.parquet"
         if not f.is_file():
             continue
         try:
+            if any(n.startswith("sweep.optimise.front.") for n in pq.read_schema(f).names):
+                continue
             fam = pd.read_parquet(f, columns=["family"])["family"]
         except Exception:  # noqa: BLE001 - not a results folder of this schema: not a bound
             continue

@@ -103,6 +103,8 @@ def summary_text(sums: list[dict]) -> str:
         if not detailed:
             continue
         for name, cond in s["conditions"].items():
+            if "passive" not in cond:  # a set of points (NSGA-II's), not one design against passive
+                continue
             out.append(render(condition_table(name, cond)).rstrip("\n"))
         if any(c.get("configured") for c in s["conditions"].values()):
             out.append("  (configured = the config's own suspension.values, e.g. the paper's Table 2)")

@@ -1,0 +1,112 @@
+"""The second evaluator on a front study's family points: the dense frequency grid.
+
+A positive-real family can reach coefficients (a pole near 1e8 rad/s, a near short) where the exact
+evaluator's modal sum is off, and an optimiser seeks such points out. Every epsilon point of a family is
+therefore evaluated again on the dense frequency grid (:data:`suspbench.physics.exact.DENSE_GRID_HZ`,
+:func:`suspbench.physics.spectral.rms`), a route that shares no realisation, modal sum or Lyapunov solve
+with the exact evaluator, and kept only where both routes agree. The networks and the damper are
+realised from their netlists within their element bounds and are not re-checked point by point; the
+NSGA-II sets of a family (thousands of points) are not checked either, so they serve only the two
+routes' agreement, never a front. The report (:mod:`suspbench.report.pareto`) and the figure
+(:mod:`suspbench.report.front_plots`) read the points from here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from suspbench.report import results
+
+__all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
+
+#: A positive-real family's epsilon point is kept only where the dense frequency grid (a route that
+#: shares no realisation or modal sum with the exact evaluator) gives both of its metrics within this
+#: relative tolerance: a family can reach coefficients (a pole near 1e8 rad/s) where the exact route's
+#: modal sum is off, and an optimiser seeks such points out.
+GRID_RTOL = 1e-4
+#: Family points evaluated on the dense grid in one batch.
+GRID_BATCH = 16
+
+
+def family_degree(structure: str) -> int:
+    """The degree in a family's structure label (``positive_real_deg3_spring``), -1 for none.
+
+    >>> family_degree("positive_real_deg3_spring"), family_degree("bridge_a + c_r")
+    (3, -1)
+    """
+    for part in str(structure).split("_"):
+        if part.startswith("deg") and part[3:].isdigit():
+            return int(part[3:])
+    return -1
+
+
+def is_family(family) -> bool:
+    return isinstance(family, str) and family.startswith("positive_real")
+
+
+def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
+    """The positive-real family points of ``eps`` (:func:`suspbench.report.compare.front_points`) with
+    ``x_grid`` and ``y_grid`` (SI), their metrics on the dense frequency grid
+    (:data:`suspbench.physics.exact.DENSE_GRID_HZ`), and ``grid_ok``: both within :data:`GRID_RTOL`."""
+    import json
+
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.physics import exact, spectral
+
+    fam = eps[eps["family"].map(is_family)].copy()
+    if fam.empty:
+        return fam.assign(x_grid=[], y_grid=[], grid_ok=[])
+    jobs = res.jobs.set_index("job_id")
+    value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    xg: dict[str, float] = {}
+    yg: dict[str, float] = {}
+    for _, g in fam.groupby("base", sort=False):
+        ids = list(g["job_id"])
+        cfg = Config.model_validate(json.loads(jobs.loc[ids[0], "config_json"]))
+        exp = build_experiment(cfg)
+        names = exp.car.struts[exp.car.tuned[0]].family.names
+        xm, ym = str(g["x_metric"].iloc[0]), str(g["y_metric"].iloc[0])
+        extra = [m for m in (xm, ym) if m not in spectral_metrics()]
+        for k in range(0, len(ids), GRID_BATCH):
+            chunk = ids[k : k + GRID_BATCH]
+            params = {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
+            out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
+            for i, j in enumerate(chunk):
+                xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
+    fam["x_grid"] = fam["job_id"].map(xg)
+    fam["y_grid"] = fam["job_id"].map(yg)
+    fam["grid_ok"] = (
+        ((fam["x_grid"] - fam["x"]).abs() <= GRID_RTOL * fam["x"].abs())
+        & ((fam["y_grid"] - fam["y"]).abs() <= GRID_RTOL * fam["y"].abs())
+    ).astype(bool)
+    return fam
+
+
+def spectral_metrics() -> tuple[str, ...]:
+    """The metrics every evaluator computes without being asked (the 11 outputs)."""
+    from suspbench.physics.metrics import METRICS
+
+    return tuple(METRICS)
+
+
+def verified_points(
+    res: results.Results, checked: pd.DataFrame | None = None
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """``(eps, nsga, checked)``: the feasible epsilon points of every front without the family points
+    the dense grid rejects, every NSGA-II set with its structure's ``family``, and the check itself
+    (:func:`grid_check`; computed when not given)."""
+    from suspbench.report.compare import front_points, nsga_points
+
+    every = front_points(res)
+    fam = every.drop_duplicates("structure").set_index("structure")["family"].to_dict()
+    eps = every[every["feasible"].astype(bool)]
+    checked = grid_check(res, eps) if checked is None else checked
+    rejected = set(checked.loc[~checked["grid_ok"].astype(bool), "job_id"]) if len(checked) else set()
+    eps = eps[~eps["job_id"].isin(rejected)]
+    nsga = nsga_points(res)
+    nsga = nsga.assign(family=nsga["structure"].map(fam))
+    return eps, nsga, checked

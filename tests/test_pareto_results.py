@@ -1,0 +1,132 @@
+"""The committed front study (results/pareto, PARETO.md) and what it publishes.
+
+Each claim is checked by a route other than the one that produced it:
+- the tuned damper's fronts (the reference curve of every panel) lie on the exact front of the
+  one-parameter family, found here by a dense c_r sweep refined by root finding;
+- no bound front (a positive-real family, which contains the damper) lies above the damper's, and the
+  degree-3 front is nowhere above the degree-2 one (the families are nested);
+- the epsilon points and the NSGA-II sets (two optimisers) agree within the study's rerun tolerance
+  where the epsilon point is the higher one;
+- PARETO.md is what the report generator makes of the committed folder.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq, minimize_scalar
+
+from suspbench.report import results
+from suspbench.report.compare import front_points
+from suspbench.report.pareto import (
+    DAMPER,
+    DOMINANCE_RTOL,
+    bound_excess,
+    build_pareto_report,
+    envelope,
+    front_at,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+FOLDER = ROOT / "results" / "pareto"
+
+pytestmark = pytest.mark.skipif(not (FOLDER / "jobs.parquet").exists(), reason="results/pareto not committed")
+
+
+@pytest.fixture(scope="module")
+def res():
+    return results.load_results(FOLDER)
+
+
+@pytest.fixture(scope="module")
+def points(res):
+    return front_points(res)
+
+
+def _car_and_road(speed: str):
+    """The study's passive car (c_r tuned) on its road at ``speed``, as the study builds it."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import load_config, validate_config
+
+    raw = load_config(ROOT / "configs" / "pareto.yaml").source
+    for key in ("structures", "sweep", "zip"):
+        raw.pop(key, None)
+    raw["suspension"] = {"layout": "passive"}
+    raw["road"]["speed"] = speed
+    return build_experiment(validate_config(raw, check_element_keys=False))
+
+
+def _speed(road: str) -> str:
+    """The config's speed of a road label ('class C at 5.556 m/s (20 km/h)' -> '20 km/h')."""
+    return "20 km/h" if "(20 km/h)" in road else "20 m/s"
+
+
+def test_the_dampers_fronts_lie_on_the_exact_c_r_front(points):
+    from suspbench.physics import exact
+
+    damper = points[(points["structure"] == DAMPER) & points["feasible"]]
+    assert damper.groupby(["road", "x_metric", "y_metric"]).ngroups == 6
+    for (road, xm, ym), g in damper.groupby(["road", "x_metric", "y_metric"]):
+        exp = _car_and_road(_speed(road))
+        kw = {"metrics": [ym]} if ym not in ("body_acc",) else {}
+
+        def metrics(c, exp=exp, kw=kw, xm=xm, ym=ym):
+            r = exact.stationary_rms(
+                exp.car, exp.road, {"c": np.atleast_1d(np.asarray(c, float))}, "auto", **kw
+            )
+            return r[ym], r[xm]
+
+        c = np.geomspace(100.0, 10_000.0, 3_001)
+        y, x = metrics(c)
+
+        def x_of(v, metrics=metrics):
+            return float(metrics(v)[1][0])
+
+        least = minimize_scalar(lambda t, x_of=x_of: x_of(10**t), bounds=(2, 4), method="bounded")
+        for r in g.itertuples():
+            lim = r.epsilon * (1 + 1e-9)
+            cands = [*c[x <= lim], 10**least.x]
+            for i in np.flatnonzero(np.diff(np.sign(x - lim))):
+                cands.append(brentq(lambda v, lim=lim, x_of=x_of: x_of(v) - lim, c[i], c[i + 1], xtol=1e-12))
+            best = float(metrics(np.array(cands))[0].min())
+            assert r.y == pytest.approx(best, rel=1e-4), (road, xm, ym, r.epsilon)
+
+
+def test_no_bound_front_lies_above_the_dampers(res):
+    ex = bound_excess(res)
+    assert len(ex) == 12  # 2 degrees x 6 panels
+    assert (ex["points"] > 0).all()
+    assert ex["excess_pct"].max() <= 100.0 * DOMINANCE_RTOL, ex.sort_values("excess_pct").tail(3)
+
+
+def test_the_degree_3_front_is_nowhere_above_the_degree_2_front(res):
+    from suspbench.report.front_check import verified_points
+
+    eps, _, checked = verified_points(res)
+    assert checked["grid_ok"].mean() > 0.9  # the dense grid confirms nearly every family point
+    fams = eps[eps["structure"].str.startswith("positive_real")]
+    for _, g in fams.groupby(["road", "x_metric", "y_metric"]):
+        by = {s: h for s, h in g.groupby("structure")}
+        d2 = next(h for s, h in by.items() if "deg2" in s)
+        d3 = next(h for s, h in by.items() if "deg3" in s)
+        fx, fy = envelope(d3["x"], d3["y"])
+        for x, y in zip(d2["x"], d2["y"], strict=True):
+            at = front_at(fx, fy, x)
+            if np.isfinite(at):
+                assert at <= y * (1 + 1e-3), (x, y, at)
+
+
+def test_pareto_md_is_generated_from_the_committed_folder():
+    committed = (ROOT / "PARETO.md").read_text(encoding="utf-8")
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        text = build_pareto_report("results/pareto", "results/pareto/fronts.png")
+    finally:
+        os.chdir(cwd)
+    strip = [ln for ln in text.splitlines() if "commit" not in ln and "suspbench:" not in ln]
+    keep = [ln for ln in committed.splitlines() if "commit" not in ln and "suspbench:" not in ln]
+    assert strip == keep
