@@ -15,8 +15,8 @@ one optimiser. Per base, the study runs
   in the folder, as the bound's are);
 * rounds 2 ... 1 + ``rounds``: every point that an NSGA-II point beats (a feasible NSGA-II point with
   x <= epsilon and a y lower by more than ``tolerance`` relative) is rerun with ``rerun_factor`` times
-  the budget per round (restarts, swarm or population, iterations) and the seed plus the round; each
-  level keeps its best run.
+  the budget per round (as many times the restarts) and the seed plus the round; each level keeps its
+  best run.
 
 Like :mod:`suspbench.study`, each round is decided from the results of the earlier rounds in the folder
 (:class:`FrontState`), so the study reruns from scratch with its one command and resumes after an
@@ -87,14 +87,10 @@ def check_front_metrics(cfg: Config) -> None:
 
 
 def _scaled(raw: dict[str, Any], factor: int) -> None:
-    """Multiply the optimiser's budget in ``raw['optimise']`` by ``factor``."""
+    """Multiply the optimiser's budget in ``raw['optimise']`` by ``factor``: ``factor`` times the
+    restarts (each a whole run: swarm or population, polish, and for a nested family its searches)."""
     opt = raw["optimise"]
     opt["restarts"] = int(opt.get("restarts", 8)) * factor
-    for sect, keys in (("pso", ("particles", "iterations")), ("de", ("popsize", "maxiter"))):
-        if isinstance(opt.get(sect), dict):
-            for k in keys:
-                if isinstance(opt[sect].get(k), int):
-                    opt[sect][k] = opt[sect][k] * factor
 
 
 def front_job(

@@ -174,10 +174,12 @@ def vertical_gap(a: ArrayLike, b: ArrayLike) -> tuple[float, float, float]:
     fa, fb = (np.asarray(p, dtype=float).reshape(-1, 2) for p in (a, b))
     fa, fb = (f[pareto_mask(f)] for f in (fa, fb))
     fa, fb = (f[np.lexsort((f[:, 1], f[:, 0]))] for f in (fa, fb))
-    lo, hi = max(fa[0, 0], fb[0, 0]), min(fa[-1, 0], fb[-1, 0])
-    if not len(fa) or not len(fb) or lo > hi:
+    if not len(fa) or not len(fb):
         return (np.nan, np.nan, np.nan)
+    lo, hi = max(fa[0, 0], fb[0, 0]), min(fa[-1, 0], fb[-1, 0])
     inside = (fa[:, 0] >= lo) & (fa[:, 0] <= hi)
+    if lo > hi or not inside.any():  # no point of a within b's range
+        return (np.nan, np.nan, np.nan)
     xs, ya = fa[inside, 0], fa[inside, 1]
     d = ya - np.interp(xs, fb[:, 0], fb[:, 1])
     above, below = float(max(d.max(), 0.0)) + 0.0, float(max(-d.min(), 0.0)) + 0.0

@@ -13,6 +13,7 @@ locked strut: no working space at an unbounded acceleration) are in the tables.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +26,8 @@ from suspbench.report.figures import save as _save
 
 __all__ = ["plot_front"]
 
+#: The colour of the positive-real bounds (no network uses it).
+FAMILY_COLOUR = "#c00000"
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h")
 
 
@@ -49,11 +52,21 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
     rows = -(-n // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(5.0 * cols, 4.0 * rows), squeeze=False)
     structures = sorted(s for s in pts["structure"].unique() if s != "passive")
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    if len(structures) > len(colours):  # more structures than the cycle: a palette with one per structure
+
+    networks = [s for s in structures if not is_family(pts.loc[pts["structure"] == s, "family"].iloc[0])]
+    # the networks' colours: the default cycle, or tab20 for more networks; never the bounds' red
+    colours = [c for c in plt.rcParams["axes.prop_cycle"].by_key()["color"] if str(c).lower() != "#d62728"]
+    if len(networks) > len(colours):
         cmap = plt.get_cmap("tab20")
-        colours = [cmap(i % 20) for i in range(len(structures))]
-    style = {s: (colours[i % len(colours)], MARKERS[i % len(MARKERS)]) for i, s in enumerate(structures)}
+        colours = [cmap(i) for i in range(20) if i not in (6, 7)]
+    style = {s: (colours[i % len(colours)], MARKERS[i % len(MARKERS)]) for i, s in enumerate(networks)}
+    style.update(
+        {
+            s: (FAMILY_COLOUR, MARKERS[(len(networks) + i) % len(MARKERS)])
+            for i, s in enumerate(structures)
+            if s not in style
+        }
+    )
     for ax, (road, xm, ym) in zip(axes.flat, panels, strict=False):
         sub = pts[(pts["road"] == road) & (pts["x_metric"] == xm) & (pts["y_metric"] == ym) & pts["feasible"]]
         nsub = ns[(ns["road"] == road) & (ns["x_metric"] == xm) & (ns["y_metric"] == ym)]
@@ -67,31 +80,40 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             s for s in structures if is_family(sub.loc[sub["structure"] == s, "family"].head(1).squeeze())
         ]
         bound = max(fams, key=family_degree) if fams else None
+        ref_x = sub.loc[sub["structure"] == "passive", "x"]
+        width = (1.25 * float(ref_x.max()) - float(sub["x"].min())) if len(ref_x) else math.inf
         for s in structures:
             g = sub[sub["structure"] == s].sort_values("x")
             if g.empty:
                 continue
             colour, marker = style[s]
             pr = is_family(g["family"].iloc[0])
+            if pr:  # the bounds: one colour, the highest degree solid and heavier, a lower one dash-dotted
+                colour = FAMILY_COLOUR
+            gx, gy = g["x"].to_numpy(float), g["y"].to_numpy(float)
+            if pr:  # no chord across a gap wider than a fifth of the window: sparse limits, not a front
+                gap = np.flatnonzero(np.diff(gx) > 0.2 * width) + 1
+                gx, gy = np.insert(gx, gap, np.nan), np.insert(gy, gap, np.nan)
             if pr and s == bound:  # the highest degree: the lower edge of what any strut can reach
                 top = ax.get_ylim()[1] if ax.has_data() else float(g["y"].max())
                 ax.fill_between(
-                    g["x"],
-                    g["y"],
-                    np.full(len(g), max(top, float(sub["y"].max()))),
+                    gx,
+                    gy,
+                    np.full(len(gx), max(top, float(sub["y"].max()))),
+                    where=np.isfinite(gy),
                     color=colour,
                     alpha=0.08,
                     linewidth=0,
                     zorder=2,
                 )
             ax.plot(
-                g["x"],
-                g["y"],
-                "-",
+                gx,
+                gy,
+                "-" if not pr or s == bound else "-.",
                 marker=marker,
                 color=colour,
                 markersize=4.5,
-                linewidth=1.3,
+                linewidth=2.0 if pr and s == bound else 1.3,
                 label=f"any passive strut, degree <= {family_degree(s)} (bound)" if pr else s,
                 zorder=4,
             )
@@ -114,8 +136,12 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             seen = sub[sub["y"] <= top]
             lo_y = float(seen["y"].min())
             ax.set_ylim(lo_y - 0.05 * (top - lo_y), top)
-            span = float(seen["x"].max() - seen["x"].min()) or abs(float(seen["x"].max())) or 1.0
-            ax.set_xlim(float(seen["x"].min()) - 0.03 * span, float(seen["x"].max()) + 0.03 * span)
+            # x: the points in that window, up to 1.25 x the damper's largest x (a stiff family strut
+            # reaches far beyond it; its points there are in the tables)
+            right = min(float(seen["x"].max()), 1.25 * float(ref["x"].max()))
+            left = float(seen["x"].min())
+            span = (right - left) or abs(right) or 1.0
+            ax.set_xlim(left - 0.03 * span, right + 0.03 * span)
         unit_x, unit_y = sub["x_unit"].iloc[0], sub["y_unit"].iloc[0]
         ax.set_xlabel(_label(xm, unit_x))
         ax.set_ylabel(_label(ym, unit_y))

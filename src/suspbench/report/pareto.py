@@ -147,7 +147,8 @@ def pareto_frame(res: results.Results, pts: pd.DataFrame | None = None) -> pd.Da
                     "dominates": bool(best > DOMINANCE_RTOL) if math.isfinite(best) else False,
                     "improvement_pct": 100.0 * best,
                     "at_x": float(sx[k]) if k >= 0 and math.isfinite(best) else math.nan,
-                    "hv_gain_pct": 100.0 * (hv - hv_d) / hv_d if hv_d else math.nan,
+                    # no point inside the reference box: no hypervolume to compare (not a loss of 100 %)
+                    "hv_gain_pct": 100.0 * (hv - hv_d) / hv_d if hv_d and hv > 0 else math.nan,
                     "bound": bound,
                     "gap_to_bound_pct": 100.0 * max(gaps) if gaps else math.nan,
                 }
@@ -249,6 +250,9 @@ def summary_table(sf: pd.DataFrame) -> Table:
         "networks: the paper's six and the best of the structure search (one L, one C, up to three R), "
         "each with c_r tuned as well; any passive strut: the whole rear strut as a positive-real "
         "admittance of that degree with the static spring kept (the bound of that degree)",
+        "-: no point of that front lies within the damper's range of the limited metric (a front's limits "
+        "are spaced over its own range, which a stiff family strut makes many times wider than the "
+        "damper's: its points are in the table below)",
         "the bound of degree n contains the tuned damper (degree 1) but not the network struts: the inerter "
         "b, c_r in series and the network's L and C each add to a network strut's degree, so a network can "
         "lie below a low-degree bound",
@@ -350,8 +354,9 @@ def _grid_lines(checked: pd.DataFrame) -> list[str]:
         f"(a route sharing no realisation or modal sum with the exact evaluator): {len(checked) - len(bad)} "
         f"of {len(checked)} agree within {GRID_RTOL:g} (largest difference "
         f"{(good.max() if len(good) else float('nan')):.2g}); the {len(bad)} others are left out of every "
-        "front above (the exact route's modal sum is off at their coefficients, e.g. a pole near "
-        "1e8 rad/s).",
+        "front above. Where the two disagree, either the exact route's modal sum is off (measured: a pole "
+        "near -3e8 rad/s) or the grid, which ends at 1e5 Hz, misses part of a very stiff strut's tyre "
+        "load; neither value is published.",
     ]
     if len(bad):
         cols = [
