@@ -100,7 +100,8 @@ def test_a_missing_search_folder_is_a_one_line_error_naming_the_key(tmp_path):
     res = runner.invoke(app, ["plan", str(path), "--no-measure"])
     err = res.output.strip()
     assert res.exit_code == 2 and len(err.splitlines()) == 1, res.output
-    assert "structures.best_of.study" in err and "nowhere" in err and "Traceback" not in err
+    assert "structures.best_of.study" in err and "results folder of a structure search" in err
+    assert "Traceback" not in err
 
 
 def test_struts_add_one_job_per_layout_and_combination_with_no_damper_bound(tmp_path):
