@@ -212,3 +212,11 @@ def test_report_pareto_puts_the_damper_on_its_own_front(front_run, tmp_path):
     res = runner.invoke(app, ["report", "pareto", str(out), "--out", str(md)])
     assert res.exit_code == 0, res.output
     assert "| passive |" in md.read_text(encoding="utf-8")
+
+
+def test_a_study_does_not_call_its_own_earlier_stages_earlier_runs(front_run, tmp_path, capsys):
+    cfg, _, _ = front_run
+    assert run_front_study(cfg, tmp_path / "fresh", workers=1, quiet=False, progress=False).ok
+    said = capsys.readouterr()
+    assert "already done" in said.out + said.err
+    assert "earlier runs" not in said.out + said.err

@@ -354,7 +354,8 @@ def run_front_study(
         for s in todo:
             if s.jobs:
                 say(f"round {s.round} ({s.kind}): {len(s.jobs)} job{'s' if len(s.jobs) != 1 else ''}")
-        summary = run_jobs(runner_jobs(jobs, ladder), out_dir, **run_kwargs)
+        earlier = [j["job_id"] for s in stages if s.decided for j in s.jobs]
+        summary = run_jobs(runner_jobs(jobs, ladder), out_dir, study_jobs=earlier, **run_kwargs)
         run_kwargs["force"] = False
         out.stages.append((todo, summary))
         if not summary.ok:

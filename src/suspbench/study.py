@@ -360,7 +360,8 @@ def run_study(
         from suspbench.runner.store import parts_dir
 
         ladder = str(parts_dir(out_dir) / LADDER_FOLDER)
-        summary = run_jobs(_runner_jobs(stage.jobs, ladder), out_dir, **run_kwargs)
+        earlier = [j["job_id"] for s in stages if s.decided for j in s.jobs]
+        summary = run_jobs(_runner_jobs(stage.jobs, ladder), out_dir, study_jobs=earlier, **run_kwargs)
         run_kwargs["force"] = False
         out.stages.append((stage, summary))
         if not summary.ok:

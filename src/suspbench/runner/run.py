@@ -214,6 +214,7 @@ def run_jobs(
     quiet: bool = False,
     progress: bool = True,
     cost: str | Callable[[Mapping[str, Any]], float] | None = None,
+    study_jobs: Iterable[str] | None = None,
 ) -> RunSummary:
     """Run ``fn`` (``"module:function"``) on every job and store the results in ``out_dir``.
 
@@ -232,6 +233,8 @@ def run_jobs(
     Jobs are submitted longest first by ``cost`` (a callable of the job dict, or its import string; see
     :func:`dispatch_order`); the default is :data:`DEFAULT_COST` for :data:`DEFAULT_FN`'s jobs and the
     given order for other job functions; ``"given"`` keeps the given order. The results do not depend on it.
+    ``study_jobs``: ids of the other jobs of the same study (its earlier stages), which the closing note
+    does not count among the folder's jobs of earlier runs.
     """
     jobs = _check_jobs(jobs)
     out_dir = Path(out_dir)
@@ -315,8 +318,9 @@ def run_jobs(
             f"job{'s' if left != 1 else ''} then run from the start (a job stopped mid-way is not resumed)"
         )
     elif not quiet:
+        own = ids | set(study_jobs or ())
         others = tables["jobs"].num_rows - sum(
-            1 for jid in tables["jobs"].column("job_id").to_pylist() if jid in ids
+            1 for jid in tables["jobs"].column("job_id").to_pylist() if jid in own
         )
         _say(
             f"{len(jobs)} jobs: {summary.done} run, {summary.skipped} already done, "
