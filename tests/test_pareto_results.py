@@ -132,3 +132,14 @@ def test_pareto_md_is_generated_from_the_committed_folder():
     strip = [ln for ln in text.splitlines() if "commit" not in ln and "suspbench:" not in ln]
     keep = [ln for ln in committed.splitlines() if "commit" not in ln and "suspbench:" not in ln]
     assert strip == keep
+
+
+def test_the_dense_grid_rejects_the_point_that_fools_the_exact_route(res):
+    """A degree-2 strut point with a pole near -3e8 rad/s: the exact route's modal sum gives a body
+    acceleration 11 % below the grid's (PARETO.md, the two evaluators); it is left out of every front."""
+    from suspbench.report.front_check import verified_points
+
+    eps, _, checked = verified_points(res)
+    bad = checked.set_index("job_id").loc["b4bc4d9c8807"]
+    assert not bad["grid_ok"] and bad["y_grid"] > 1.1 * bad["y"]
+    assert "b4bc4d9c8807" not in set(eps["job_id"])
