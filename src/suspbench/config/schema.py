@@ -1098,6 +1098,8 @@ class OptimiseConfig(_Model):
         out = handler(self)
         if self.kind_bounds == KIND_BOUNDS:  # the default is implicit, so job ids of older configs hold
             out.pop("kind_bounds", None)
+        if self.front is None:  # no front: the stored config of every other run is as it was
+            out.pop("front", None)
         return out
 
     @field_validator("bounds", mode="before")
