@@ -26,11 +26,17 @@ from collections.abc import Callable
 
 import numpy as np
 
-from suspbench.optimise.job import NESTED_VIOLATION_FLOOR, _f, _now, evaluate_conditions, tuned_names
+from suspbench.optimise.job import (
+    NESTED_VIOLATION_FLOOR,
+    _f,
+    _now,
+    evaluate_conditions,
+    optimum_parameters,
+    tuned_names,
+)
 from suspbench.optimise.space import SearchSpace, family_space
 from suspbench.physics import exact, spectral
 from suspbench.physics.metrics import METRICS, UNITS, extra_metrics
-from suspbench.physics.netlist import UNITS as ELEMENT_UNITS
 
 __all__ = ["NSGA_CONDITION", "front_metrics", "front_problem", "run_front_job"]
 
@@ -150,40 +156,6 @@ def _extra_rows(exp, cfg, names, passive, values: np.ndarray) -> list[dict]:
     return rows
 
 
-def _parameters(exp, cfg, names, values: dict[str, float], flags: dict) -> tuple[list[dict], dict]:
-    strut = exp.car.struts[exp.car.tuned[0]]
-    family = strut.family
-    pr_head: dict = {"family": cfg.suspension.family, "pr_degree": None, "positive_real": None}
-    if family is not None:
-        import json
-
-        from suspbench.physics import positive_real
-
-        rows = positive_real.parameter_rows(family, values, flags)
-        pr = positive_real.optimum_summary(family, values, exp.vehicle.motor_gain)
-        pr_head["pr_degree"] = pr.pop("pr_degree")
-        pr_head["positive_real"] = json.dumps(pr, sort_keys=True)
-        return rows, pr_head
-    bounds = cfg.optimise.active_bounds
-    rows = []
-    for n in names:
-        kind = (
-            strut.network.element(n).kind if strut.network is not None and n in strut.network.names else None
-        )
-        kind = kind or strut.layout.element(n).kind
-        rows.append(
-            {
-                "element": n,
-                "value": values[n],
-                "unit": ELEMENT_UNITS[kind],
-                "lower": float(bounds[n][0]),
-                "upper": float(bounds[n][1]),
-                "at_bound": flags.get(n),
-            }
-        )
-    return rows, pr_head
-
-
 def _history(res) -> list[dict]:
     return [
         {
@@ -296,7 +268,7 @@ def run_front_job(job: dict, progress: Callable[[dict], None] | None = None) -> 
     if not stable:
         degenerate = "; ".join(filter(None, [degenerate, "UNSTABLE: a pole in the right half-plane"]))
     at_bounds = [(names[b.dim], b.bound) for b in res.at_bounds]
-    parameters, pr_head = _parameters(exp, cfg, names, values, dict(at_bounds))
+    parameters, pr_head = optimum_parameters(exp, cfg, names, values, dict(at_bounds), name_network=False)
     metrics = evaluate_conditions(exp, values) + _extra_rows(exp, cfg, names, passive, res.x)
     scale = passive[minimise]
     head = _head(

@@ -282,6 +282,49 @@ def _write_rung(ladder: str, cfg, record: dict) -> None:
         tmp.unlink(missing_ok=True)
 
 
+def optimum_parameters(
+    exp, cfg, names, values: dict[str, float], flags: dict, name_network: bool = True
+) -> tuple[list[dict], dict]:
+    """The parameters rows of an optimum ``values`` (``flags``: element -> the bound it sits at) and
+    the job fields of a positive-real family (``family``, ``pr_degree``, ``positive_real``: its
+    summary, with ``name_network`` the realisation of a degree-2 network-level optimum as a network)."""
+    strut = exp.car.struts[exp.car.tuned[0]]
+    family = strut.family
+    pr_head: dict = {"family": cfg.suspension.family, "pr_degree": None, "positive_real": None}
+    if family is not None:
+        import json
+
+        from suspbench.physics import positive_real
+
+        parameters = positive_real.parameter_rows(family, values, flags)
+        pr = positive_real.optimum_summary(family, values, exp.vehicle.motor_gain)
+        pr_head["pr_degree"] = pr.pop("pr_degree")
+        if name_network and family.level == "network" and family.degree == 2:  # the paper's class
+            from suspbench.physics.realisation import realisation_summary
+
+            pr["realisation"] = realisation_summary(pr["admittance"]["num"], pr["admittance"]["den"])
+        pr_head["positive_real"] = json.dumps(pr, sort_keys=True)
+        return parameters, pr_head
+    bounds = cfg.optimise.active_bounds
+    parameters = []
+    for n in names:
+        kind = (
+            strut.network.element(n).kind if strut.network is not None and n in strut.network.names else None
+        )
+        kind = kind or strut.layout.element(n).kind
+        parameters.append(
+            {
+                "element": n,
+                "value": values[n],
+                "unit": ELEMENT_UNITS[kind],
+                "lower": float(bounds[n][0]),
+                "upper": float(bounds[n][1]),
+                "at_bound": flags.get(n),
+            }
+        )
+    return parameters, pr_head
+
+
 def evaluate_conditions(exp, values: dict[str, float], configured: bool = False) -> list[dict]:
     """Metric rows on the optimisation road and each evaluate condition.
 
@@ -385,42 +428,7 @@ def run_job(job: dict, progress: Callable[[dict], None] | None = None) -> dict:
     stable = bool(spectral.is_stable(exp.car, {k: np.array([v]) for k, v in values.items()})[0])
     if not stable:
         degenerate = "; ".join(filter(None, [degenerate, "UNSTABLE: a pole in the right half-plane"]))
-    flags = dict(at_bounds)
-    family = strut.family
-    pr_head: dict = {"family": cfg.suspension.family, "pr_degree": None, "positive_real": None}
-    if family is not None:
-        import json
-
-        from suspbench.physics import positive_real
-
-        parameters = positive_real.parameter_rows(family, values, flags)
-        pr = positive_real.optimum_summary(family, values, exp.vehicle.motor_gain)
-        pr_head["pr_degree"] = pr.pop("pr_degree")
-        if family.level == "network" and family.degree == 2:  # the paper's class: name a network for it
-            from suspbench.physics.realisation import realisation_summary
-
-            pr["realisation"] = realisation_summary(pr["admittance"]["num"], pr["admittance"]["den"])
-        pr_head["positive_real"] = json.dumps(pr, sort_keys=True)
-    else:
-        bounds = cfg.optimise.active_bounds
-        parameters = []
-        for n in names:
-            kind = (
-                strut.network.element(n).kind
-                if strut.network is not None and n in strut.network.names
-                else None
-            )
-            kind = kind or strut.layout.element(n).kind
-            parameters.append(
-                {
-                    "element": n,
-                    "value": values[n],
-                    "unit": ELEMENT_UNITS[kind],
-                    "lower": float(bounds[n][0]),
-                    "upper": float(bounds[n][1]),
-                    "at_bound": flags.get(n),
-                }
-            )
+    parameters, pr_head = optimum_parameters(exp, cfg, names, values, dict(at_bounds))
     configured = bool(names) and all(n in strut.values for n in names)
     metrics = evaluate_conditions(exp, values, configured)
     wall = time.perf_counter() - t0
