@@ -149,7 +149,7 @@ def test_job_id_known_answer(monkeypatch):
     assert dump["optimise"].pop("profile") is None
     assert dump["optimise"].pop("multistart") == {"samples": 1024, "starts": 16, "spacing": 0.1}
     assert dump["optimise"].pop("nested_searches") == []
-    assert dump["optimise"].pop("front") is None
+    assert "front" not in dump["optimise"]  # no front: not stored at all (the committed tables' form)
     payload = f"suspbench-physics-{suspbench.PHYSICS_VERSION}\n" + json.dumps(
         dump, sort_keys=True, separators=(",", ":"), ensure_ascii=False
     )
