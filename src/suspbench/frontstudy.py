@@ -56,14 +56,42 @@ ROUTE_EPSILON = "epsilon"
 ROUTE_NSGA = "nsga2"
 
 
+#: Front settings of the study as a whole (how it places its levels), not of any one job: left out of
+#: every front job's config, so a job's id does not depend on them.
+STUDY_ONLY = ("span",)
+
+
+def _without_study_settings(config: dict[str, Any]) -> dict[str, Any]:
+    data = copy.deepcopy(dict(config))
+    front = (data.get("optimise") or {}).get("front")
+    if isinstance(front, dict):
+        for key in STUDY_ONLY:
+            front.pop(key, None)
+    return data
+
+
 def base_key(config: dict[str, Any]) -> str:
     """The base a front job belongs to: its problem (:func:`suspbench.study.problem_key`) without its
     place in the front (``optimise.front.point``)."""
-    data = copy.deepcopy(dict(config))
+    data = _without_study_settings(config)
     front = (data.get("optimise") or {}).get("front")
     if isinstance(front, dict):
         front.pop("point", None)
     return problem_key(data)
+
+
+def front_of(config: dict[str, Any]) -> str:
+    """The front a base draws, whatever its structure: its base key without the ``suspension`` section
+    and the element bounds (what ``structures`` sets per structure)."""
+    data = _without_study_settings(config)
+    data.pop("suspension", None)
+    (data.get("optimise") or {}).pop("bounds", None)
+    return base_key(data)
+
+
+def is_baseline(config: dict[str, Any]) -> bool:
+    """Whether a base is a ``structures.baseline`` job (the passive layout: k_r || c_r)."""
+    return (config.get("suspension") or {}).get("layout") == "passive"
 
 
 def check_front_metrics(cfg: Config) -> None:
@@ -98,7 +126,7 @@ def front_job(
 ) -> dict[str, Any]:
     """The runner job of ``base`` in ``role`` (``least_x``, ``least_y``, ``point``, ``nsga2``) at
     ``epsilon``, its ``rnd``-th rerun with ``factor`` times the budget (and the seed plus ``rnd``)."""
-    raw = copy.deepcopy(base["config"])
+    raw = _without_study_settings(base["config"])
     raw["optimise"]["front"]["point"] = {"role": role, "epsilon": epsilon, "round": rnd}
     if rnd:
         raw["optimise"]["seed"] = int(raw["optimise"].get("seed", 0)) + rnd
@@ -241,6 +269,12 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
     bases = expand_jobs(cfg)
     for b in bases:
         b["key"] = base_key(b["config"])
+    if front.span == "baseline" and not any(is_baseline(b["config"]) for b in bases):
+        raise ConfigError(
+            "optimise.front.span",
+            "baseline",
+            "a structures.baseline strut (whose range the levels follow), or 'own'",
+        )
     first: list[dict[str, Any]] = []
     anchors: dict[str, tuple[dict, dict]] = {}
     for b in bases:
@@ -255,19 +289,25 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
     everything = list(first)
     if not state.known([j for pair in anchors.values() for j in pair] + list(nsga_of.values())):
         return [*stages, Stage(1, "epsilon points", [], decided=False)]
+    from suspbench.optimise.front import epsilon_levels
+
     points: list[dict[str, Any]] = []
     levels: dict[tuple[str, int], float] = {}
+    ranges: dict[str, tuple[float, float]] = {}
     for b in bases:
         if front.range is not None:
-            lo, hi = front.range
-        else:
-            a_lo, a_hi = (state.outcomes[j["job_id"]] for j in anchors[b["key"]])
-            if not (a_lo.feasible and math.isfinite(a_lo.x) and math.isfinite(a_hi.x)):
-                continue  # no feasible anchor: no front for this base
-            lo, hi = widened(a_lo, a_hi, _nsga_set(state, nsga_of.get(b["key"])))
-        from suspbench.optimise.front import epsilon_levels
-
-        for k, eps in enumerate(epsilon_levels(lo, hi, front.points)):
+            ranges[b["key"]] = front.range
+            continue
+        a_lo, a_hi = (state.outcomes[j["job_id"]] for j in anchors[b["key"]])
+        if a_lo.feasible and math.isfinite(a_lo.x) and math.isfinite(a_hi.x):
+            ranges[b["key"]] = widened(a_lo, a_hi, _nsga_set(state, nsga_of.get(b["key"])))
+        # else: no feasible anchor, no front for this base
+    own = {key: epsilon_levels(lo, hi, front.points).tolist() for key, (lo, hi) in ranges.items()}
+    extra = baseline_levels(bases, ranges, own, front.points) if front.span == "baseline" else {}
+    for b in bases:
+        if b["key"] not in own:
+            continue
+        for k, eps in enumerate(own[b["key"]] + extra.get(b["key"], [])):
             j = front_job(b, "point", float(eps))
             j["level"] = k
             levels[(b["key"], k)] = float(eps)
@@ -294,6 +334,38 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
         stages.append(Stage(1 + rnd, "rerun", new))
         everything += new
     return stages
+
+
+def baseline_levels(
+    bases: list[dict[str, Any]],
+    ranges: dict[str, tuple[float, float]],
+    own: dict[str, list[float]],
+    points: int,
+) -> dict[str, list[float]]:
+    """``optimise.front.span: baseline``: for each base that puts fewer than half its ``points`` own
+    levels in the range of its front's baseline strut, the baseline's levels that lie within the base's
+    own range (below it no design is feasible; above it the unconstrained optimum is the point).
+
+    A stiff positive-real family reaches limits many times lower and higher than the damper, so its
+    own levels are spread over a range in which the damper's occupies a sliver; these extra levels put
+    the bound at the damper's own limits, where a front is compared with the damper's."""
+    ref: dict[str, str] = {}
+    for b in bases:
+        if is_baseline(b["config"]) and b["key"] in ranges:
+            ref[front_of(b["config"])] = b["key"]
+    out: dict[str, list[float]] = {}
+    for b in bases:
+        r = ref.get(front_of(b["config"]))
+        if r is None or r == b["key"] or b["key"] not in ranges:
+            continue
+        (r_lo, r_hi), (lo, hi) = ranges[r], ranges[b["key"]]
+        inside = sum(r_lo <= e <= r_hi for e in own[b["key"]])
+        if 2 * inside >= points:
+            continue
+        add = [e for e in own[r] if lo <= e <= hi and e not in own[b["key"]]]
+        if add:
+            out[b["key"]] = add
+    return out
 
 
 def runner_jobs(jobs: list[dict[str, Any]], ladder: str | None = None) -> list[dict[str, Any]]:

@@ -949,7 +949,10 @@ class FrontConfig(_Model):
     evenly spaced over ``range`` (SI or with the limited metric's units) or, without it, between the
     anchors (the least x, and x at the least y). ``nsga2`` (null: none) runs the population route;
     an epsilon point that an NSGA-II point beats by more than ``tolerance`` (relative to y) is rerun with
-    ``rerun_factor`` times the budget, for ``rounds`` rounds."""
+    ``rerun_factor`` times the budget, for ``rounds`` rounds. ``span``: ``own`` spaces each structure's
+    levels over its own range; ``baseline`` adds, for a structure that puts fewer than half its levels
+    in the range of the same front's ``structures.baseline`` strut, the baseline's levels within its
+    own range (a study-level setting: no job's id depends on it)."""
 
     minimise: str
     limit: str
@@ -959,6 +962,7 @@ class FrontConfig(_Model):
     tolerance: _quantity("dimensionless", what="a relative tolerance >= 0") = 1e-3  # type: ignore[valid-type]
     rerun_factor: _integer(2) = 2
     rounds: _integer(0) = 1
+    span: Literal["own", "baseline"] = "own"
     point: FrontPointSpec | None = None
 
     @field_validator("minimise", "limit", mode="before")
@@ -989,6 +993,13 @@ class FrontConfig(_Model):
         if not out[0] <= out[1]:
             fail(f"lo <= hi, in {unit}", subpath="range", value=pair)
         return {**data, "range": tuple(out)}
+
+    @model_serializer(mode="wrap")
+    def _own_span_implicit(self, handler: Any) -> dict[str, Any]:
+        out = handler(self)
+        if self.span == "own":  # the default is implicit: stored configs of every front job stay as they were
+            out.pop("span", None)
+        return out
 
     @model_validator(mode="after")
     def _two_metrics(self) -> FrontConfig:

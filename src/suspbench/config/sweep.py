@@ -63,6 +63,7 @@ ID_NEUTRAL_DEFAULTS: tuple[tuple[str, Any], ...] = (
     ("optimise.profile", None),
     ("optimise.multistart", {"samples": 1024, "starts": 16, "spacing": 0.1}),
     ("optimise.front", None),
+    ("optimise.front.span", "own"),
     ("suspension.layout.positive_real.static", None),
     ("suspension.network.positive_real.static", None),
 )
