@@ -3,6 +3,8 @@
 #
 #   suspbench evaluate configs/bridge_a.yaml            # passive vs this strut, RMS + pulse peak-to-peak
 #   suspbench optimise configs/bridge_a.yaml            # PSO of C1 L1 R1 R2 R3 (paper Section 3)
+#   suspbench optimise configs/bridge_a.yaml --set suspension.network=sp_d --set suspension.values=paper
+#                                                       # the same for another of the paper's networks
 #
 # Interpretations (the paper is silent or ambiguous; each choice is ours):
 # - Network topology: Paper Fig. 4a, the L-bridge: L1 is the bridge branch between the two inner nodes. This is the one

@@ -141,11 +141,11 @@ def test_the_shipped_calibration_is_what_calibrate_gives():
     root = Path(__file__).resolve().parents[1]
     fit = calibrate.calibrate(root / "configs" / "paper.yaml", "paper")
     want = {"scale": float(f"{fit.scale:.6g}"), "coherence": float(f"{fit.coherence:.6g}")}
-    seen = 0
+    seen = set()
     for path in sorted((root / "configs").glob("*.yaml")):
         for cond in yaml.safe_load(path.read_text()).get("evaluate") or []:
             if str(cond.get("name", "")).startswith("calibration"):
                 road = cond["road"]
                 assert {"scale": road["scale"], "coherence": road["coherence"]} == want, path.name
-                seen += 1
-    assert seen >= 7
+                seen.add(path.name)
+    assert {"paper.yaml", "bridge_a.yaml"} <= seen

@@ -105,7 +105,8 @@ def test_evaluate_table_and_sweep_job_pick(tmp_path):
     sp_d = next(j["job_id"] for j in pso if j["swept"]["suspension.network"] == "sp_d")
     picked = run("evaluate", str(CONFIGS / "paper.yaml"), "--json", "--job", sp_d[:8])
     assert picked.exit_code == 0, picked.output
-    alone = run("evaluate", str(CONFIGS / "sp_d.yaml"), "--json")
+    one = ("--set", "suspension.network=sp_d", "--set", "suspension.values=paper")
+    alone = run("evaluate", str(CONFIGS / "bridge_a.yaml"), *one, "--json")
     assert json.loads(picked.stdout) == json.loads(alone.stdout)
 
 

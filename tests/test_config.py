@@ -397,10 +397,18 @@ def _table2() -> dict[str, dict[str, float]]:
     return out
 
 
+def test_bridge_a_config_writes_out_table2():
+    """configs/bridge_a.yaml lists its element values; they are Table 2's column (a)."""
+    cfg = load_config(CONFIGS / "bridge_a.yaml")
+    assert cfg.name == "bridge_a" and cfg.suspension.network == "bridge_a"
+    assert cfg.suspension.values == _table2()["bridge_a"]
+
+
 @pytest.mark.parametrize("network", list(library.NETWORKS))
-def test_network_configs_carry_table2(network):
-    cfg = load_config(CONFIGS / f"{network}.yaml")
-    assert cfg.name == network
+def test_every_paper_network_runs_from_bridge_a_at_its_table2_values(network):
+    """``--set suspension.network=N --set suspension.values=paper`` on configs/bridge_a.yaml: network N at
+    its Table 2 column, everything else the paper's single-network experiment."""
+    cfg = load_config(CONFIGS / "bridge_a.yaml", [f"suspension.network={network}", "suspension.values=paper"])
     assert cfg.suspension.network == network
     assert cfg.suspension.layout == "series"
     assert cfg.suspension.values == _table2()[network]
@@ -411,7 +419,7 @@ def test_network_configs_carry_table2(network):
 
 def test_every_shipped_config_loads():
     names = sorted(p.name for p in CONFIGS.glob("*.yaml"))
-    assert {"paper.yaml", "sweep_roads.yaml", "bridge_a.yaml", "sp_f.yaml"} <= set(names)
+    assert {"paper.yaml", "sweep_roads.yaml", "bridge_a.yaml", "search.yaml"} <= set(names)
     for p in CONFIGS.glob("*.yaml"):
         load_config(p)
 
