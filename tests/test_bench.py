@@ -199,3 +199,41 @@ def test_the_search_job_is_the_series_eq15_c_tuned_cell_of_configs_search():
     assert opt["constraints"] == "paper" and opt["profile"] == "c" and opt["polish"] is True
     assert opt["bounds"]["c"] == pytest.approx([100.0, 10_000.0]) and opt["restarts"] == 2
     assert "search_job" in bench.PARTS and "exact" in bench.PARTS
+
+
+def test_bench_e2e_alternates_the_trees_and_reports_the_ratio_of_medians(monkeypatch, tmp_path):
+    """One untimed run per tree, then the trees in turns (current first, then baseline first); the
+    speed-up is the ratio of the medians, its range the per-turn ratios."""
+    runs = []
+    cost = {"current": iter([9.0, 2.0, 3.0, 4.0]), "baseline": iter([99.0, 12.0, 6.0, 8.0])}
+    base_root = tmp_path / "base"
+
+    def fake_once(root, out):
+        name = "baseline" if root == base_root else "current"
+        runs.append(name)
+        return next(cost[name])
+
+    monkeypatch.setattr(bench, "_e2e_once", fake_once)
+    monkeypatch.setattr(bench, "baseline_tree", lambda commit: ("f" * 40, base_root))
+    out = bench.bench_e2e(baseline="8c858e1", repeats=3)
+    turns = ["current", "baseline", "current", "baseline", "baseline", "current", "current", "baseline"]
+    assert runs == turns
+    assert out["e2e_bridge_a_s"] == 3.0 and out["e2e_bridge_a_s_range"] == [2.0, 4.0]
+    assert out["baseline_e2e_bridge_a_s"] == 8.0
+    assert out["e2e_speedup"] == pytest.approx(8.0 / 3.0)
+    assert out["e2e_speedup_range"] == pytest.approx([2.0, 6.0])
+    assert out["e2e_baseline_commit"] == "f" * 40 and out["e2e_repeats"] == 3
+
+
+def test_bench_e2e_without_a_baseline_times_this_tree_alone(monkeypatch):
+    monkeypatch.setattr(bench, "_e2e_once", lambda root, out: 5.0)
+    out = bench.bench_e2e(baseline=None, repeats=2)
+    assert out["e2e_bridge_a_s"] == 5.0 and "e2e_speedup" not in out and out["e2e_repeats"] == 2
+
+
+def test_a_failed_end_to_end_run_is_one_line_naming_the_tree(tmp_path):
+    """A tree without the command's config fails; the error names the tree and the CLI's last line."""
+    (tmp_path / "src").mkdir()
+    with pytest.raises(RuntimeError, match="end-to-end run on") as err:
+        bench._e2e_once(tmp_path, tmp_path / "out")
+    assert "\n" not in str(err.value)

@@ -35,6 +35,11 @@ speedup       (``--only speedup``; not in the default run) the speed-up keys of 
               ``paper_sweep_s``: an untimed short run of the matrix on 2 workers first starts the fork
               server, as the paper sweep does in ``sweep``
 search        ``search_s``: configs/search.yaml (the structure search) from scratch on 2 workers
+e2e           (``--only e2e``; not in the default run) ``e2e_bridge_a_s``: ``suspbench optimise
+              configs/bridge_a.yaml`` (the default optimiser, its evaluations included) as a fresh
+              process on 1 worker into an empty folder, the median of ``e2e_repeats`` (3) runs with
+              ``_range``; ``baseline_e2e_bridge_a_s`` the same command on ``baseline_commit``'s tree (its
+              own config file and CLI), timed in turns with this tree's; ``e2e_speedup`` their ratio
 structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5 elements, <= 2 reactive
 ============  =========================================================================================
 """
@@ -672,6 +677,68 @@ def bench_exact(
     return out
 
 
+# ------------------------------------------------------------------------------------- end to end
+
+#: The end-to-end command's config (relative to each tree's root) and its runs per tree.
+E2E_CONFIG = "configs/bridge_a.yaml"
+E2E_REPEATS = 3
+#: The CLI of the tree on ``PYTHONPATH``, run as ``python -c`` with the command's arguments.
+_E2E_PROGRAM = "from suspbench.cli import app; app()"
+
+
+def _e2e_once(root: Path, out: Path) -> float:
+    """Wall time of ``suspbench optimise E2E_CONFIG`` in a fresh process on the tree at ``root``."""
+    args = ["optimise", E2E_CONFIG, "--out", str(out), "--workers", "1", "--quiet"]
+    env = _tree_env(root / "src", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    res = subprocess.run(
+        [sys.executable, "-c", _E2E_PROGRAM, *args], capture_output=True, text=True, env=env, cwd=root
+    )
+    wall = time.perf_counter() - t0
+    if res.returncode != 0:
+        lines = [ln for ln in (res.stderr or res.stdout).strip().splitlines() if ln.strip()]
+        raise RuntimeError(f"the end-to-end run on {root} failed: {lines[-1] if lines else 'no output'}")
+    return wall
+
+
+def bench_e2e(
+    baseline: str | None = BASELINE_COMMIT,
+    repeats: int = E2E_REPEATS,
+    note: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """``suspbench optimise configs/bridge_a.yaml`` end to end on this tree and on ``baseline``'s
+    worktree, each run a fresh process (interpreter start, imports and the compiled kernel's load
+    counted) into a new folder, single-threaded BLAS as the runner's workers. An untimed run per tree
+    first fills the caches; then the trees take turns, alternating which goes first."""
+    say = note or (lambda text: None)
+    trees = {"current": _current_src().parent}
+    sha = None
+    if baseline is not None:
+        sha, path = baseline_tree(baseline)
+        trees["baseline"] = path
+    times: dict[str, list[float]] = {name: [] for name in trees}
+    with tempfile.TemporaryDirectory(prefix="suspbench-e2e-") as tmp:
+        for name, root in trees.items():
+            say(f"end to end, {name} tree: warm-up run (not timed)")
+            _e2e_once(root, Path(tmp) / f"warm-{name}")
+        for r in range(repeats):
+            order = list(trees) if r % 2 == 0 else list(reversed(trees))
+            for name in order:
+                say(f"end to end, run {r + 1}/{repeats}: {name} tree")
+                times[name].append(_e2e_once(trees[name], Path(tmp) / f"{name}-{r}"))
+    out: dict[str, Any] = {}
+    out["e2e_bridge_a_s"], out["e2e_bridge_a_s_range"] = median_range(times["current"])
+    if "baseline" in times:
+        base, _ = median_range(times["baseline"])
+        out["baseline_e2e_bridge_a_s"], out["baseline_e2e_bridge_a_s_range"] = median_range(times["baseline"])
+        out["e2e_speedup"] = base / out["e2e_bridge_a_s"]
+        ratios = [b / c for b, c in zip(times["baseline"], times["current"], strict=True)]
+        out["e2e_speedup_range"] = [float(min(ratios)), float(max(ratios))]
+        out["e2e_baseline_commit"] = sha
+    out["e2e_repeats"] = repeats
+    return out
+
+
 #: The README's targets per key.
 TARGETS: dict[str, str] = {
     "spectral_evals_per_s": ">= 15000 /s",
@@ -680,6 +747,7 @@ TARGETS: dict[str, str] = {
     "optimum_gap": "|gap| <= 1e-4",
     "paper_sweep_s": "<= 60 s",
     "speedup_2_workers": ">= 1.8",
+    "e2e_speedup": ">= 3 (against 8c858e1)",
     "search_s": "<= 300 s (aim < 60 s)",
     "structures_148_s": "<= 5 s",
 }
@@ -701,10 +769,11 @@ BENCHMARKS: dict[str, Callable[..., dict[str, Any]]] = {
     "speedup": lambda note: bench_speedup(note=note),
     "search": lambda note: {"search_s": bench_search()},
     "structures": lambda note: bench_structures(),
+    "e2e": lambda note, **opts: bench_e2e(baseline=opts["baseline"], note=note),
 }
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
 #: Parts run only when named with ``--only`` (``speedup`` repeats what ``sweep`` measures).
-ON_REQUEST: frozenset[str] = frozenset({"speedup"})
+ON_REQUEST: frozenset[str] = frozenset({"speedup", "e2e"})
 
 
 def bench_eig_bound(batch: int = 40) -> float:
@@ -762,7 +831,7 @@ def run_benchmarks(
         if p not in BENCHMARKS:
             raise UsageError("--only", p, f"one of {', '.join(BENCHMARKS)}")
     todo = [p for p in BENCHMARKS if (p in parts if parts else p not in ON_REQUEST)]
-    if "exact" in todo and baseline is not None:
+    if ("exact" in todo or "e2e" in todo) and baseline is not None:
         resolve_commit(baseline)
     opts = {
         "baseline": baseline,
@@ -775,7 +844,7 @@ def run_benchmarks(
         if progress is not None:
             progress(part, i, len(todo))
         say = note or (lambda text: None)
-        res.update(BENCHMARKS[part](say, **opts) if part == "exact" else BENCHMARKS[part](say))
+        res.update(BENCHMARKS[part](say, **opts) if part in ("exact", "e2e") else BENCHMARKS[part](say))
     if "time_evals_per_s" in res and "solve_ivp_evals_per_s" in res:
         res["time_over_solve_ivp"] = res["time_evals_per_s"] / res["solve_ivp_evals_per_s"]
     if "spectral_evals_per_s" in res and "time_evals_per_s" in res:
