@@ -442,7 +442,8 @@ def test_the_papers_bridge_a_columns_are_only_for_bridge_a(tmp_path, monkeypatch
     monkeypatch.chdir(tmp_path)
     fast = ["--runs", "2", "--duration", "2 s", "--run-in", "1 s", "--workers", "1"]
     for net, has in (("bridge_b", False), ("bridge_a", True)):
-        r = runner.invoke(app, ["roadtest", str(root / "configs" / f"{net}.yaml"), *fast, "--json"])
+        one = ["--set", f"suspension.network={net}", "--set", "suspension.values=paper"]
+        r = runner.invoke(app, ["roadtest", str(root / "configs" / "bridge_a.yaml"), *one, *fast, "--json"])
         assert r.exit_code == 0, r.output
         s = json.loads(r.stdout)
         assert any(st["paper_pct"] is not None for st in s["metrics"].values()) is has

@@ -180,7 +180,8 @@ def test_paper_config_is_six_jobs_with_table2_values():
         cal = j.config.evaluate[3].road
         assert cal.scale != 1 and cal.coherence > 0.99  # labelled calibration, used only there
         # the same computation as the one-network config: the same id
-        assert j.job_id == job_id(load_config(CONFIGS / f"{net}.yaml"))
+        one = load_config(CONFIGS / "bridge_a.yaml", [f"suspension.network={net}", "suspension.values=paper"])
+        assert j.job_id == job_id(one)  # the single-network config, that network at its Table 2 values
 
 
 def test_sweep_roads_is_72_jobs():
