@@ -24,13 +24,17 @@ def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypa
     """Three 1-/2-worker pairs (orders 2-1, 1-2, 2-1), the JSON keys kept, the median reported."""
     from suspbench.runner import run
 
-    clock, calls = [0.0], []
+    clock, calls, warm = [0.0], [], []
     cost_2 = iter([50.0, 60.0, 40.0])
 
     def fake_run_jobs(jobs, out_dir, workers, **kw):
         name = os.path.basename(out_dir)
         if name == "paper":
             clock[0] += 10.0
+            return None
+        if name == "warm-1":  # the untimed in-process warm-up before the timed pairs
+            assert not calls
+            warm.append((workers, jobs[0].config.optimise.pso.iterations))
             return None
         calls.append(workers)
         clock[0] += 100.0 if workers == 1 else next(cost_2)
@@ -41,7 +45,7 @@ def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypa
     notes = []
     out = bench.bench_sweep(note=notes.append)
     assert len(notes) == 7 and notes[1] == "speed-up run 1/3: 6 long jobs on 2 workers"
-    assert calls == [2, 1, 1, 2, 2, 1]
+    assert calls == [2, 1, 1, 2, 2, 1] and warm == [(1, 5)]
     assert out["paper_sweep_s"] == 10.0
     assert out["speedup_2_workers"] == pytest.approx(2.0)
     assert (out["speedup_2_workers_min"], out["speedup_2_workers_max"]) == pytest.approx((100 / 60, 2.5))

@@ -228,6 +228,15 @@ def _speedup_runs(
     return times
 
 
+def _warm_in_process(jobs: Sequence[Any], tmp: str) -> None:
+    """The matrix at a few iterations on 1 worker (in this process, untimed): the 1-worker runs then
+    start as warm as the 2-worker runs, whose workers fork from the preloaded fork server (the library
+    imports scipy.signal and the kernel where first used; the first in-process job would pay for them)."""
+    from suspbench.runner.run import run_jobs
+
+    run_jobs(jobs, os.path.join(tmp, "warm-1"), workers=1, quiet=True, progress=False)
+
+
 def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = None) -> dict[str, float]:
     """configs/paper.yaml end to end (2 workers), and the 1- vs 2-worker speed-up on a 6-job matrix,
     measured ``runs`` times (the order of the 1- and 2-worker runs alternates, so that a drift in the
@@ -245,6 +254,7 @@ def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = N
         t0 = time.perf_counter()
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
+        _warm_in_process(_speedup_jobs(cfg_path, "optimise.pso.iterations=5", "optimise.restarts=1"), tmp)
         times = _speedup_runs(tmp, runs, say, long_jobs)
     out.update(speedup_summary(times))
     return out
@@ -262,6 +272,7 @@ def bench_speedup(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None =
     with tempfile.TemporaryDirectory() as tmp:
         say("starting the fork server: the matrix at 5 iterations on 2 workers (not timed)")
         run_jobs(warm, os.path.join(tmp, "warm"), workers=2, quiet=True, progress=False)
+        _warm_in_process(warm, tmp)
         times = _speedup_runs(tmp, runs, say, long_jobs)
     return speedup_summary(times)
 

@@ -40,7 +40,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.stats import qmc
 
 from suspbench.errors import ConfigError
 from suspbench.optimise.polish import polish
@@ -138,6 +137,8 @@ def minimise_multistart(
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     d = space.dim
+    from scipy.stats import qmc  # here: importing scipy.stats costs a third of a second
+
     sampler = qmc.Sobol(d, scramble=True, seed=rng)
     with warnings.catch_warnings():  # "balance properties ... require n to be a power of 2"
         warnings.simplefilter("ignore", UserWarning)

@@ -48,8 +48,9 @@ import warnings as _warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import fft as _fft
-from scipy.signal import lfilter
+
+# scipy.fft and scipy.signal are imported where a time record is made: importing scipy.signal costs
+# most of a second (it loads scipy.stats), which every command that only evaluates spectra would pay.
 
 #: ISO 8608 roughness classes: geometric-mean Gd(n0) in m^3 at n0 = 0.1 cycles/m (16e-6 * 4**k).
 ISO_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
@@ -248,6 +249,8 @@ class RoadSpec:
         e = rng.standard_normal(total)
         x = e * (sigma * math.sqrt(-math.expm1(-2.0 * alpha * dt)))
         x[0] = sigma * e[0]  # stationary start
+        from scipy.signal import lfilter
+
         g = lfilter([1.0], [1.0, -a], x)
         front = g[p:]
         if frac == 0.0:
@@ -268,6 +271,8 @@ class RoadSpec:
 
         The period is at least N dt + delay, so the rear never sees road the front sees within the record.
         """
+        from scipy import fft as _fft
+
         nf = _fft.next_fast_len(n + int(math.ceil(self.delay / dt)) + 2, real=True)
         if nf % 2:
             nf += 1

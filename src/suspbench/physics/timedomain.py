@@ -36,7 +36,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import linalg
-from scipy.signal import lfilter
 
 from suspbench.physics.metrics import CORNERS, METRICS
 from suspbench.physics.metrics import p2p as _p2p
@@ -373,6 +372,8 @@ def _modal_run(dm: DiscreteModel, lam, vec, q, xt0) -> np.ndarray:
     The modal sequences are stacked as real rows [real modes, Re(complex), Im(complex)] so the outputs
     are one real matrix product.
     """
+    from scipy.signal import lfilter  # here: importing scipy.signal costs most of a second
+
     vinv = np.linalg.inv(vec)
     gin = vinv @ dm.Bd  # (n, m) modal input matrix
     w0 = vinv @ xt0

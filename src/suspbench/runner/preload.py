@@ -1,7 +1,32 @@
-"""Imported by the runner's fork server before it forks any worker: the exact evaluator's compiled kernel
-is loaded (or compiled, once) here, so that every worker starts with it in memory instead of loading it
-from the on-disk cache itself."""
+"""Imported by the runner's fork server before it forks any worker, so that every worker starts warm
+instead of paying, on its first job, for what a process does once:
+
+* the exact evaluator's compiled kernel is loaded (or compiled, once) from the on-disk cache;
+* the scipy modules that the library imports only where it uses them (the time-domain recursion and
+  road records: scipy.signal, which loads scipy.stats; the multistart design) are imported;
+* one small optimisation job (the paper's car and network, a 4-particle, 2-iteration swarm, its pulse
+  and random-road conditions) runs once and is thrown away: it imports the job's own modules and fills
+  the per-process caches (config validation, netlists, the paper's tables) that a worker's first job
+  would otherwise fill (measured: about 0.3 s per worker and pool on a 2-core machine).
+"""
+
+import scipy.fft  # noqa: F401
+import scipy.signal  # noqa: F401
+import scipy.stats  # noqa: F401
 
 from suspbench.physics.exact import warm_up
 
+
+def _warm_job() -> None:
+    from suspbench.config.schema import Config
+    from suspbench.optimise.job import run_job
+
+    cfg = Config.model_validate({"optimise": {"restarts": 1, "pso": {"particles": 4, "iterations": 2}}})
+    run_job({"job_id": "warm-up", "config": cfg.model_dump(mode="json"), "swept": {}})
+
+
 warm_up()
+try:
+    _warm_job()
+except Exception:  # a warm-up only: a worker that needs these caches fills them itself
+    pass
