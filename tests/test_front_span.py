@@ -139,3 +139,44 @@ def test_an_unknown_span_is_a_one_line_error(tmp_path):
     assert res.exit_code == 2
     line = (res.stderr or res.output).strip()
     assert len(line.splitlines()) == 1 and "optimise.front.span" in line and "damper" in line
+
+
+def _rounds(tmp_path, ys: dict[int, float], anchor_y: float = 1.0):
+    """Stages of the config's own span (nsga2 off) with the family's epsilon points at ``ys[level]``
+    (every other point at y = 1), the family's anchors at (380, 1) and (3500, ``anchor_y``)."""
+    cfg = _cfg(tmp_path, None)
+    state = _state(front_stages(cfg)[0])
+    for j in front_stages(cfg)[0].jobs:
+        if isinstance(j["config"]["suspension"]["layout"], dict) and j["job_id"] in state.outcomes:
+            o = state.outcomes[j["job_id"]]
+            least_y = j["config"]["optimise"]["front"]["point"]["role"] == "least_y"
+            state.outcomes[j["job_id"]] = Outcome(True, o.x, anchor_y if least_y else 1.0)
+    points = front_stages(cfg, state)[1]
+    family = {}
+    for j in points.jobs:
+        eps = j["config"]["optimise"]["front"]["point"]["epsilon"]
+        fam = isinstance(j["config"]["suspension"]["layout"], dict)
+        y = ys.get(j["level"], 1.0) if fam else 1.0
+        state.outcomes[j["job_id"]] = Outcome(True, eps, y)
+        if fam:
+            family[j["level"]] = eps
+    return front_stages(cfg, state), family
+
+
+def test_a_point_its_own_front_beats_is_rerun_without_any_nsga2_set(tmp_path):
+    """The design found at a lower limit is feasible at a higher one: a point whose y is worse than a
+    point of its own front at x <= its limit fell short and is rerun (twice the budget, seed + 1)."""
+    ys = {0: 0.9, 1: 0.8, 2: 0.85, 3: 0.7}  # level 2 is worse than level 1, found at a lower limit
+    stages, family = _rounds(tmp_path, ys, anchor_y=0.7)
+    (rerun,) = stages[2].jobs
+    point = rerun["config"]["optimise"]["front"]["point"]
+    assert rerun["level"] == 2 and point["epsilon"] == family[2] and point["round"] == 1
+    assert rerun["config"]["optimise"]["seed"] == 1
+
+
+def test_a_monotone_front_reruns_nothing_and_the_top_level_answers_to_the_least_y_anchor(tmp_path):
+    monotone, _ = _rounds(tmp_path, {0: 0.9, 1: 0.8, 2: 0.75, 3: 0.7}, anchor_y=0.7)
+    assert monotone[2].jobs == []
+    # the least-y anchor (x = 3500, y = 0.6) is feasible at the top level (epsilon = 3500): 0.7 fell short
+    short, family = _rounds(tmp_path, {0: 0.9, 1: 0.8, 2: 0.75, 3: 0.7}, anchor_y=0.6)
+    assert [j["level"] for j in short[2].jobs] == [3] and family[3] == pytest.approx(3500.0)

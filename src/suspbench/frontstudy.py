@@ -13,8 +13,9 @@ one optimiser. Per base, the study runs
   lower y, than an anchor did, its point widens the range (:func:`widened`). A positive-real family
   with ``optimise.nested`` solves each point from the same point one degree lower (its rungs are kept
   in the folder, as the bound's are);
-* rounds 2 ... 1 + ``rounds``: every point that an NSGA-II point beats (a feasible NSGA-II point with
-  x <= epsilon and a y lower by more than ``tolerance`` relative) is rerun with ``rerun_factor`` times
+* rounds 2 ... 1 + ``rounds``: every point that an NSGA-II point or another run of its own base beats
+  (a feasible point with x <= epsilon and a y lower by more than ``tolerance`` relative: that design
+  was feasible at this limit too, :func:`own_points`) is rerun with ``rerun_factor`` times
   the budget per round (as many times the restarts) and the seed plus the round; each level keeps its
   best run.
 
@@ -217,6 +218,22 @@ def best_points(jobs: list[dict[str, Any]], state: FrontState) -> dict[tuple[str
     return best
 
 
+def own_points(
+    best: dict[tuple[str, int], tuple[dict, Outcome]],
+    anchors: dict[str, tuple[dict, dict]],
+    state: FrontState,
+) -> dict[str, list[tuple[float, float]]]:
+    """Per base, the feasible (x, y) of its own anchors and best epsilon points: a design that one of
+    them found at x <= epsilon is feasible at that limit too, so a point it beats fell short."""
+    out: dict[str, list[tuple[float, float]]] = {}
+    runs = [(key, o) for (key, _), (_, o) in best.items()]
+    runs += [(key, state.outcomes.get(j["job_id"])) for key, pair in anchors.items() for j in pair]
+    for key, o in runs:
+        if o is not None and o.feasible and math.isfinite(o.x) and math.isfinite(o.y):
+            out.setdefault(key, []).append((o.x, o.y))
+    return out
+
+
 def beaten(eps: float, o: Outcome, nsga: list[tuple[float, float]], tol: float) -> bool:
     """Whether a feasible NSGA-II point with x <= eps has a y lower than the epsilon point's ``o`` by
     more than ``tol`` (relative to |y|), or exists where the epsilon point is infeasible.
@@ -318,15 +335,13 @@ def front_stages(cfg: Config, state: FrontState | None = None) -> list[Stage]:
     for rnd in range(1, front.rounds + 1):
         if not state.known(everything):
             return [*stages, Stage(1 + rnd, "rerun", [], decided=False)]
-        if not nsga_jobs:
-            break
         best = best_points(everything, state)
+        found = own_points(best, anchors, state)
         new = []
         for (key, k), (_, o) in sorted(best.items()):
             nj = nsga_jobs.get(key)
-            if nj is None or nj["job_id"] not in state.outcomes:
-                continue
-            if beaten(levels[(key, k)], o, state.outcomes[nj["job_id"]].nsga, front.tolerance):
+            others = found.get(key, []) + _nsga_set(state, nj)
+            if beaten(levels[(key, k)], o, others, front.tolerance):
                 base = next(b for b in bases if b["key"] == key)
                 j = front_job(base, "point", levels[(key, k)], rnd, front.rerun_factor**rnd)
                 j["level"] = k

@@ -1,7 +1,9 @@
 """``suspbench plot DIR --kind front``: two-objective fronts, one panel per (road, x metric, y metric).
 
 The damper's front (structure ``passive``: k_r || c_r with c_r tuned) is the reference curve (dashed
-black, drawn on top); every other structure is a curve with markers at its epsilon points; a
+black, drawn on top); every other structure is a curve through its non-dominated epsilon points (a
+point that another of its points dominates, an optimiser's shortfall at that limit, is a hollow
+marker off the curve, as the report's envelopes leave it out); a
 positive-real family (``family`` positive_real*) is the bound of its degree, and the highest degree of
 the panel the lower edge of a shaded region (no passive strut of that degree lies below it). NSGA-II's
 non-dominated sets, where the folder has them, are small dots in each structure's colour (not for a
@@ -19,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from suspbench.errors import ResultsError
+from suspbench.optimise.front import pareto_mask
 from suspbench.physics.metrics import LABELS
 from suspbench.report import results
 from suspbench.report.figures import pyplot as _pyplot
@@ -29,6 +32,20 @@ __all__ = ["plot_front"]
 #: The colour of the positive-real bounds (no network uses it).
 FAMILY_COLOUR = "#c00000"
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "<", ">", "h")
+
+
+#: The legend entry of the hollow markers.
+DOMINATED_LABEL = "epsilon point above its own front (not joined)"
+
+
+def _split(g) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """A structure's finite points as (its front: the non-dominated points sorted by x, the rest)."""
+    xy = g[["x", "y"]].to_numpy(float)
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    keep = pareto_mask(xy)
+    front, rest = xy[keep], xy[~keep]
+    front = front[np.argsort(front[:, 0], kind="stable")]
+    return (front[:, 0], front[:, 1]), (rest[:, 0], rest[:, 1])
 
 
 def _label(metric: str, unit: str) -> str:
@@ -80,6 +97,8 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             s for s in structures if is_family(sub.loc[sub["structure"] == s, "family"].head(1).squeeze())
         ]
         bound = max(fams, key=family_degree) if fams else None
+        shade = None
+        dominated = False
         ref_x = sub.loc[sub["structure"] == "passive", "x"]
         width = (1.25 * float(ref_x.max()) - float(sub["x"].min())) if len(ref_x) else math.inf
         for s in structures:
@@ -90,22 +109,26 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             pr = is_family(g["family"].iloc[0])
             if pr:  # the bounds: one colour, the highest degree solid and heavier, a lower one dash-dotted
                 colour = FAMILY_COLOUR
-            gx, gy = g["x"].to_numpy(float), g["y"].to_numpy(float)
+            (gx, gy), (hx, hy) = _split(g)
+            if hx.size:  # points another of the structure's points dominates: shown, not joined
+                ax.plot(
+                    hx,
+                    hy,
+                    linestyle="none",
+                    marker=marker,
+                    color=colour,
+                    markerfacecolor="none",
+                    markersize=4.5,
+                    markeredgewidth=0.9,
+                    alpha=0.8,
+                    zorder=3,
+                )
+                dominated = True
             if pr:  # no chord across a gap wider than a fifth of the window: sparse limits, not a front
                 gap = np.flatnonzero(np.diff(gx) > 0.2 * width) + 1
                 gx, gy = np.insert(gx, gap, np.nan), np.insert(gy, gap, np.nan)
             if pr and s == bound:  # the highest degree: the lower edge of what any strut can reach
-                top = ax.get_ylim()[1] if ax.has_data() else float(g["y"].max())
-                ax.fill_between(
-                    gx,
-                    gy,
-                    np.full(len(gx), max(top, float(sub["y"].max()))),
-                    where=np.isfinite(gy),
-                    color=colour,
-                    alpha=0.08,
-                    linewidth=0,
-                    zorder=2,
-                )
+                shade = (gx, gy, colour)
             ax.plot(
                 gx,
                 gy,
@@ -119,9 +142,22 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             )
         ref = sub[sub["structure"] == "passive"].sort_values("x")
         if len(ref):
+            (rx, ry), (hx, hy) = _split(ref)
+            if hx.size:
+                ax.plot(
+                    hx,
+                    hy,
+                    linestyle="none",
+                    marker="o",
+                    color="k",
+                    markerfacecolor="none",
+                    markersize=3.5,
+                    zorder=9,
+                )
+                dominated = True
             ax.plot(
-                ref["x"],
-                ref["y"],
+                rx,
+                ry,
                 color="k",
                 linestyle=(0, (5, 3)),
                 linewidth=1.6,
@@ -142,6 +178,22 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             left = float(seen["x"].min())
             span = (right - left) or abs(right) or 1.0
             ax.set_xlim(left - 0.03 * span, right + 0.03 * span)
+        if shade is not None:  # the region above the bound, up to the panel's top (limits set first)
+            gx, gy, colour = shade
+            ax.set_ylim(*ax.get_ylim())
+            top = np.full(len(gx), ax.get_ylim()[1])
+            where = np.isfinite(gy)
+            ax.fill_between(gx, gy, top, where=where, color=colour, alpha=0.12, linewidth=0, zorder=2)
+        if dominated:
+            ax.plot(
+                [],
+                [],
+                linestyle="none",
+                marker="o",
+                color="0.4",
+                markerfacecolor="none",
+                label=DOMINATED_LABEL,
+            )
         unit_x, unit_y = sub["x_unit"].iloc[0], sub["y_unit"].iloc[0]
         ax.set_xlabel(_label(xm, unit_x))
         ax.set_ylabel(_label(ym, unit_y))

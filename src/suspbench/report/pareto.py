@@ -283,13 +283,17 @@ def summary_table(sf: pd.DataFrame) -> Table:
         "networks: the paper's six and the best of the structure search (one L, one C, up to three R), "
         "each with c_r tuned as well; any passive strut: the whole rear strut as a positive-real "
         "admittance of that degree with the static spring kept (the bound of that degree)",
-        "-: no point of that front lies within the damper's range of the limited metric (a front's limits "
-        "are spaced over its own range, which a stiff family strut makes many times wider than the "
-        "damper's: its points are in the table below)",
         "the bound of degree n contains the tuned damper (degree 1) but not the network struts: the inerter "
         "b, c_r in series and the network's L and C each add to a network strut's degree, so a network can "
         "lie below a low-degree bound",
     ]
+    if any(pd.isna(v) for row in rows for v in row[1:]):
+        notes.insert(
+            2,
+            "-: no point of that front lies within the damper's range of the limited metric (a front's "
+            "limits are spaced over its own range, which a stiff family strut makes many times wider than "
+            "the damper's, unless optimise.front.span is baseline: its points are in the table below)",
+        )
     return Table("The answer: the best improvement over the tuned damper", cols, rows, notes)
 
 
