@@ -21,7 +21,7 @@
 # - epsilon-constraint fronts (optimise.front): 9 limits of the limited metric, evenly spaced from its
 #   least value over the structure to its value at the structure's least minimised metric; each point is
 #   a PSO + polish run; NSGA-II (pymoo) is the second route, and a point it beats by more than 1e-3 is
-#   rerun with twice the budget. A structure that puts fewer than half its limits in the damper's range
+#   rerun with twice the budget, as is a point that another run of its own structure beats. A structure that puts fewer than half its limits in the damper's range
 #   (a stiff positive-real family reaches limits far beyond it) is also solved at the damper's limits
 #   (optimise.front.span: baseline), so that the bound is drawn where it is compared with the damper.
 # - No Eq. 15 constraints: a front is itself the trade-off; Eq. 15 would pin every term to passive.

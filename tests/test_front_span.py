@@ -16,6 +16,7 @@ from suspbench.config.loader import load_config
 from suspbench.errors import ConfigError
 from suspbench.frontstudy import FrontState, Outcome, baseline_levels, front_of, front_stages
 from suspbench.optimise.front import epsilon_levels
+from tests.test_front_study import CONFIG as PASSIVE_FRONT
 
 runner = CliRunner()
 
@@ -50,17 +51,9 @@ def test_the_front_of_a_base_ignores_its_structure_but_not_its_road():
 
 
 CONFIG = {
+    **{k: PASSIVE_FRONT[k] for k in ("vehicle", "road", "evaluate")},  # the paper's car, class C at 20 km/h
     "name": "front_span",
-    "vehicle": "paper",
     "suspension": {"layout": "series", "network": "bridge_a"},
-    "road": {
-        "model": "filtered",
-        "class": "C",
-        "speed": "20 km/h",
-        "coherence": 0,
-        "rear_delay": "wheelbase",
-    },
-    "evaluate": [],
     "optimise": {
         "method": "pso",
         "seed": 0,
