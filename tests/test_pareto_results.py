@@ -96,10 +96,21 @@ def test_the_dampers_fronts_lie_on_the_exact_c_r_front(points):
 def test_no_bound_front_lies_above_the_dampers(res):
     ex = bound_excess(res)
     assert len(ex) == 12  # 2 degrees x 6 panels
-    # every panel has family points inside the damper's range to check (a family whose limits span a
-    # far wider range can have none there: PARETO.md shows "-" for it)
-    assert (ex.groupby("panel")["points"].sum() > 0).all()
+    # every family has points inside the damper's range on every panel (the study's span: baseline
+    # solves a stiff family at the damper's limits too), so each bound is checked where it is compared
+    assert (ex["points"] > 0).all(), ex[ex["points"] == 0]
     assert ex["excess_pct"].max() <= 100.0 * DOMINANCE_RTOL, ex.sort_values("excess_pct").tail(3)
+
+
+def test_the_answer_has_a_bound_on_every_front(res):
+    """PARETO.md's first table gives every degree's largest improvement on every front (no "-")."""
+    from suspbench.report.pareto import pareto_frame, summary_frame
+
+    sf = summary_frame(pareto_frame(res))
+    degs = [c for c in sf.columns if c.startswith("deg") and c.endswith("_pct")]
+    assert degs == ["deg2_pct", "deg3_pct"] and len(sf) == 6
+    assert sf[degs].notna().all().all(), sf[["panel", *degs]]
+    assert (sf["deg3_pct"] >= sf["deg2_pct"] - 0.1).all()  # nested families: degree 3 gains at least as much
 
 
 def test_the_degree_3_front_is_nowhere_above_the_degree_2_front(res):
