@@ -44,6 +44,22 @@ def points(res):
     return front_points(res)
 
 
+@pytest.fixture(scope="module")
+def verified(res):
+    """(epsilon points, NSGA-II sets, the grid's check of every family point), as the report keeps them."""
+    from suspbench.report.front_check import verified_points
+
+    return verified_points(res)
+
+
+@pytest.fixture(scope="module")
+def merged(verified):
+    """The report's points of every front (epsilon and NSGA-II, the grid-rejected left out)."""
+    from suspbench.report.pareto import _merged
+
+    return _merged(verified[0], verified[1])
+
+
 def _car_and_road(speed: str):
     """The study's passive car (c_r tuned) on its road at ``speed``, as the study builds it."""
     from suspbench.config.build import build_experiment
@@ -93,8 +109,8 @@ def test_the_dampers_fronts_lie_on_the_exact_c_r_front(points):
             assert r.y == pytest.approx(best, rel=1e-4), (road, xm, ym, r.epsilon)
 
 
-def test_no_bound_front_lies_above_the_dampers(res):
-    ex = bound_excess(res)
+def test_no_bound_front_lies_above_the_dampers(res, merged):
+    ex = bound_excess(res, merged)
     assert len(ex) == 12  # 2 degrees x 6 panels
     # every family has points inside the damper's range on every panel (the study's span: baseline
     # solves a stiff family at the damper's limits too), so each bound is checked where it is compared
@@ -102,21 +118,19 @@ def test_no_bound_front_lies_above_the_dampers(res):
     assert ex["excess_pct"].max() <= 100.0 * DOMINANCE_RTOL, ex.sort_values("excess_pct").tail(3)
 
 
-def test_the_answer_has_a_bound_on_every_front(res):
+def test_the_answer_has_a_bound_on_every_front(res, merged):
     """PARETO.md's first table gives every degree's largest improvement on every front (no "-")."""
     from suspbench.report.pareto import pareto_frame, summary_frame
 
-    sf = summary_frame(pareto_frame(res))
+    sf = summary_frame(pareto_frame(res, merged))
     degs = [c for c in sf.columns if c.startswith("deg") and c.endswith("_pct")]
     assert degs == ["deg2_pct", "deg3_pct"] and len(sf) == 6
     assert sf[degs].notna().all().all(), sf[["panel", *degs]]
     assert (sf["deg3_pct"] >= sf["deg2_pct"] - 0.1).all()  # nested families: degree 3 gains at least as much
 
 
-def test_the_degree_3_front_is_nowhere_above_the_degree_2_front(res):
-    from suspbench.report.front_check import verified_points
-
-    eps, _, checked = verified_points(res)
+def test_the_degree_3_front_is_nowhere_above_the_degree_2_front(verified):
+    eps, _, checked = verified
     assert checked["grid_ok"].mean() > 0.75  # the dense grid confirms most family points (PARETO.md)
     fams = eps[eps["structure"].str.startswith("positive_real")]
     worst = 0.0
