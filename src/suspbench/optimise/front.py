@@ -30,7 +30,15 @@ from numpy.typing import ArrayLike, NDArray
 
 from suspbench.optimise.space import SearchSpace
 
-__all__ = ["FrontPoint", "epsilon_front", "epsilon_levels", "hypervolume_2d", "pareto_mask", "vertical_gap"]
+__all__ = [
+    "FrontPoint",
+    "epsilon_front",
+    "epsilon_levels",
+    "hypervolume_2d",
+    "pareto_mask",
+    "split_front",
+    "vertical_gap",
+]
 
 #: The slack of a limit, relative to the range of the limited metric (a limit at the least x is met
 #: only to rounding).
@@ -80,6 +88,21 @@ def pareto_mask(points: ArrayLike) -> NDArray[np.bool_]:
         best = min(best, y_min)
         i = j
     return out
+
+
+def split_front(x: ArrayLike, y: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The finite points (x, y) (both minimised) as (the non-dominated ones, sorted by x then y; the
+    dominated ones), each an array of (x, y) rows: a front and what lies above it.
+
+    >>> front, rest = split_front([1.0, 2.0, 3.0, 2.5], [3.0, 2.0, 1.0, 2.5])
+    >>> front.tolist(), rest.tolist()
+    ([[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]], [[2.5, 2.5]])
+    """
+    pts = np.column_stack([np.asarray(x, float).ravel(), np.asarray(y, float).ravel()])
+    pts = pts[np.isfinite(pts).all(axis=1)]
+    keep = pareto_mask(pts)
+    front = pts[keep]
+    return front[np.lexsort((front[:, 1], front[:, 0]))], pts[~keep]
 
 
 def hypervolume_2d(points: ArrayLike, reference: tuple[float, float]) -> float:

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from suspbench.errors import ResultsError
-from suspbench.optimise.front import pareto_mask
+from suspbench.optimise.front import split_front
 from suspbench.physics.metrics import LABELS
 from suspbench.report import results
 from suspbench.report.figures import pyplot as _pyplot
@@ -40,11 +40,7 @@ DOMINATED_LABEL = "epsilon point above its own front (not joined)"
 
 def _split(g) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
     """A structure's finite points as (its front: the non-dominated points sorted by x, the rest)."""
-    xy = g[["x", "y"]].to_numpy(float)
-    xy = xy[np.isfinite(xy).all(axis=1)]
-    keep = pareto_mask(xy)
-    front, rest = xy[keep], xy[~keep]
-    front = front[np.argsort(front[:, 0], kind="stable")]
+    front, rest = split_front(g["x"], g["y"])
     return (front[:, 0], front[:, 1]), (rest[:, 0], rest[:, 1])
 
 

@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.errors import ResultsError
-from suspbench.optimise.front import hypervolume_2d, pareto_mask
+from suspbench.optimise.front import hypervolume_2d, pareto_mask, split_front
 from suspbench.report import results
 from suspbench.report.front_check import GRID_RTOL, family_degree, is_family, verified_points
 from suspbench.report.tables import Column, Table, render_markdown
@@ -59,13 +59,8 @@ def envelope(x, y) -> tuple[np.ndarray, np.ndarray]:
     >>> envelope([1.0, 2.0, 3.0, 2.5], [3.0, 2.0, 1.0, 2.5])
     (array([1., 2., 3.]), array([3., 2., 1.]))
     """
-    pts = np.column_stack([np.asarray(x, float), np.asarray(y, float)])
-    pts = pts[np.isfinite(pts).all(axis=1)]
-    if not len(pts):
-        return np.array([]), np.array([])
-    pts = pts[pareto_mask(pts)]
-    pts = pts[np.lexsort((pts[:, 1], pts[:, 0]))]
-    return pts[:, 0], pts[:, 1]
+    front, _ = split_front(x, y)
+    return front[:, 0], front[:, 1]
 
 
 def front_at(xs: np.ndarray, ys: np.ndarray, x: float) -> float:
