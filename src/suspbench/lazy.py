@@ -18,3 +18,24 @@ def lazy_getattr(package: str, exports: Mapping[str, str]) -> Callable[[str], An
         return getattr(importlib.import_module(f"{package}.{module}"), name)
 
     return __getattr__
+
+
+class LazyModule:
+    """Stands for a module until its first attribute access, which imports it and puts the module itself
+    in the name this stand-in was bound to (``namespace[name]``), so later calls go straight to it.
+
+    Examples
+    --------
+    >>> ns = {}
+    >>> ns["m"] = LazyModule("json", ns, "m")
+    >>> ns["m"].dumps([1]), type(ns["m"]).__name__
+    ('[1]', 'module')
+    """
+
+    def __init__(self, module: str, namespace: dict[str, Any], name: str) -> None:
+        self._module, self._namespace, self._name = module, namespace, name
+
+    def __getattr__(self, attr: str) -> Any:
+        module = importlib.import_module(self._module)
+        self._namespace[self._name] = module
+        return getattr(module, attr)

@@ -1114,9 +1114,15 @@ def stationary_rms(
 def warm_up() -> None:
     """Compile the kernel (:mod:`suspbench.physics.kernel`) into its on-disk cache: one evaluation of the
     paper's car with bridge (a) on the optimisation road, by the symmetric split and by the 7-DOF model
-    (``make install`` calls it, so that no later process compiles)."""
+    (``make install`` calls it, so that no later process compiles). The compiled loops of the exact
+    positive-real test (:mod:`suspbench.physics.pr_kernel`) are compiled or loaded too, by one test of
+    a positive-real function and one constant repair."""
+    from suspbench.physics.positive_real import constant_shift, pr_deficit
     from suspbench.physics.road import ISO_CLASSES, RoadSpec
     from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
+
+    pr_deficit([[1.0, 1.0]], [[1.0, 2.0]])  # (s + 1) / (s + 2)
+    constant_shift([[1.0]], [[1.0, 1.0, 1.0]])  # 1 / (s^2 + s + 1)
 
     values = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}  # Table 2, (a)
     car = build_car(PAPER_VEHICLE, "series", "bridge_a", values)

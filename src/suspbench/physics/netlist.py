@@ -46,6 +46,7 @@ from functools import cached_property
 import numpy as np
 
 from suspbench.errors import NetlistError
+from suspbench.lazy import LazyModule
 
 ELECTRICAL_KINDS = ("R", "L", "C")
 MECHANICAL_KINDS = ("k", "c", "b", "m")
@@ -344,11 +345,18 @@ def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Batched polynomial product: (B, p) x (B, q) -> (B, p + q - 1), highest power first."""
     a = np.atleast_2d(a)
     b = np.atleast_2d(b)
+    if a.dtype == np.float64 and b.dtype == np.float64 and a.ndim == 2 and b.ndim == 2:
+        if a.shape[0] == b.shape[0] or a.shape[0] == 1 or b.shape[0] == 1:
+            return _prk.polymul(a, b)  # compiled: the same products, added in the same order
     bsz = max(a.shape[0], b.shape[0])
     out = np.zeros((bsz, a.shape[1] + b.shape[1] - 1), dtype=np.result_type(a, b))
     for j in range(b.shape[1]):
         out[:, j : j + a.shape[1]] += a * b[:, j : j + 1]
     return out
+
+
+#: The compiled loops (numba), imported on first use.
+_prk = LazyModule("suspbench.physics.pr_kernel", globals(), "_prk")
 
 
 def polyadd(a: np.ndarray, b: np.ndarray) -> np.ndarray:

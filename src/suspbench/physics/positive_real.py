@@ -62,7 +62,11 @@ from typing import Literal
 
 import numpy as np
 
+from suspbench.lazy import LazyModule
 from suspbench.physics.netlist import polymul
+
+#: The compiled loops (numba), imported on first use.
+prk = LazyModule("suspbench.physics.pr_kernel", globals(), "prk")
 
 __all__ = [
     "BOUNDS_NOTE",
@@ -105,11 +109,7 @@ def _reflect(c: np.ndarray) -> np.ndarray:
 
 def _lead_trail(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Index of the first and last non-zero coefficient per row (-1 / width for all-zero rows)."""
-    nz = c != 0
-    anyz = nz.any(axis=1)
-    first = np.where(anyz, nz.argmax(axis=1), c.shape[1])
-    last = np.where(anyz, c.shape[1] - 1 - nz[:, ::-1].argmax(axis=1), -1)
-    return first, last
+    return prk.lead_trail(np.ascontiguousarray(c, dtype=float))
 
 
 def _roots(c: np.ndarray) -> np.ndarray:
@@ -118,28 +118,19 @@ def _roots(c: np.ndarray) -> np.ndarray:
     Each row is rescaled (s = w x with w from its outer coefficients) before the batched companion
     eigenvalue solve, so coefficients spanning many decades keep their accuracy.
     """
-    c = _as2d(c)
-    width = c.shape[1]
-    out = np.full((c.shape[0], max(width - 1, 1)), np.nan, dtype=complex)
-    first, last = _lead_trail(c)
-    for lead in np.unique(first):
-        for tail in np.unique(last[first == lead]):
-            rows = np.flatnonzero((first == lead) & (last == tail))
-            if tail < lead:
-                continue
-            zeros_at_0 = width - 1 - tail
-            p = c[rows, lead : tail + 1]
-            deg = p.shape[1] - 1
-            if deg >= 1:
-                w = (np.abs(p[:, -1]) / np.abs(p[:, 0])) ** (1.0 / deg)  # geometric root scale
-                scaled = p * w[:, None] ** np.arange(deg, -1, -1)[None, :]  # q(x) = p(w x)
-                comp = np.zeros((len(rows), deg, deg))
-                comp[:, 0, :] = -scaled[:, 1:] / scaled[:, :1]
-                if deg > 1:
-                    comp[:, np.arange(1, deg), np.arange(deg - 1)] = 1.0
-                out[rows, :deg] = np.linalg.eigvals(comp) * w[:, None]
-            if zeros_at_0:
-                out[rows, deg : deg + zeros_at_0] = 0.0
+    c = np.ascontiguousarray(_as2d(c))
+    deg, w, zeros, comp = prk.companions(c)
+    out = np.full((c.shape[0], comp.shape[1]), np.nan, dtype=complex)
+    if c.shape[0] == 1:
+        d = int(deg[0])
+        if d >= 1:
+            out[0, :d] = np.linalg.eigvals(comp[:, :d, :d])[0] * w[0]
+    else:
+        for d in np.unique(deg[deg >= 1]):
+            rows = np.flatnonzero(deg == d)
+            out[rows, :d] = np.linalg.eigvals(comp[rows, :d, :d]) * w[rows, None]
+    for i in np.flatnonzero(zeros):
+        out[i, deg[i] : deg[i] + zeros[i]] = 0.0
     return out
 
 
@@ -151,18 +142,27 @@ def _polyval_real(c: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
-# --------------------------------------------------------------------------- the exact test
+def _rows(c) -> np.ndarray:
+    return np.ascontiguousarray(_as2d(c))
 
 
 def even_part(num, den) -> np.ndarray:
     """E(x), x = w**2: ``Re Y(jw) = E(w**2) / |den(jw)|**2``. Coefficients (B, m), highest power first."""
-    num, den = _as2d(num), _as2d(den)
-    p = polymul(num, _reflect(den))  # num(s) den(-s); its even part evaluated at s = jw is real
-    deg = p.shape[1] - 1
-    powers = np.arange(deg, -1, -1)
-    even = p[:, powers % 2 == 0]  # coefficients of s^(2k), highest first
-    kpow = powers[powers % 2 == 0] // 2
-    return even * ((-1.0) ** kpow)[None, :]  # (jw)^(2k) = (-1)^k x^k
+    return prk.even_part(_rows(num), _rows(den))
+
+
+def _candidates(p: np.ndarray) -> np.ndarray:
+    """x = 0 and the real positive roots of ``p`` (B, k): where a function of x >= 0 has its extrema."""
+    if p.shape[1] < 2:
+        return np.zeros((p.shape[0], 1))
+    r = _roots(p)
+    return prk.real_candidates(r, np.abs(r))
+
+
+def _halfline(e, nn, dd, scaled: bool, rtol: float) -> np.ndarray:
+    e = _rows(e)
+    x = _candidates(prk.derivative(e)) if e.shape[1] > 2 else np.zeros((e.shape[0], 1))
+    return prk.halfline_rest(e, x, nn, dd, scaled, float(rtol))
 
 
 def halfline_margin(e, scale=None, rtol: float = 0.0) -> np.ndarray:
@@ -173,24 +173,21 @@ def halfline_margin(e, scale=None, rtol: float = 0.0) -> np.ndarray:
     default ``sum_k |e_k| x**k``. A value with ``|E| <= rtol * sum_k |e_k| x**k`` (below round-off) counts
     as 0. An identically zero E gives margin 0 (a lossless function).
     """
-    e = _as2d(e)
+    if scale is None:
+        empty = np.zeros((1, 1))
+        return _halfline(e, empty, empty, False, rtol)
+    e = _rows(e)
     bsz, width = e.shape
     first, _ = _lead_trail(e)
     zero = first >= width
     lead = np.where(zero, 0.0, e[np.arange(bsz), np.minimum(first, width - 1)])
     absn = np.abs(e)
-    cands = [np.zeros((bsz, 1))]
-    if width > 2:
-        deg = width - 1
-        r = _roots(e[:, :-1] * np.arange(deg, 0, -1)[None, :])
-        real = np.abs(r.imag) <= 1e-6 * np.maximum(np.abs(r), 1e-300)  # generous: extra points are safe
-        cands.append(np.where(real & (r.real > 0), r.real, 0.0))
-    x = np.concatenate(cands, axis=1)
+    x = _candidates(prk.derivative(e)) if width > 2 else np.zeros((bsz, 1))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         val = _polyval_real(e, x)
         nor = _polyval_real(absn, x)
         val = np.where(np.abs(val) <= rtol * nor, 0.0, val)
-        sc = nor if scale is None else scale(x)
+        sc = scale(x)
         ratio = np.where(sc > 0, val / np.where(sc > 0, sc, 1.0), np.sign(val))
         ratio = np.where(np.isfinite(ratio), ratio, np.sign(val))
         margin = np.minimum(np.where(lead < 0, -1.0, 1.0), np.clip(ratio, -1.0, 1.0).min(axis=1))
@@ -202,13 +199,9 @@ def even_margin(num, den) -> np.ndarray:
 
     Values of E below round-off (64 eps relative to its terms) count as 0.
     """
-    num, den = _as2d(num), _as2d(den)
-    nn, dd = even_part(num, num), even_part(den, den)
-
-    def scale(x):
-        return np.sqrt(np.maximum(_polyval_real(nn, x), 0.0) * np.maximum(_polyval_real(dd, x), 0.0))
-
-    return halfline_margin(even_part(num, den), scale, rtol=64 * np.finfo(float).eps)
+    num, den = _rows(num), _rows(den)
+    nn, dd = prk.even_part(num, num), prk.even_part(den, den)
+    return _halfline(prk.even_part(num, den), nn, dd, True, 64 * np.finfo(float).eps)
 
 
 def hurwitz_margin(p) -> np.ndarray:
@@ -218,21 +211,9 @@ def hurwitz_margin(p) -> np.ndarray:
     strictly Hurwitz (margin -1); an all-zero row gets +1. Mixed-sign coefficients are not Hurwitz:
     at least 0.
     """
-    p = _as2d(p)
-    first, last = _lead_trail(p)
-    allzero = first >= p.shape[1]
+    p = _rows(p)
     r = _roots(p)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ratio = np.where(np.isnan(r), -1.0, r.real / np.maximum(np.abs(r), 1e-300))
-    m = np.where(np.isnan(r), -1.0, ratio).max(axis=1)
-    m = np.where(last < p.shape[1] - 1, np.maximum(m, 0.0), m)  # root at 0
-    sgn = np.sign(p)
-    lead_sign = np.where(allzero, 1.0, sgn[np.arange(p.shape[0]), np.minimum(first, p.shape[1] - 1)])
-    cols = np.arange(p.shape[1])[None, :]
-    inside = (cols >= first[:, None]) & (cols <= last[:, None])
-    mixed = np.any(inside & (sgn * lead_sign[:, None] <= 0), axis=1)  # a zero or sign change inside
-    m = np.where(mixed, np.maximum(m, 0.0), m)
-    return np.where(allzero, 1.0, m)
+    return prk.hurwitz_rest(p, r, np.abs(r))
 
 
 def pr_deficit(num, den, tol: float = PR_TOL) -> np.ndarray:
@@ -267,21 +248,14 @@ def pr_deficit(num, den, tol: float = PR_TOL) -> np.ndarray:
     """
     num, den = _as2d(num), _as2d(den)
     bsz = max(num.shape[0], den.shape[0])
-    num = np.broadcast_to(num, (bsz, num.shape[1]))
-    den = np.broadcast_to(den, (bsz, den.shape[1]))
+    num = np.ascontiguousarray(np.broadcast_to(num, (bsz, num.shape[1])))
+    den = np.ascontiguousarray(np.broadcast_to(den, (bsz, den.shape[1])))
     nn = np.sqrt((num * num).sum(axis=1))
     nd = np.sqrt((den * den).sum(axis=1))
-    open_, short = nn == 0, nd == 0
-    lam = np.where(open_ | short, 1.0, nn / np.where(nd > 0, nd, 1.0))
-    width = max(num.shape[1], den.shape[1])
-    pad = lambda c: np.pad(c, ((0, 0), (width - c.shape[1], 0)))  # noqa: E731
-    summed = pad(num) + lam[:, None] * pad(den)
-    hur = np.maximum(0.0, hurwitz_margin(summed) + tol)  # strict: a root within tol of the axis fails
-    ev = np.maximum(0.0, -even_margin(num, den) - tol)
-    d = hur + ev
-    d = np.where(open_ & ~short, 0.0, d)
-    d = np.where(short & ~open_, 0.0, d)
-    return np.where(open_ & short, 2.0, d)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        lam = np.where((nn == 0) | (nd == 0), 1.0, nn / np.where(nd > 0, nd, 1.0))
+    hur = hurwitz_margin(prk.pad_sum(num, den, lam))  # strict: a root within tol of the axis fails
+    return prk.deficit_rest(hur, even_margin(num, den), nn, nd, float(tol))
 
 
 def is_positive_real(num, den, tol: float = PR_TOL) -> np.ndarray:
@@ -351,38 +325,11 @@ def constant_shift(num, den) -> np.ndarray:
     den is not strictly Hurwitz, or whose E/D is unbounded below (it is then not repairable by a
     constant), get 0. For a PR function delta = 0: the shift is the identity on the PR set.
     """
-    num, den = _as2d(num), _as2d(den)
-    e = even_part(num, den)
-    dd = even_part(den, den)
-    width = max(e.shape[1], dd.shape[1])
-    e = np.pad(e, ((0, 0), (width - e.shape[1], 0)))
-    dd = np.pad(dd, ((0, 0), (width - dd.shape[1], 0)))
-    bsz = e.shape[0]
+    num, den = _rows(num), _rows(den)
+    e, dd, crit = prk.shift_parts(prk.even_part(num, den), prk.even_part(den, den))
     strict = hurwitz_margin(den) < -PR_TOL
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        cands = [np.zeros((bsz, 1))]
-        if width > 1:
-            de = e[:, :-1] * np.arange(width - 1, 0, -1)[None, :]
-            dD = dd[:, :-1] * np.arange(width - 1, 0, -1)[None, :]
-            crit = polymul(de, dd[:, :]) - polymul(e, dD) if width > 1 else None
-            r = _roots(crit)
-            real = np.abs(r.imag) <= 1e-6 * np.maximum(np.abs(r), 1e-300)
-            cands.append(np.where(real & (r.real > 0), r.real, 0.0))
-        x = np.concatenate(cands, axis=1)
-        ratio = _polyval_real(e, x) / _polyval_real(dd, x)
-        m = np.nanmin(np.where(np.isfinite(ratio), ratio, np.inf), axis=1)
-        # x -> infinity: compare degrees of E and D
-        fe, _ = _lead_trail(e)
-        fd, _ = _lead_trail(dd)
-        idx = np.arange(bsz)
-        le = np.where(fe < width, e[idx, np.minimum(fe, width - 1)], 0.0)
-        ld = np.where(fd < width, dd[idx, np.minimum(fd, width - 1)], 1.0)
-        inf_ratio = np.where(fe < fd, -np.inf * (le < 0) + 0.0, np.where(fe == fd, le / ld, 0.0))
-        inf_ratio = np.where((fe < fd) & (le > 0), np.inf, inf_ratio)
-        inf_ratio = np.where(fe > fd, 0.0, inf_ratio)  # E of lower degree: ratio -> 0
-        m = np.minimum(m, inf_ratio)
-    delta = np.where(strict & np.isfinite(m), np.maximum(0.0, -m), 0.0)
-    return delta
+    x = _candidates(crit) if e.shape[1] > 1 else np.zeros((e.shape[0], 1))
+    return prk.shift_rest(e, dd, x, np.broadcast_to(strict, (e.shape[0],)).copy())
 
 
 # --------------------------------------------------------------------------- the searchable family
