@@ -1115,8 +1115,10 @@ def warm_up() -> None:
     """Compile the kernel (:mod:`suspbench.physics.kernel`) into its on-disk cache: one evaluation of the
     paper's car with bridge (a) on the optimisation road, by the symmetric split and by the 7-DOF model
     (``make install`` calls it, so that no later process compiles). The compiled loops of the exact
-    positive-real test (:mod:`suspbench.physics.pr_kernel`) are compiled or loaded too, by one test of
-    a positive-real function and one constant repair."""
+    positive-real test (:mod:`suspbench.physics.pr_kernel`) and the frequency-grid evaluator's compiled
+    responses (:mod:`suspbench.physics.frf_kernel`) are compiled or loaded too: one test of a
+    positive-real function, one constant repair and one evaluation on a small grid."""
+    from suspbench.physics import spectral
     from suspbench.physics.positive_real import constant_shift, pr_deficit
     from suspbench.physics.road import ISO_CLASSES, RoadSpec
     from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
@@ -1129,3 +1131,4 @@ def warm_up() -> None:
     road = RoadSpec("filtered", ISO_CLASSES["C"], 20.0 / 3.6)
     for method in ("split", "full"):
         rms(car, road, method=method)
+    spectral.rms(car, road, grid=spectral.log_grid(0.1, 10.0, 8))

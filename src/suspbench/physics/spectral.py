@@ -26,9 +26,13 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from suspbench.lazy import LazyModule
 from suspbench.physics.metrics import CORNERS, METRICS, WEIGHTED, extra_metrics
 from suspbench.physics.netlist import polyval
 from suspbench.physics.vehicle import CarModel
+
+#: The compiled frequency responses (numba), imported on first use.
+_frf = LazyModule("suspbench.physics.frf_kernel", globals(), "_frf")
 
 #: Default frequency grid: log-spaced, 0.005 .. 1000 Hz. Within 0.5 % of a 40,000-point grid (tested).
 GRID_FMIN = 0.005
@@ -112,59 +116,15 @@ def _track_frf_parts(car: CarModel, s: np.ndarray, params, polys=None):
     if not car.symmetric:
         raise ValueError("the fast path needs a left/right-symmetric car; use wheel_frf")
     v = car.vehicle
-    ct = _corner_terms(car, s, params, polys)
-    _, denf, Tf, Ef, msf = ct["lf"]
-    _, denr, Tr, Er, msr = ct["lr"]
-    s2 = s * s
-    l1, l2, d, kt = v.l1, v.l2, v.track, v.kt
-
-    # symmetric input (both tracks equal): heave z and pitch phi, 2x2 by Cramer's rule
-    a11 = v.ms * s2 + 2 * Ef + 2 * Er
-    a12 = -2 * l1 * Ef + 2 * l2 * Er
-    a22 = v.Iy * s2 + 2 * l1 * l1 * Ef + 2 * l2 * l2 * Er
-    det = a11 * a22 - a12 * a12
-    # antisymmetric input (left +1, right -1): roll theta only
-    droll = v.Ix * s2 + 0.5 * d * d * (Ef + Er)
-
-    # reciprocals once: divisions are the expensive part of the complex arithmetic
-    inv_det, inv_f, inv_r, inv_roll = 1.0 / det, 1.0 / denf, 1.0 / denr, 1.0 / droll
-    cf_, cr_ = (msf + kt) * inv_f, (msr + kt) * inv_r
-
-    def outputs(qf: float, qr: float):
-        b1 = 2 * Tf * qf + 2 * Tr * qr
-        b2 = 2 * l2 * Tr * qr - 2 * l1 * Tf * qf
-        z = (b1 * a22 - a12 * b2) * inv_det
-        phi = (a11 * b2 - a12 * b1) * inv_det
-        zb_f = z - l1 * phi
-        zb_r = z + l2 * phi
-        sws_f = (kt * qf) * inv_f - cf_ * zb_f
-        sws_r = (kt * qr) * inv_r - cr_ * zb_r
-        hs = {
-            "body_acc": s2 * z,
-            "pitch_acc": s2 * phi,
-            "sws_lf": sws_f,
-            "sws_lr": sws_r,
-            "dtl_lf": kt * (qf - zb_f - sws_f),
-            "dtl_lr": kt * (qr - zb_r - sws_r),
-        }
-        theta = -d * (Tf * qf + Tr * qr) * inv_roll
-        zb_l = -0.5 * d * theta  # left attachment points; the right ones are the negatives
-        sws_af = (kt * qf) * inv_f - cf_ * zb_l
-        sws_ar = (kt * qr) * inv_r - cr_ * zb_l
-        ha = {
-            "roll_acc": s2 * theta,
-            "sws_lf": sws_af,
-            "sws_lr": sws_ar,
-            "dtl_lf": kt * (qf - zb_l - sws_af),
-            "dtl_lr": kt * (qr - zb_l - sws_ar),
-        }
-        return hs, ha
-
-    hs_f, ha_f = outputs(1.0, 0.0)
-    hs_r, ha_r = outputs(0.0, 1.0)
-    hs = {m: (hs_f[m], hs_r[m]) if m in hs_f else None for m in _UNIQUE}
-    ha = {m: (ha_f[m], ha_r[m]) if m in ha_f else None for m in _UNIQUE}
-    return hs, ha
+    polys = polys if polys is not None else strut_polys(car, params)
+    rows = [np.ascontiguousarray(np.atleast_2d(x), dtype=float) for c in ("lf", "lr") for x in polys[c]]
+    s2d = np.ascontiguousarray(np.atleast_2d(s), dtype=complex)
+    hs_all, ha_all = _frf.track_frf(
+        *rows, s2d, v.unsprung("lf"), v.unsprung("lr"), v.kt, v.ms, v.Iy, v.Ix, v.l1, v.l2, v.track
+    )
+    sym = {m: (hs_all[0, j], hs_all[1, j]) for j, m in enumerate(_frf.SYMMETRIC)}
+    anti = {m: (ha_all[0, j], ha_all[1, j]) for j, m in enumerate(_frf.ANTISYMMETRIC)}
+    return {m: sym.get(m) for m in _UNIQUE}, {m: anti.get(m) for m in _UNIQUE}
 
 
 def _track_frf_unique(car: CarModel, s: np.ndarray, params, delay: float):

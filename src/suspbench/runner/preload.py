@@ -1,8 +1,8 @@
 """Imported by the runner's fork server before it forks any worker, so that every worker starts warm
 instead of paying, on its first job, for what a process does once:
 
-* the exact evaluator's compiled kernel and the compiled loops of the positive-real test are loaded (or
-  compiled, once) from the on-disk cache;
+* the exact evaluator's compiled kernel, the compiled loops of the positive-real test and the frequency
+  grid's compiled responses are loaded (or compiled, once) from the on-disk cache;
 * the scipy modules that the library imports only where it uses them (the time-domain recursion and
   road records: scipy.signal, which loads scipy.stats; the multistart design) are imported;
 * one small optimisation job (the paper's car and network, a 4-particle, 2-iteration swarm, its pulse
