@@ -241,3 +241,36 @@ def test_a_failed_end_to_end_run_is_one_line_naming_the_tree(tmp_path):
     with pytest.raises(RuntimeError, match="end-to-end run on") as err:
         bench._e2e_once(tmp_path, tmp_path / "out")
     assert "\n" not in str(err.value)
+
+
+def test_bench_bound_job_times_both_trees_in_turns_and_checks_they_agree(monkeypatch, tmp_path):
+    """The bound job: one untimed run per tree, then turns; the speed-up is the ratio of the medians,
+    and the trees agree only when every run gives the same objective (its repr) and evaluation count."""
+    base_root = tmp_path / "base"
+    walls = {"current": iter([9.0, 2.0, 4.0]), "baseline": iter([99.0, 8.0, 6.0])}
+    same = {"objective": "4.956400000000001", "evaluations": 1234}
+
+    def fake_once(root):
+        name = "baseline" if root == base_root else "current"
+        return {"wall_s": next(walls[name]), **same}
+
+    monkeypatch.setattr(bench, "_bound_job_once", fake_once)
+    monkeypatch.setattr(bench, "baseline_tree", lambda commit: ("e" * 40, base_root))
+    out = bench.bench_bound_job(baseline="56a16ad", repeats=2)
+    assert out["bound_job_s"] == 3.0 and out["baseline_bound_job_s"] == 7.0
+    assert out["bound_job_speedup"] == pytest.approx(7.0 / 3.0)
+    assert out["bound_job_speedup_range"] == pytest.approx([1.5, 4.0])
+    assert out["bound_job_identical"] is True and out["bound_job_objective"] == 4.956400000000001
+    assert out["bound_job_baseline_commit"] == "e" * 40 and "bound_job" in bench.ON_REQUEST
+
+    walls = {"current": iter([9.0, 2.0, 4.0]), "baseline": iter([99.0, 8.0, 6.0])}
+    outs = iter([same, same, same, {"objective": "4.9564", "evaluations": 1234}, same, same])
+    monkeypatch.setattr(bench, "_bound_job_once", lambda root: {"wall_s": 1.0, **next(outs)})
+    assert bench.bench_bound_job(baseline="56a16ad", repeats=2)["bound_job_identical"] is False
+
+
+def test_a_failed_bound_job_is_one_line_naming_the_tree(tmp_path):
+    (tmp_path / "src").mkdir()
+    with pytest.raises(RuntimeError, match="bound job on") as err:
+        bench._bound_job_once(tmp_path)
+    assert "\n" not in str(err.value)

@@ -41,6 +41,13 @@ e2e           (``--only e2e``; not in the default run) ``e2e_bridge_a_s``: ``sus
               ``_range``; ``baseline_e2e_bridge_a_s`` the same command on ``baseline_commit``'s tree (its
               own config file and CLI), timed in turns with this tree's; ``e2e_speedup`` their ratio
 structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5 elements, <= 2 reactive
+bound_job     (``--only bound_job``; not in the default run) ``bound_job_s``: one job of
+              configs/bound.yaml (degree 2, series, Eq. 15, seed 0, one restart: the ladder, its nested
+              searches and the polish) in a fresh process, the job's own wall time, median of
+              ``bound_job_repeats`` (2) with ``_range``; ``baseline_bound_job_s`` the same job on commit
+              56a16ad's tree (the array code of the positive-real test and the dense grid), in turns;
+              ``bound_job_speedup`` their ratio; ``bound_job_identical``: both trees give the same
+              objective, to the last bit, and the same evaluation count
 ============  =========================================================================================
 """
 
@@ -712,6 +719,26 @@ def _e2e_once(root: Path, out: Path) -> float:
     return wall
 
 
+def _in_turns(
+    trees: Mapping[str, Path],
+    once: Callable[[Path, str], Any],
+    repeats: int,
+    say: Callable[[str], None],
+    what: str,
+) -> dict[str, list[Any]]:
+    """``once(root, tag)`` for each tree: one untimed run per tree first (it fills the caches), then
+    ``repeats`` turns, alternating which tree goes first. The results per tree, in order."""
+    out: dict[str, list[Any]] = {name: [] for name in trees}
+    for name, root in trees.items():
+        say(f"{what}, {name} tree: warm-up run (not timed)")
+        once(root, f"warm-{name}")
+    for r in range(repeats):
+        for name in list(trees) if r % 2 == 0 else list(reversed(trees)):
+            say(f"{what}, run {r + 1}/{repeats}: {name} tree")
+            out[name].append(once(trees[name], f"{name}-{r}"))
+    return out
+
+
 def bench_e2e(
     baseline: str | None = BASELINE_COMMIT,
     repeats: int = E2E_REPEATS,
@@ -727,16 +754,10 @@ def bench_e2e(
     if baseline is not None:
         sha, path = baseline_tree(baseline)
         trees["baseline"] = path
-    times: dict[str, list[float]] = {name: [] for name in trees}
     with tempfile.TemporaryDirectory(prefix="suspbench-e2e-") as tmp:
-        for name, root in trees.items():
-            say(f"end to end, {name} tree: warm-up run (not timed)")
-            _e2e_once(root, Path(tmp) / f"warm-{name}")
-        for r in range(repeats):
-            order = list(trees) if r % 2 == 0 else list(reversed(trees))
-            for name in order:
-                say(f"end to end, run {r + 1}/{repeats}: {name} tree")
-                times[name].append(_e2e_once(trees[name], Path(tmp) / f"{name}-{r}"))
+        times = _in_turns(
+            trees, lambda root, tag: _e2e_once(root, Path(tmp) / tag), repeats, say, "end to end"
+        )
     out: dict[str, Any] = {}
     out["e2e_bridge_a_s"], out["e2e_bridge_a_s_range"] = median_range(times["current"])
     if "baseline" in times:
@@ -747,6 +768,88 @@ def bench_e2e(
         out["e2e_speedup_range"] = [float(min(ratios)), float(max(ratios))]
         out["e2e_baseline_commit"] = sha
     out["e2e_repeats"] = repeats
+    return out
+
+
+#: The array code of the positive-real test and of the dense grid, against which ``bound_job`` times
+#: their compiled loops and checks that the job's result is the same to the last bit.
+BOUND_JOB_BASELINE = "56a16ad"
+#: The bound job timed by ``bound_job``: configs/bound.yaml's first-pass job of seed 0 for this row, at
+#: one restart (the ladder below it, its nested searches and the polish included).
+BOUND_JOB = {"layout": "series", "degree": 2, "constraints": "paper", "restarts": 1}
+BOUND_JOB_REPEATS = 2
+
+_BOUND_JOB_PROGRAM = r"""
+import json, os, sys, time
+for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[k] = "1"
+import suspbench
+from suspbench.config.loader import load_config
+from suspbench.optimise.job import run_job
+from suspbench.study import first_pass
+want = json.loads(sys.argv[1])
+for j in first_pass(load_config("configs/bound.yaml")):
+    sus, opt = j["config"]["suspension"], j["config"]["optimise"]
+    row = (j["stage"]["route"], sus["layout"], sus["network"]["positive_real"]["degree"], opt["constraints"])
+    if row == ("seed0", want["layout"], want["degree"], want["constraints"]):
+        j["config"]["optimise"]["restarts"] = want["restarts"]
+        t0 = time.perf_counter()
+        res = run_job(j)
+        wall = time.perf_counter() - t0
+        job = res["job"]
+        reply = {"wall_s": wall, "objective": repr(job["objective"]), "evaluations": job["evaluations"]}
+        print(json.dumps({**reply, "file": suspbench.__file__}))
+        break
+else:
+    raise SystemExit("no such job in configs/bound.yaml")
+"""
+
+
+def _bound_job_once(root: Path) -> dict[str, Any]:
+    """One run of :data:`BOUND_JOB` in a fresh process on the tree at ``root``: its wall time (the job
+    alone, not the start-up), objective (as ``repr``) and evaluation count."""
+    res = subprocess.run(
+        [sys.executable, "-c", _BOUND_JOB_PROGRAM, json.dumps(BOUND_JOB)],
+        capture_output=True,
+        text=True,
+        env=_tree_env(root / "src"),
+        cwd=root,
+    )
+    lines = [ln for ln in (res.stdout or "").strip().splitlines() if ln.strip()]
+    if res.returncode != 0 or not lines:
+        err = [ln for ln in (res.stderr or res.stdout).strip().splitlines() if ln.strip()]
+        raise RuntimeError(f"the bound job on {root} failed: {err[-1] if err else 'no output'}")
+    reply = json.loads(lines[-1])
+    if Path(root / "src").resolve() not in Path(reply["file"]).resolve().parents:
+        raise RuntimeError(f"the bound job imported {reply['file']}, not the tree under {root}")
+    return reply
+
+
+def bench_bound_job(
+    baseline: str | None = BOUND_JOB_BASELINE,
+    repeats: int = BOUND_JOB_REPEATS,
+    note: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """:data:`BOUND_JOB` on this tree and on ``baseline``'s worktree, in turns: the wall times, their
+    ratio, and whether both trees give the same objective (to the last bit) and evaluation count."""
+    say = note or (lambda text: None)
+    trees = {"current": _current_src().parent}
+    sha = None
+    if baseline is not None:
+        sha, trees["baseline"] = baseline_tree(baseline)
+    runs = _in_turns(trees, lambda root, tag: _bound_job_once(root), repeats, say, "bound job")
+    wall = {name: [r["wall_s"] for r in rs] for name, rs in runs.items()}
+    out: dict[str, Any] = {"bound_job": dict(BOUND_JOB), "bound_job_repeats": repeats}
+    out["bound_job_s"], out["bound_job_s_range"] = median_range(wall["current"])
+    out["bound_job_objective"] = float(runs["current"][0]["objective"])
+    if "baseline" in runs:
+        out["baseline_bound_job_s"], out["baseline_bound_job_s_range"] = median_range(wall["baseline"])
+        out["bound_job_speedup"] = out["baseline_bound_job_s"] / out["bound_job_s"]
+        ratios = [b / c for b, c in zip(wall["baseline"], wall["current"], strict=True)]
+        out["bound_job_speedup_range"] = [float(min(ratios)), float(max(ratios))]
+        results = {(r["objective"], r["evaluations"]) for rs in runs.values() for r in rs}
+        out["bound_job_identical"] = len(results) == 1
+        out["bound_job_baseline_commit"] = sha
     return out
 
 
@@ -781,10 +884,11 @@ BENCHMARKS: dict[str, Callable[..., dict[str, Any]]] = {
     "search": lambda note: {"search_s": bench_search()},
     "structures": lambda note: bench_structures(),
     "e2e": lambda note, **opts: bench_e2e(baseline=opts["baseline"], note=note),
+    "bound_job": lambda note: bench_bound_job(note=note),
 }
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
 #: Parts run only when named with ``--only`` (``speedup`` repeats what ``sweep`` measures).
-ON_REQUEST: frozenset[str] = frozenset({"speedup", "e2e"})
+ON_REQUEST: frozenset[str] = frozenset({"speedup", "e2e", "bound_job"})
 
 
 def bench_eig_bound(batch: int = 40) -> float:
