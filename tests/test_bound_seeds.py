@@ -8,6 +8,7 @@ known changes to their objectives.
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 from pathlib import Path
 
@@ -561,3 +562,28 @@ def test_the_degree1_and_degree3_network_rows_from_three_seeds():
             if degree == 1:
                 spread = mine["objective"].max() - mine["objective"].min()
                 assert spread <= SEED_TOL and abs(mine["objective"].min() - rest.min()) <= SEED_TOL
+
+
+def test_a_rejected_run_that_breaks_eq15_on_the_grid_counts_as_infeasible():
+    """A run whose exact value the dense grid rejects counts with the grid's value and the grid's
+    Eq. 15: an optimum that the exact route found feasible but that breaks a term on the grid is no
+    candidate for the row's best (it would otherwise look better than the bound)."""
+    base = results.load_results(BOUND)
+    res = _with_seed(base, 1, {})
+    jobs = res.jobs.copy()
+    jobs["grid_objective"], jobs["grid_violation"] = jobs["objective"], 0.0
+    row = (
+        (jobs["family"] == "positive_real_strut")
+        & (jobs["pr_degree"] == 4)
+        & jobs["job_id"].str.endswith("-s1")
+    )
+    row &= jobs["config_json"].map(lambda c: json.loads(c)["optimise"]["constraints"] == "paper")
+    assert row.sum() == 1
+    true_f = float(jobs.loc[row, "objective"].iloc[0])
+    jobs.loc[row, "objective"] = true_f - 0.08  # the exact route fooled ...
+    jobs.loc[row, "grid_objective"] = true_f - 0.03  # ... and the grid's value, lower than the bound,
+    jobs.loc[row, "grid_violation"] = 0.0159  # breaks Eq. 15 on the grid
+    t = bound_seed_table(replace(res, jobs=jobs))
+    four = _rows(t)[(ranking.bound_label("strut_spring", 4), "Eq. 15")]
+    assert "(infeasible) (grid; exact route" in four[PER_SEED]
+    assert four[6] == pytest.approx(true_f) and four[AT_BEST] == "1 of 2"  # the best is seed 0's run

@@ -268,6 +268,16 @@ def _budget(job: pd.Series) -> str:
     return text + ("" if job.get("nested", True) else " (top degree only)")
 
 
+def _grid_feasible(jobs: pd.DataFrame) -> pd.Series:
+    """Whether each run's optimum satisfies its constraints on the dense grid (``grid_violation`` within
+    the grid's tolerance; a run without constraints, or not evaluated on the grid, as the exact route
+    says)."""
+    from suspbench.report.bound_check import GRID_TOL
+
+    viol = pd.to_numeric(jobs.get("grid_violation", pd.Series(np.nan, index=jobs.index)), errors="coerce")
+    return (viol <= GRID_TOL).where(viol.notna(), jobs["feasible"].astype(bool))
+
+
 def bound_seed_table(res: results.Results) -> Table | None:
     """Per positive-real bound run from more than one seed: each seed's objective and the spread.
 
@@ -290,8 +300,10 @@ def bound_seed_table(res: results.Results) -> Table | None:
         _m=jobs["method"].map(lambda m: order.get(m, 3)),
         _r=jobs["restarts"].fillna(1).astype(int),
         _rej=rejected,
-        # a run the dense grid rejects counts with the grid's value (what its optimum really gives)
+        # a run the dense grid rejects counts with the grid's value and the grid's Eq. 15 (what its
+        # optimum really gives: it may break a constraint the exact route found satisfied)
         _f=jobs["objective"].where(~rejected, jobs.get("grid_objective")),
+        _ok=jobs["feasible"].astype(bool).where(~rejected, _grid_feasible(jobs)),
     )
     keys = ["pr_level", "layout", "b", "constraints", "pr_degree", "_m", "_r", "budget"]
     # the bound: the best feasible run of each (level, layout, b, constraints, degree), by every route
@@ -302,7 +314,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
         if g["seed"].nunique() < 2:
             continue
         g = g.sort_values("seed")
-        feas = g["feasible"].astype(bool)
+        feas = g["_ok"].astype(bool)
         f = g["_f"].astype(float)
         spread = float(f.max() - f.min()) if feas.all() or not feas.any() else math.inf
         pool = f[feas] if feas.any() else f
