@@ -40,18 +40,9 @@ search: $(STAMP)   # every network of the class, PSO and DE, their rechecks and 
 	$(BIN)/suspbench optimise configs/search.yaml --workers 2 --quiet
 	$(BIN)/suspbench report search results/search --out SEARCH.md
 
-bound: $(STAMP)   # the positive-real bound (results/pr_bound and its other seeds, read by `make search`)
-	$(BIN)/suspbench optimise configs/pr_bound.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_seeds.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_budget.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_multistart.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_nested.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_seeds.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_nested.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_nested_budget.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_resonance.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_guarded.yaml --workers 2 --quiet
-	$(BIN)/suspbench optimise configs/pr_bound_network_seeds_guarded.yaml --workers 2 --quiet
+bound: $(STAMP)   # the positive-real bound over every passive network of a degree (one study), then BOUND.md
+	$(BIN)/suspbench optimise configs/bound.yaml --workers 2 --quiet
+	$(BIN)/suspbench report bound results/bound --out BOUND.md
 
 pareto: $(STAMP)   # two-objective fronts of every strut against the tuned damper (one study), then PARETO.md
 	$(BIN)/suspbench optimise configs/pareto.yaml --workers 2 --quiet

@@ -14,21 +14,8 @@ from pathlib import Path
 from suspbench import paper
 from suspbench.physics.metrics import METRICS, STATISTICS, UNITS, change_pct
 
-#: The committed results directories of the positive-real bound (under results/), in the order the
-#: Makefile's report commands pass them.
-BOUND_RESULTS: tuple[str, ...] = (
-    "pr_bound",
-    "pr_bound_seeds",
-    "pr_bound_budget",
-    "pr_bound_multistart",
-    "pr_bound_nested",
-    "pr_bound_network_seeds",
-    "pr_bound_network_nested",
-    "pr_bound_network_nested_budget",
-    "pr_bound_network_resonance",
-    "pr_bound_network_guarded",
-    "pr_bound_network_seeds_guarded",
-)
+#: The committed results directories of the positive-real bound (under results/).
+BOUND_RESULTS: tuple[str, ...] = ("bound",)
 
 #: (condition, excitation, speed m/s) evaluated for every job
 CONDITIONS: tuple[tuple[str, str, float], ...] = (

@@ -126,14 +126,14 @@ def test_search_md_is_generated_from_the_committed_results(tmp_path):
     assert _strip(text) == _strip(committed)
 
 
-BOUND = ROOT / "results" / "pr_bound"
+BOUND = ROOT / "results" / "bound"
 
 
-@pytest.mark.skipif(not (BOUND / "jobs.parquet").exists(), reason="results/pr_bound not committed")
+@pytest.mark.skipif(not (BOUND / "jobs.parquet").exists(), reason="results/bound not committed")
 def test_bound_and_search_agree_that_nothing_beats_passive_under_eq15():
     """Two routes to "no passive network beats passive under Eq. 15 (series, Table 1's c_r)": every one of
     the 65 enumerated networks (results/search) and the positive-real bound of degree 2-4 (every passive
-    admittance of that degree, any topology: results/pr_bound) stay within 1e-3 of f = 5; and the bound
+    admittance of that degree, any topology: results/bound) stay within 1e-3 of f = 5; and the bound
     is no worse than the best enumerated network of degree 2 by more than the optimisers' tolerance."""
     from suspbench.report.search import with_bound
 
