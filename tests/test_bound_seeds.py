@@ -217,8 +217,13 @@ def test_every_strut_optimum_is_solved_by_the_modal_sum_and_confirmed_by_the_fre
     losing digits), and the frequency-grid evaluator, an independent route, agrees within its
     discretisation error."""
     from suspbench.physics import exact, spectral
+    from suspbench.report.bound import bound_frame
 
+    frame = bound_frame(committed)
+    rejected = set(frame.loc[frame["rejected"].astype(bool), "job_id"])
     for r, _cfg, exp, car in _cars(committed, "positive_real_strut"):
+        if r.job_id in rejected:  # the report leaves these out (test_bound_results checks why)
+            continue
         grid = spectral.rms_ratio(car, exp.passive, exp.road)
         ratios_grid = np.array([float(grid[t][0]) for t in TERMS])
         assert np.max(np.abs(ratios_grid - _ratios(car, exp))) < 2e-4, r.job_id
