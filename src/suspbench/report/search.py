@@ -195,13 +195,13 @@ def _what(frame: pd.DataFrame, res: results.Results) -> list[str]:
 def with_bound(
     res: results.Results, bound_dir: str | Path | Sequence[str | Path], verify: bool = False
 ) -> results.Results:
-    """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/pr_bound.yaml``) added, so
+    """``res`` with the positive-real bound's jobs of ``bound_dir`` (``configs/bound.yaml``) added, so
     that the ranking carries a ``positive-real bound`` reference row in every cell the bound covers.
 
     Only the bound's positive-real jobs are taken (network level: the cells of their layout; whole strut:
     every cell of their b and constraints); sweep columns the search does not have are dropped (the
     bound's degree is read from its config). Several directories (e.g. the bound and its runs with
-    other seeds, ``configs/pr_bound_seeds.yaml``) are added one after the other; the ranking keeps the
+    other seeds) are added one after the other; the ranking keeps the
     best run of each bound and counts its seeds.
 
     ``verify``: evaluate each bound run's optimum again on the dense frequency grid
@@ -536,7 +536,7 @@ def _search_text(
             "members to the dense grid, as the exact evaluator now does itself.",
             "",
             _md(seeds_t),
-            "Command: `make bound` (the bound's studies, `configs/pr_bound*.yaml`), then `make search`; "
+            "Command: `make bound` (the bound's study, `configs/bound.yaml`), then `make search`; "
             "the folders read: " + ", ".join(f"`{p}`" for p in results.as_paths(bound)) + ".",
             "",
         ]

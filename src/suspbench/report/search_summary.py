@@ -204,7 +204,7 @@ def reproduction_section(
     if blines:
         lines += [
             "",
-            "The positive-real bound (`configs/pr_bound.yaml`, README): the best objective over *every* "
+            "The positive-real bound (`configs/bound.yaml`, BOUND.md): the best objective over *every* "
             "passive admittance of McMillan degree <= n on the motor terminals (network) or as the whole "
             "rear strut, any topology and number of resistors; an optimised value, so a bound only as far "
             "as the optimiser reaches it:",
