@@ -80,9 +80,17 @@ def test_the_committed_bounds_on_the_grid():
     assert len(df) >= 28 and set(df["level"]) == {"network", "strut_spring"}
     assert (df["verdict"] == "agree").all() and (df["difference"].abs() <= GRID_TOL).all()
     rej = rejected_runs(res)
-    assert len(rej) >= 5  # measured: the series Eq. 15 degree-4 runs at 4.999916 ... 4.99995
-    assert ((rej["grid"] - 5.0).abs() < 1e-9).all() and (rej["exact"] < 5.0 - GRID_TOL).all()
-    assert set(rej["layout"]) <= {"series", "parallel"}  # network level only
+    assert len(rej) >= 5  # measured: 8 network runs in series under Eq. 15, 4 whole-strut runs
+    assert (rej["grid"] > rej["exact"] + GRID_TOL).all()  # every one: the exact route too low
+    net = rej[rej["layout"] != "whole strut"]
+    # at the network level each is the near-short artefact: the passive car on the grid (within 1e-7;
+    # measured: 3.3e-9 at most, a nearly but not exactly shorted port)
+    assert (
+        len(net) >= 5 and ((net["grid"] - 5.0).abs() < 1e-7).all() and (net["exact"] < 5.0 - GRID_TOL).all()
+    )
+    assert set(net["layout"]) == {"series"} and set(net["constraints"]) == {"paper"}
+    # the whole-strut ones went through the Lyapunov fallback; a third route settles them
+    # (tests/test_bound_results.py::test_the_runs_the_grid_rejects_are_the_exact_routes_error)
     jobs = ranking.job_frame(res)
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
     published = set(frame.loc[frame["kind"] == "pr_bound", "job_id"])

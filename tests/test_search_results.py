@@ -137,7 +137,8 @@ def test_bound_and_search_agree_that_nothing_beats_passive_under_eq15():
     is no worse than the best enumerated network of degree 2 by more than the optimisers' tolerance."""
     from suspbench.report.search import with_bound
 
-    frame = ranking.ranking_frame(with_bound(results.load_results(SEARCH), BOUND))
+    # verified: a bound run the dense grid rejects is left out, as the reports leave it out
+    frame = ranking.ranking_frame(with_bound(results.load_results(SEARCH), BOUND, verify=True))
     for b in (308.0,):
         nets, _ = _cell(frame, "series", b, "paper", "Table 1")
         assert not nets["beats_passive"].any()
