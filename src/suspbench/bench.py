@@ -739,6 +739,29 @@ def _in_turns(
     return out
 
 
+def _trees(baseline: str | None) -> tuple[dict[str, Path], str | None]:
+    """``{"current": this tree, "baseline": baseline's worktree}`` (no baseline: this tree alone) and
+    the baseline's full hash."""
+    trees = {"current": _current_src().parent}
+    sha = None
+    if baseline is not None:
+        sha, trees["baseline"] = baseline_tree(baseline)
+    return trees, sha
+
+
+def _time_keys(times: Mapping[str, Sequence[float]], key: str, speedup: str) -> dict[str, Any]:
+    """``key`` and ``key_range`` of this tree's times; with a baseline also ``baseline_<key>`` (and
+    ``_range``), ``speedup`` (the ratio of the medians) and ``speedup_range`` (of the per-turn ratios)."""
+    out: dict[str, Any] = {}
+    out[key], out[f"{key}_range"] = median_range(times["current"])
+    if "baseline" in times:
+        out[f"baseline_{key}"], out[f"baseline_{key}_range"] = median_range(times["baseline"])
+        out[speedup] = out[f"baseline_{key}"] / out[key]
+        ratios = [b / c for b, c in zip(times["baseline"], times["current"], strict=True)]
+        out[f"{speedup}_range"] = [float(min(ratios)), float(max(ratios))]
+    return out
+
+
 def bench_e2e(
     baseline: str | None = BASELINE_COMMIT,
     repeats: int = E2E_REPEATS,
@@ -749,23 +772,13 @@ def bench_e2e(
     counted) into a new folder, single-threaded BLAS as the runner's workers. An untimed run per tree
     first fills the caches; then the trees take turns, alternating which goes first."""
     say = note or (lambda text: None)
-    trees = {"current": _current_src().parent}
-    sha = None
-    if baseline is not None:
-        sha, path = baseline_tree(baseline)
-        trees["baseline"] = path
+    trees, sha = _trees(baseline)
     with tempfile.TemporaryDirectory(prefix="suspbench-e2e-") as tmp:
         times = _in_turns(
             trees, lambda root, tag: _e2e_once(root, Path(tmp) / tag), repeats, say, "end to end"
         )
-    out: dict[str, Any] = {}
-    out["e2e_bridge_a_s"], out["e2e_bridge_a_s_range"] = median_range(times["current"])
-    if "baseline" in times:
-        base, _ = median_range(times["baseline"])
-        out["baseline_e2e_bridge_a_s"], out["baseline_e2e_bridge_a_s_range"] = median_range(times["baseline"])
-        out["e2e_speedup"] = base / out["e2e_bridge_a_s"]
-        ratios = [b / c for b, c in zip(times["baseline"], times["current"], strict=True)]
-        out["e2e_speedup_range"] = [float(min(ratios)), float(max(ratios))]
+    out = _time_keys(times, "e2e_bridge_a_s", "e2e_speedup")
+    if sha is not None:
         out["e2e_baseline_commit"] = sha
     out["e2e_repeats"] = repeats
     return out
@@ -833,20 +846,13 @@ def bench_bound_job(
     """:data:`BOUND_JOB` on this tree and on ``baseline``'s worktree, in turns: the wall times, their
     ratio, and whether both trees give the same objective (to the last bit) and evaluation count."""
     say = note or (lambda text: None)
-    trees = {"current": _current_src().parent}
-    sha = None
-    if baseline is not None:
-        sha, trees["baseline"] = baseline_tree(baseline)
+    trees, sha = _trees(baseline)
     runs = _in_turns(trees, lambda root, tag: _bound_job_once(root), repeats, say, "bound job")
     wall = {name: [r["wall_s"] for r in rs] for name, rs in runs.items()}
     out: dict[str, Any] = {"bound_job": dict(BOUND_JOB), "bound_job_repeats": repeats}
-    out["bound_job_s"], out["bound_job_s_range"] = median_range(wall["current"])
+    out.update(_time_keys(wall, "bound_job_s", "bound_job_speedup"))
     out["bound_job_objective"] = float(runs["current"][0]["objective"])
     if "baseline" in runs:
-        out["baseline_bound_job_s"], out["baseline_bound_job_s_range"] = median_range(wall["baseline"])
-        out["bound_job_speedup"] = out["baseline_bound_job_s"] / out["bound_job_s"]
-        ratios = [b / c for b, c in zip(wall["baseline"], wall["current"], strict=True)]
-        out["bound_job_speedup_range"] = [float(min(ratios)), float(max(ratios))]
         results = {(r["objective"], r["evaluations"]) for rs in runs.values() for r in rs}
         out["bound_job_identical"] = len(results) == 1
         out["bound_job_baseline_commit"] = sha
