@@ -120,7 +120,46 @@ def test_plan_counts_done_jobs_and_their_rate(tmp_path):
     assert (cost.jobs, cost.done, cost.todo) == (6, 2, 4)
     assert cost.evaluations == 4 * 2 * 4 * 3 and cost.batch == 4
     assert cost.rate_source.startswith("earlier jobs") and cost.rate_per_s > 0
-    assert cost.seconds == pytest.approx(cost.evaluations / cost.rate_per_s / 2)
+    # the time comes from the done jobs' seconds per budgeted evaluation: each used its whole swarm
+    # budget (2 x 4 x 3) and its polish on top
+    assert cost.seconds_per_budget > 0 and cost.budget_used > 1
+    assert cost.seconds == pytest.approx(cost.evaluations * cost.seconds_per_budget / 2)
+    assert f"which used {100 * cost.budget_used:.0f} % of their budgets" in cost.lines()[1]
+
+
+def test_plan_times_the_budget_by_what_done_jobs_used_of_theirs(tmp_path):
+    """Known answer: three done jobs of one config (budget B evaluations each) took 10, 20 and 60 s and
+    used 25, 50 and 100 % of B. The time of the jobs still to run is their budget times the done jobs'
+    seconds per budgeted evaluation (90 s / 3 B), not their budget over the objective's rate."""
+    import json
+
+    import pandas as pd
+
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand
+    from suspbench.optimise.cost import job_evaluations
+    from suspbench.report.plan import budget_rates, plan_cost
+
+    jobs = expand(load_config(str(CONFIGS / "paper.yaml")))
+    budget = job_evaluations(jobs[0].config)[0]
+    cfg = json.dumps(jobs[0].config.model_dump(mode="json"))
+    pd.DataFrame(
+        {
+            "job_id": ["a", "b", "c"],
+            "status": ["done"] * 3,
+            "evaluations": [budget // 4, budget // 2, budget],
+            "wall_s": [10.0, 20.0, 60.0],
+            "config_json": [cfg] * 3,
+        }
+    ).to_parquet(tmp_path / "jobs.parquet")
+    per_s, used = budget_rates(tmp_path)
+    assert per_s == pytest.approx(30.0 / budget) and used == pytest.approx(1.75 / 3, rel=1e-3)
+    cost = plan_cost(jobs, tmp_path, workers=2, measure=False)
+    assert cost.todo == len(jobs) and cost.evaluations == sum(job_evaluations(j.config)[0] for j in jobs)
+    assert cost.seconds == pytest.approx(cost.evaluations * 30.0 / budget / 2)
+    # the objective's rate alone (evaluations / wall: the median job ran at budget / 40 per second) would
+    # have given 4/3 of that
+    assert cost.evaluations / cost.rate_per_s / 2 == pytest.approx(4 / 3 * cost.seconds)
 
 
 def test_network_show_json_is_labelled_and_frequencies_checked():

@@ -66,6 +66,13 @@ class Cost:
     rate_range: tuple[float, float] | None = None
     #: the optimisers of the jobs to run (the hint names their budget keys)
     methods: tuple[str, ...] = ()
+    #: seconds per budgeted evaluation (``evaluations`` counts a job's budget, at most) of the folder's done
+    #: jobs (their summed wall time over their summed budgets), which the time is computed from when
+    #: known: a nested positive-real job or a swarm that stalls uses a fraction of its budget, which the
+    #: objective's rate alone cannot see
+    seconds_per_budget: float | None = None
+    #: the fraction of their budgets the done jobs used (summed evaluations over summed budgets)
+    budget_used: float | None = None
 
     @property
     def todo(self) -> int:
@@ -73,12 +80,16 @@ class Cost:
 
     @property
     def seconds(self) -> float | None:
+        if self.seconds_per_budget is not None:
+            return self.evaluations * self.seconds_per_budget / max(1, min(self.workers, max(self.todo, 1)))
         if self.rate_per_s is None or not self.rate_per_s > 0:
             return None
-        return self.evaluations / self.rate_per_s / max(1, min(self.workers, max(self.todo, 1)))
+        return self.seconds_at(self.rate_per_s)
 
     def seconds_at(self, rate: float) -> float:
-        return self.evaluations / rate / max(1, min(self.workers, max(self.todo, 1)))
+        """The time at ``rate`` objective evaluations per second, scaled like :attr:`seconds`."""
+        used = 1.0 if self.budget_used is None else self.budget_used
+        return self.evaluations * used / rate / max(1, min(self.workers, max(self.todo, 1)))
 
     def warnings(self) -> list[str]:
         out = []
@@ -107,6 +118,8 @@ class Cost:
             if self.rate_per_s is None
             else f" at {self.rate_per_s:,.0f} evaluations/s ({self.rate_source})"
         )
+        if self.seconds_per_budget is not None and self.budget_used is not None:
+            rate += f", which used {100 * self.budget_used:.0f} % of their budgets"
         return [
             f"{self.jobs} job(s), {self.done} already done, {self.todo} to run",
             f"at most {self.evaluations:,} objective evaluations{rate}; time: {eta}",
@@ -133,10 +146,15 @@ BUDGET_KEYS = {
 }
 
 
-def _job_rates(out_dir: str | Path):
-    """Evaluations per second of each done job in ``out_dir`` with a wall time (a pandas Series), or
-    None. The wall times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had
-    them); a folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has none."""
+#: Done jobs whose budgets :func:`budget_rates` computes (spread over the folder by job id): each needs
+#: its config built, and the median settles well before.
+BUDGET_SAMPLE = 64
+
+
+def _done_jobs(out_dir: str | Path, extra: tuple[str, ...] = ()):
+    """The done jobs of ``out_dir`` with a wall time and evaluations (a pandas frame), or None. The wall
+    times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had them); a
+    folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has none."""
     import pandas as pd
     import pyarrow.parquet as pq
 
@@ -147,12 +165,18 @@ def _job_rates(out_dir: str | Path):
         return None
     try:
         names = pq.read_schema(f).names
-        cols = [c for c in ("job_id", "status", "evaluations", "wall_s") if c in names]
+        cols = [c for c in ("job_id", "status", "evaluations", "wall_s", *extra) if c in names]
         jobs = with_provenance(pd.read_parquet(f, columns=cols), out_dir)
         done = jobs[(jobs["status"] == "done") & (jobs["wall_s"] > 0) & (jobs["evaluations"] > 0)]
     except Exception:  # noqa: BLE001 - an unreadable or older table: measure instead
         return None
-    return None if done.empty else done["evaluations"] / done["wall_s"]
+    return None if done.empty else done
+
+
+def _job_rates(out_dir: str | Path):
+    """Evaluations per second of each done job in ``out_dir`` (a pandas Series), or None."""
+    done = _done_jobs(out_dir)
+    return None if done is None else done["evaluations"] / done["wall_s"]
 
 
 def measured_rate(out_dir: str | Path) -> float | None:
@@ -166,6 +190,35 @@ def measured_range(out_dir: str | Path) -> tuple[float, float] | None:
     """The 10th and 90th percentiles of the per-job rates of :func:`measured_rate`, or None."""
     rates = _job_rates(out_dir)
     return None if rates is None else (float(rates.quantile(0.1)), float(rates.quantile(0.9)))
+
+
+def budget_rates(out_dir: str | Path) -> tuple[float, float] | None:
+    """(seconds per budgeted evaluation, fraction of the budget used) of the done jobs of ``out_dir`` (at
+    most :data:`BUDGET_SAMPLE` of them): their summed wall time and their summed evaluations over their
+    summed budgets, a job's budget being :func:`suspbench.optimise.cost.job_evaluations` of its own
+    config. Sums, not medians: a study's time is a sum, and its long jobs are few. None without wall
+    times or configs."""
+    import json
+
+    import numpy as np
+
+    from suspbench.config.schema import Config
+    from suspbench.optimise.cost import job_evaluations
+
+    done = _done_jobs(out_dir, ("config_json",))
+    if done is None or "config_json" not in done.columns:
+        return None
+    done = done.sort_values("job_id")
+    take = np.unique(np.linspace(0, len(done) - 1, min(len(done), BUDGET_SAMPLE)).round().astype(int))
+    wall = evals = budgets = 0.0
+    for row in done.iloc[take].itertuples():
+        try:
+            budget = job_evaluations(Config.model_validate(json.loads(row.config_json)))[0]
+        except Exception:  # noqa: BLE001 - a config this version cannot read: leave the job out
+            continue
+        if budget > 0:
+            wall, evals, budgets = wall + float(row.wall_s), evals + float(row.evaluations), budgets + budget
+    return (wall / budgets, evals / budgets) if budgets > 0 else None
 
 
 def probe_rate(cfg: Any, batch: int, spread: list[float] | None = None) -> float | None:
@@ -208,6 +261,7 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
     batch = max((b for _, b in per_job), default=0)
     rate, source = measured_rate(out_dir), f"earlier jobs in {out_dir}"
     rng = measured_range(out_dir) if rate is not None else None
+    budget = budget_rates(out_dir) if rate is not None and todo else None
     if rate is None and measure and todo and evaluations:
         why = ""
         d = Path(out_dir)
@@ -217,7 +271,20 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
         rate, source = probe_rate(todo[0], batch, spread), f"measured now on the first job{why}"
         rng = (min(spread), max(spread)) if spread else None
     methods = tuple(dict.fromkeys(c.optimise.method for c in todo))
-    return Cost(len(jobs), len(jobs) - len(todo), evaluations, batch, rate, source, workers, rng, methods)
+    per_budget, used = budget if budget is not None else (None, None)
+    return Cost(
+        len(jobs),
+        len(jobs) - len(todo),
+        evaluations,
+        batch,
+        rate,
+        source,
+        workers,
+        rng,
+        methods,
+        per_budget,
+        used,
+    )
 
 
 #: The columns of a study's plan: one row per stage.
