@@ -274,3 +274,33 @@ def test_a_passive_strut_is_not_labelled_with_a_network():
         job_label(job, {"network": "bridge_a", "layout": "passive"}) == "passive vehicle.b=30 (abc123abc123)"
     )
     assert job_label(job, {"network": "bridge_a", "layout": "series"}).startswith("bridge_a series ")
+
+
+def test_workers_do_not_run_the_parent_main_module_again(tmp_path):
+    """The fork server imports the parent's main module once (as multiprocessing's own default does), so
+    that a worker does not import it again before its first job: a script that logs each import of
+    itself is imported once by the run's process and once by the fork server, never by the 2 workers."""
+    import subprocess
+    import sys
+
+    log = tmp_path / "imports.log"
+    script = tmp_path / "main_script.py"
+    script.write_text(
+        "import os\n"
+        f"with open({str(log)!r}, 'a') as f:\n"
+        "    f.write(f'{__name__} {os.getpid()}\\n')\n"
+        "if __name__ == '__main__':\n"
+        "    from suspbench.runner import run_jobs\n"
+        "    from tests import runner_fake_jobs as fake\n"
+        f"    s = run_jobs([fake.make_job(i) for i in range(4)], {str(tmp_path / 'out')!r},\n"
+        f"                 fn={DET!r}, workers=2, quiet=True)\n"
+        "    assert s.done == 4, s\n"
+    )
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(root), str(root / "src")])}
+    res = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, cwd=root)
+    assert res.returncode == 0, res.stderr
+    names = [line.split()[0] for line in log.read_text().splitlines()]
+    assert names.count("__main__") == 1 and names.count("__mp_main__") == 1, names

@@ -204,6 +204,13 @@ def _init_worker(parent_pid: int) -> None:
 
 #: Fork servers started by :class:`ProcessExecutor` in this process (at most one: the module's).
 _OWN_FORKSERVER: list[int] = []
+#: The environment variable that tells the fork server the parent's main script
+#: (:mod:`suspbench.runner.preload` imports it there once). Every worker process runs the parent's main
+#: script again before its first job (multiprocessing's "safe importing of the main module"): the
+#: console script imports the whole CLI, a user's script whatever it imports. A worker forked from a
+#: server that has done so finds it done. (multiprocessing's own preload of ``"__main__"`` looks for a
+#: key its preparation data does not carry, on Python 3.11, so it does not happen.)
+MAIN_ENV = "SUSPBENCH_FORKSERVER_MAIN"
 
 
 def _forkserver_pid() -> int | None:
@@ -292,8 +299,14 @@ class ProcessExecutor(Executor):
         )
 
     def _preload(self, fn_path: str) -> None:
-        """Before the first worker starts the fork server: have it import this module and the job's."""
+        """Before the first worker starts the fork server: have it import this module and the job's, and
+        the parent's main script (:data:`MAIN_ENV`)."""
         if self.start_method == "forkserver" and _forkserver_pid() is None:
+            from multiprocessing import spawn
+
+            main_path = spawn.get_preparation_data("suspbench").get("init_main_from_path")
+            if main_path:
+                os.environ[MAIN_ENV] = main_path
             modules = [__name__, "suspbench.runner.preload", fn_path.partition(":")[0]]
             multiprocessing.get_context("forkserver").set_forkserver_preload(modules)
 
@@ -312,6 +325,7 @@ class ProcessExecutor(Executor):
         self._aborted = True
 
     def close(self) -> None:
+        os.environ.pop(MAIN_ENV, None)  # read once, when the fork server starts
         pool, self._pool = self._pool, None
         try:
             if pool is not None:
