@@ -132,8 +132,10 @@ def test_ordinary_members_take_the_modal_sum(strut_exp):
 
 
 def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monkeypatch):
-    """A member whose modal sum gives a negative variance goes to the Lyapunov route; if that too gives a
-    negative variance, the member's RMS is NaN (the objective marks it invalid), never 0."""
+    """A member whose modal sum gives a negative variance goes to the checked Lyapunov route; if that
+    too gives a negative variance, the dense grid decides: the member has the grid's value, never 0."""
+    from suspbench.physics import spectral
+
     exp = strut_exp
     real = kernel.car_variances
 
@@ -146,9 +148,13 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
     monkeypatch.setattr(kernel, "car_variances", negative)
     out, routes = exact._variances_flagged(exp.passive, exp.road)
     assert routes[0] == exact.LYAPUNOV and out["body_acc"][0] > 0  # re-solved: the passive car's value
-    monkeypatch.setattr(exact, "lyapunov_variance", lambda part, *a: -np.ones(part.C.shape[1]))
-    got = exact.rms(exp.passive, exp.road)
-    assert all(np.isnan(got[t][0]) for t in TERMS)
+    monkeypatch.setattr(exact, "_lyapunov_solve", lambda M, Q, CF, *a: (-np.ones(CF.shape[0]),) * 2)
+    out, routes = exact._variances_flagged(exp.passive, exp.road)
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.rms(exp.passive, exp.road, grid=spectral.log_grid(lo, hi, int(n)))
+    assert routes[0] == exact.DENSE_GRID
+    for t in TERMS:
+        assert out[t][0] == float(grid[t][0]) ** 2 > 0, t
 
 
 def test_a_visible_undamped_mode_is_not_finite_and_never_zero():

@@ -27,14 +27,18 @@ The work per parameter set is compiled (:mod:`suspbench.physics.kernel`, numba):
 assembled and solved on its own, at its own state dimension, so its numbers do not depend on its batch.
 Each set's result is the modal sum where the modal sum can vouch for it, and otherwise a robust route:
 
-* ill-conditioned modal sums (repeated or defective modes, a mode on the road pole, large cancelling
-  residues: :data:`AMPLIFICATION_LIMIT`) and negative variances are solved again by a Schur /
-  Bartels-Stewart Lyapunov solve of the augmented system (``scipy.linalg.solve_continuous_lyapunov``
-  and ``scipy.linalg.expm``); a variance still negative is a failed solve: NaN, never clipped;
-* a strut realisation off its admittance (poles spanning many decades: :data:`REALISATION_TOL`) or a
-  mode faster than :data:`FAST_POLE_LIMIT` (a near short) goes to the dense frequency grid
-  (:data:`DENSE_GRID_HZ`), which solves each frequency directly and shares nothing with the
-  realisation;
+* an ill-conditioned modal sum (repeated or defective modes, a mode on the road pole, large cancelling
+  residues: :data:`AMPLIFICATION_LIMIT`; a mode faster than :data:`STIFF_POLE_LIMIT`) or a negative
+  variance is solved again by a Schur / Bartels-Stewart Lyapunov solve of the augmented system
+  (``scipy.linalg.solve_continuous_lyapunov`` and ``scipy.linalg.expm``), twice, in two coordinate
+  systems; the answer stands only if the two agree (:data:`LYAPUNOV_SPREAD`), are not negative and do
+  not cancel (:data:`LYAPUNOV_CANCELLATION`). Where the realisation's conditioning is what failed the
+  modal sum, one Schur solve returns wrong variances without a warning (measured on optima of the bound
+  study: 4.64 against 5.00 on the grid); the check catches it, and such a set goes to the dense grid;
+* a strut realisation off its admittance (poles spanning many decades: :data:`REALISATION_TOL`), a
+  mode faster than :data:`FAST_POLE_LIMIT` (a near short) or a Lyapunov solve that fails its check
+  goes to the dense frequency grid (:data:`DENSE_GRID_HZ`), which solves each frequency directly and
+  shares nothing with the realisation, the eigenvalues or the Lyapunov solve; nothing is clipped;
 * a strut that cannot be realised (an identically zero denominator: a rigid strut; a pole of
   k(s) = s Y(s) at s = 0) is NaN; a growing mode, or a visible mode whose damping is below the
   eigenvalues' rounding (:data:`MARGINAL`), is infinite; such a mode that is hidden (a cancelled
@@ -64,20 +68,31 @@ from suspbench.physics.metrics import CORNERS, METRICS, WEIGHTED, extra_metrics
 RATIONAL_MODELS: tuple[str, ...] = ("filtered", "eq17")
 
 #: A modal variance whose sum of absolute terms (bounded above: ``modal_variance``) exceeds this multiple
-#: of the result is re-solved by the Schur / Bartels-Stewart fallback (rounding is amplified by about
+#: of the result is re-solved by the checked Schur / Bartels-Stewart route (rounding is amplified by about
 #: this factor; on the paper's model it is below 25).
 AMPLIFICATION_LIMIT = 1e6
 
-#: The warning of the fallback when scipy's Lyapunov solver meets two modes with lambda_i + lambda_j ~ 0
-#: (a pole next to the origin, e.g. a positive-real strut admittance with a near-integrator) and solves a
-#: perturbed equation. The value is kept (it is one candidate's; optima are re-evaluated by the frequency
-#: grid, tests/test_bound_seeds.py); the warning says what it means here.
+#: The warning of the Lyapunov route when scipy's solver meets two modes with lambda_i + lambda_j ~ 0 (a
+#: pole next to the origin, e.g. a positive-real strut admittance with a near-integrator) and solves a
+#: perturbed equation; the route's check (:data:`LYAPUNOV_SPREAD`) then decides whether the value
+#: stands. The warning says what it means here.
 NEAR_SINGULAR = (
     "exact evaluator: a candidate's state matrix has two modes with lambda_i + lambda_j ~ 0 (a pole next "
-    "to the origin); its Lyapunov fallback solved a slightly perturbed equation, so that candidate's "
-    "variance is approximate (shown once per process)"
+    "to the origin); its Lyapunov solve solved a slightly perturbed equation, and the value stands only "
+    "if the same solve in other coordinates agrees (else the dense grid decides; shown once per process)"
 )
 _NEAR_SINGULAR_SEEN: list[bool] = []
+
+#: The Lyapunov route's a-posteriori check: the same solve in a second coordinate system (the augmented
+#: state in reverse order, a non-power-of-two diagonal rescaling on top of the balancing) must give every
+#: variance to this relative spread (an estimate of the forward error; the residual of a Schur solve is
+#: small even where its answer is wrong).
+LYAPUNOV_SPREAD = 1e-10
+#: ... and no variance may be this many times smaller than the sum of its terms' magnitudes
+#: (C_F S C_F' + C_R S C_R' + 2 |C_F e^{M tau} S C_R'|).
+LYAPUNOV_CANCELLATION = 1e4
+#: The second coordinate system's diagonal factors (cycled over the augmented state).
+_SECOND_FACTORS = 1.3 ** (np.arange(5) - 2.0)
 
 #: Relative size below which a trailing (low-order) coefficient of a strut polynomial is an exact zero.
 ZERO_TOL = 1e-12
@@ -409,14 +424,9 @@ def _mix(part: PartModel, mix: np.ndarray) -> tuple[np.ndarray, ...]:
     return part.BF @ mix, part.BR @ mix, part.DF @ mix, part.DR @ mix
 
 
-def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray, tau: float):
-    """Variances (p,) of parameter set ``i`` by a Schur / Bartels-Stewart Lyapunov solve.
-
-    Augmented state [z (m road channels), x_F (car driven by the front road), x_R (car driven by the
-    undelayed rear road)]: Var y = C_F S C_F' + C_R S C_R' + 2 C_F e^{A tau} S C_R'.
-    """
-    from scipy import linalg
-
+def _augmented(part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray):
+    """M, Q, C_F, C_R of parameter set ``i``: the augmented state [z (m road channels), x_F (car driven by
+    the front road), x_R (car driven by the undelayed rear road)], xi' = M xi + noise of intensity Q."""
     BF, BR, DF, DR = (x[i] for x in _mix(part, mix))
     A, C = part.A[i], part.C[i]
     n, m = A.shape[0], BF.shape[1]
@@ -429,29 +439,78 @@ def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: n
     M[m + n :, m + n :] = A
     Q = np.zeros((na, na))
     Q[:m, :m] = beta**2 * np.eye(m)
-    if not np.all(np.isfinite(M)) or np.any(np.linalg.eigvals(A).real >= 0):
-        return np.full(C.shape[0], np.inf)
+    CF = np.concatenate([DF, C, np.zeros_like(C)], axis=1)
+    CR = np.concatenate([DR, np.zeros_like(C), C], axis=1)
+    return M, Q, CF, CR
+
+
+def _lyapunov_solve(M, Q, CF, CR, tau: float, order: np.ndarray, factors: np.ndarray):
+    """Variances (p,) and the sums of their terms' magnitudes (p,) from one Schur / Bartels-Stewart solve
+    in the coordinates xi~ = T^-1 P xi (P the permutation ``order``, T the balancing times ``factors``):
+    Var y = C_F S C_F' + C_R S C_R' + 2 C_F e^{M tau} S C_R'."""
+    from scipy import linalg
+
+    Mp, Qp = M[np.ix_(order, order)], Q[np.ix_(order, order)]
     # a diagonal similarity (balancing) first: stiff strut poles make the raw system badly scaled
-    M, (sc, _) = linalg.matrix_balance(M, permute=False, separate=True)
-    Q = Q / sc[:, None] / sc[None, :]
+    _, (t, _) = linalg.matrix_balance(Mp, permute=False, separate=True)
+    t = t * factors
+    Mb = Mp * t[None, :] / t[:, None]
+    Qb = Qp / t[:, None] / t[None, :]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        S = linalg.solve_continuous_lyapunov(M, -Q)
+        S = linalg.solve_continuous_lyapunov(Mb, -Qb)
     for w in caught:  # scipy's note on a near-singular Sylvester operator, in the terms of this model
         if "eigenvalue pair" in str(w.message):
             if not _NEAR_SINGULAR_SEEN:  # once per process (catch_warnings resets the registry)
                 _NEAR_SINGULAR_SEEN.append(True)
-                warnings.warn(NEAR_SINGULAR, RuntimeWarning, stacklevel=2)
+                warnings.warn(NEAR_SINGULAR, RuntimeWarning, stacklevel=3)
         else:
-            warnings.warn(w.message, w.category, stacklevel=2)
-    CF = np.concatenate([DF, C, np.zeros_like(C)], axis=1) * sc
-    CR = np.concatenate([DR, np.zeros_like(C), C], axis=1) * sc
-    lag = linalg.expm(M * tau) @ S
-    return (
-        np.einsum("pi,ij,pj->p", CF, S, CF)
-        + np.einsum("pi,ij,pj->p", CR, S, CR)
-        + 2.0 * np.einsum("pi,ij,pj->p", CF, lag, CR)
-    )
+            warnings.warn(w.message, w.category, stacklevel=3)
+    cf, cr = CF[:, order] * t, CR[:, order] * t
+    lag = linalg.expm(Mb * tau) @ S
+    front = np.einsum("pi,ij,pj->p", cf, S, cf)
+    rear = np.einsum("pi,ij,pj->p", cr, S, cr)
+    cross = np.einsum("pi,ij,pj->p", cf, lag, cr)
+    return front + rear + 2.0 * cross, front + rear + 2.0 * np.abs(cross)
+
+
+def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray, tau: float):
+    """Variances (p,) of parameter set ``i`` by one Schur / Bartels-Stewart Lyapunov solve of the
+    augmented system (inf if a mode is not in the open left half-plane), with no check of its answer
+    (:func:`checked_lyapunov_variance` checks it)."""
+    M, Q, CF, CR = _augmented(part, i, alpha, beta, mix)
+    A = part.A[i]
+    if not np.all(np.isfinite(M)) or np.any(np.linalg.eigvals(A).real >= 0):
+        return np.full(CF.shape[0], np.inf)
+    return _lyapunov_solve(M, Q, CF, CR, tau, np.arange(M.shape[0]), np.ones(M.shape[0]))[0]
+
+
+def checked_lyapunov_variance(
+    part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray, tau: float
+) -> np.ndarray | None:
+    """Variances (p,) of parameter set ``i`` by the Lyapunov route, or None where its check fails.
+
+    The solve of :func:`lyapunov_variance`, and the same solve in a second coordinate system (the state
+    in reverse order, diagonal factors :data:`_SECOND_FACTORS` on top of the balancing). The answer
+    stands if it is finite and not negative, the two agree to :data:`LYAPUNOV_SPREAD` relative and no
+    variance is :data:`LYAPUNOV_CANCELLATION` times smaller than the sum of its terms' magnitudes
+    (outputs that vanish, e.g. by symmetry, excepted); inf if a mode is not in the open left half-plane.
+    """
+    M, Q, CF, CR = _augmented(part, i, alpha, beta, mix)
+    if not np.all(np.isfinite(M)) or np.any(np.linalg.eigvals(part.A[i]).real >= 0):
+        return np.full(CF.shape[0], np.inf)
+    na = M.shape[0]
+    var, size = _lyapunov_solve(M, Q, CF, CR, tau, np.arange(na), np.ones(na))
+    again, _ = _lyapunov_solve(M, Q, CF, CR, tau, np.arange(na)[::-1], np.resize(_SECOND_FACTORS, na))
+    if not (np.all(np.isfinite(var)) and np.all(np.isfinite(again)) and np.all(var >= 0.0)):
+        return None
+    live = size > 1e-20 * (size.max() if size.size else 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        spread = np.abs(var - again)[live] / np.abs(var[live])
+        cancel = size[live] / np.abs(var[live])
+    if not (np.all(spread <= LYAPUNOV_SPREAD) and np.all(cancel <= LYAPUNOV_CANCELLATION)):
+        return None
+    return var
 
 
 def _method(car, method: str) -> str:
@@ -622,16 +681,20 @@ def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
         nums, dens, strut_of_corner, spec["masses"], spec["levers"], spec["corners"], spec["channel"],
         spec["rear"], spec["acc"], spec["cols"], mix, len(METRICS), spec["mirror_to"], spec["mirror_from"],
         float(car.vehicle.kt), float(alpha), float(beta), tau, ZERO_TOL, AMPLIFICATION_LIMIT, FAST_POLE_LIMIT,
-        MARGINAL, REALISATION_TOL, CHECK_FREQUENCIES_HZ,
+        STIFF_POLE_LIMIT, MARGINAL, REALISATION_TOL, CHECK_FREQUENCIES_HZ,
     )  # fmt: skip
     route = np.full(len(rank), MODAL)
     if not rank.any():
         return total, route
+    grid = rank == kernel.RANK_GRID
     for i in np.flatnonzero(rank == kernel.RANK_LYAPUNOV):
         alone = _lyapunov_member(car, road, params, polys, int(i), method)
-        route[i] = LYAPUNOV
-        total[i] = [alone[name] for name in METRICS]
-    to_grid = np.flatnonzero(rank == kernel.RANK_GRID)
+        if alone is None:  # the check failed: the dense grid decides
+            grid[i] = True
+        else:
+            route[i] = LYAPUNOV
+            total[i] = [alone[name] for name in METRICS]
+    to_grid = np.flatnonzero(grid)
     if len(to_grid):
         lo, hi, n = DENSE_GRID_HZ
         dense = spectral.rms(car, road, _subset(params, to_grid), grid=spectral.log_grid(lo, hi, int(n)))
@@ -650,9 +713,9 @@ def _variances_flagged(car, road, params=None, polys=None, method: str = "auto")
     return {name: total[:, j] for j, name in enumerate(METRICS)}, route
 
 
-def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str, float]:
-    """Variances of member ``i`` alone by the Schur / Bartels-Stewart Lyapunov solve; NaN where it too
-    gives a negative variance (a failed solve is never clipped)."""
+def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str, float] | None:
+    """Variances of member ``i`` alone by the checked Lyapunov route (:func:`checked_lyapunov_variance`,
+    every part); None where a part's check fails (the caller then uses the dense grid)."""
     alpha, beta = road.ou_parameters()
     rho = float(road.coherence)
     tau = float(road.delay)
@@ -678,11 +741,12 @@ def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str,
     if method == "split":
         parts = symmetric_parts(car, None, None, reals)
         for part, w in zip(parts, (0.5 * (1.0 + rho), 0.5 * (1.0 - rho)), strict=True):
-            var = (
-                np.zeros(len(part.outputs))
-                if w == 0.0
-                else lyapunov_variance(part, 0, alpha, beta, np.array([[np.sqrt(w)]]), tau)
-            )
+            if w == 0.0:
+                var = np.zeros(len(part.outputs))
+            else:
+                var = checked_lyapunov_variance(part, 0, alpha, beta, np.array([[np.sqrt(w)]]), tau)
+                if var is None:
+                    return None
             for j, name in enumerate(part.outputs):
                 out[name] = out.get(name, 0.0) + float(var[j])
         out.setdefault("roll_acc", 0.0)
@@ -692,10 +756,10 @@ def _lyapunov_member(car, road, params, polys, i: int, method: str) -> dict[str,
     else:
         part = full_model(car, None, None, reals)
         s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
-        var = lyapunov_variance(part, 0, alpha, beta, np.array([[s, d], [s, -d]]), tau)
+        var = checked_lyapunov_variance(part, 0, alpha, beta, np.array([[s, d], [s, -d]]), tau)
+        if var is None:
+            return None
         out = {name: float(var[j]) for j, name in enumerate(part.outputs)}
-    if any(v < 0.0 for v in out.values()):
-        return {name: np.nan for name in out}
     return out
 
 
@@ -930,13 +994,14 @@ def weighted_variances(
     (:func:`modal_variance_batch`: batched eigendecompositions of the cascaded state matrix); a set
     whose modal sum cannot vouch for itself (a sum of absolute terms above :data:`AMPLIFICATION_LIMIT`
     times the result, a mode not in the open left half-plane, a non-finite or negative result) is
-    solved on its own by the Schur / Bartels-Stewart route (:func:`lyapunov_variance`:
-    ``scipy.linalg.solve_continuous_lyapunov`` and ``scipy.linalg.expm``).
+    solved on its own by the checked Schur / Bartels-Stewart route (:func:`checked_lyapunov_variance`:
+    ``scipy.linalg.solve_continuous_lyapunov`` and ``scipy.linalg.expm``, in two coordinate systems),
+    and on the dense grid where that check fails.
 
     Each set follows the route of its plain evaluation: an infinite or NaN plain variance of the metric
     it weights stays infinite or NaN; a set that went to the dense frequency grid (:data:`DENSE_GRID`)
     is weighted on that grid (:func:`suspbench.physics.spectral.rms`), and so is a set whose weighted
-    Lyapunov solve is not finite or negative while its plain variance is.
+    Lyapunov route fails its check, or is not finite or negative, while its plain variance is finite.
     """
     from suspbench.physics import spectral
 
@@ -973,7 +1038,11 @@ def weighted_variances(
                 modal, trusted = modal_variance_batch(aug, alpha, beta, mix, tau)
             var = np.where(solve & trusted, var + modal, var)
             for i in np.flatnonzero(solve & ~trusted):
-                var[i] += float(lyapunov_variance(aug, int(i), alpha, beta, mix, tau)[0])
+                alone = checked_lyapunov_variance(aug, int(i), alpha, beta, mix, tau)
+                if alone is None:  # the check failed: the dense grid decides
+                    to_grid[i] = True
+                else:
+                    var[i] += float(alone[0])
         failed = solve & ~(np.isfinite(var) & (var >= 0.0))
         to_grid |= failed
         out[name] = var
@@ -1008,9 +1077,16 @@ DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 #: car's modes (1-100 rad/s), and next to it the eigenvalues' rounding (~1e-16 of the fastest mode) swamps
 #: the slow modes' damping, so the modal sum and the Schur solve lose their digits. Measured on the
 #: network-level bound runs: every optimum with a strut pole above this limit has one at 3.2e12 rad/s or
-#: more and is the passive car on the dense grid; no other optimum has a pole above 3.5e8 rad/s
-#: (tests/test_bound_seeds.py; FALSE_LOW: tests/test_exact_guarantees.py).
+#: more and is the passive car on the dense grid (FALSE_LOW: tests/test_exact_guarantees.py).
 FAST_POLE_LIMIT = 1e10
+#: A member with a mode faster than this (rad/s), and none above :data:`FAST_POLE_LIMIT`, is not left to
+#: the modal sum: it takes the checked Lyapunov route (and the dense grid where that check fails).
+#: Measured on the bound study's optima (results/bound at the previous physics version): where the
+#: fastest mode lies between 1.7e9 and 9.9e9 rad/s the modal sum's objective is off the dense grid's by
+#: 1e-6 to 2e-5 relative without flagging itself; no optimum has a mode between 540 and 4.6e8 rad/s but
+#: one at 4.6e5 rad/s, whose modal sum flags itself. A permanent-magnet motor's winding (R/L up to
+#: ~1e6 rad/s) stays below this limit.
+STIFF_POLE_LIMIT = 1e8
 #: A mode with Re(lambda) >= -MARGINAL |lambda|_max (its damping below the eigenvalues' rounding) is
 #: marginal at double precision: left out of the modal sum if it is hidden (its residues vanish:
 #: uncontrollable from the road or unobservable in the outputs, as a cancelled factor), otherwise the

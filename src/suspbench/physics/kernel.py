@@ -19,8 +19,9 @@ car, or the whole car):
 4. the variance is the modal double sum with the Cauchy matrix P_kl = -1 / (mu_k + mu_l) and the rear
    delay as e^{mu tau} (see :mod:`suspbench.physics.exact`).
 
-Each set also gets a rank (:data:`RANK`): the modal sum vouches for it, or the caller re-solves it by a
-robust route, or it is infinite or NaN. The functions are compiled by numba with ``cache=True``: the
+Each set also gets a rank (:data:`RANK`): the modal sum vouches for it, or the caller re-solves it (a
+Lyapunov solve that must pass an a-posteriori check, else the dense frequency grid; or the grid at once),
+or it is infinite or NaN. The functions are compiled by numba with ``cache=True``: the
 first call in a fresh environment compiles them (about 20 s of one core on the reference machine, most
 of it numba's typing and lowering and LLVM building each function's machine code, once for itself and
 again inside every caller; the 7-DOF model's part tuples are a second signature of
@@ -608,8 +609,10 @@ HIDDEN = 1e-11
 
 
 @nb.njit(**_HELPER)
-def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal):
-    """Output variances (p,) and a status for one part: the modal double sum."""
+def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, stiff_limit, marginal):
+    """Output variances (p,) and a status for one part: the modal double sum. A mode faster than
+    ``fast_limit`` is FAST_MODE (the dense grid), one faster than ``stiff_limit`` ILL_CONDITIONED (the
+    caller's checked Lyapunov route)."""
     n = A.shape[0]
     m = BF.shape[1]
     p = C.shape[0]
@@ -644,6 +647,8 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         big = max(big, abs(lam[k]))
     if big > fast_limit:  # checked first: next to such a mode no slow mode's damping is resolved
         return var, FAST_MODE
+    if big > stiff_limit:  # the slow modes' damping is resolved, but not to the modal sum's accuracy
+        return var, ILL_CONDITIONED
     for k in range(n):
         if wr[k] > marginal * big:  # growing
             return var, UNSTABLE
@@ -833,7 +838,8 @@ RANK = np.array([RANK_MODAL, RANK_NAN, RANK_INFINITE, RANK_LYAPUNOV, RANK_GRID, 
 @nb.njit(**_ENTRY)
 def car_variances(
     nums, dens, strut_of, masses, levers, corners, channel, rear, acc, cols, mix, nmetrics, mirror_to,
-    mirror_from, kt, alpha, beta, tau, zero_tol, amp_limit, fast_limit, marginal, real_tol, check_hz,
+    mirror_from, kt, alpha, beta, tau, zero_tol, amp_limit, fast_limit, stiff_limit, marginal, real_tol,
+    check_hz,
 ):  # fmt: skip
     """Variances (B, nmetrics) and the rank (B,) (:data:`RANK`) of a batch of parameter sets.
 
@@ -878,7 +884,9 @@ def car_variances(
                 masses[k], levers[k], corners[k], kt, channel[k], rear[k], acc[k], mx, a2, a1, a0, fA, fb, fc,
                 strut_of, i, orders,
             )  # fmt: skip
-            v, st = modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, marginal)
+            v, st = modal_variance(
+                A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, stiff_limit, marginal
+            )
             if st == OK and worst > real_tol:
                 st = FAST_MODE
             if st == OK:
