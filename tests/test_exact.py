@@ -358,5 +358,6 @@ def test_a_candidates_rms_does_not_depend_on_its_batch():
     alone = exact.rms(exp.car, exp.road, {n: X[:1, i] for i, n in enumerate(family.names)})
     for name in ("body_acc", "sws_rr", "dtl_rr"):
         a, b = float(alone[name][0]), float(batch[name][0])
-        # finite, never clipped to 0, the same in and out of a batch (on the dense grid: to rounding)
-        assert a > 0 and abs(b - a) <= 1e-12 * a, (name, a, b)
+        # finite, never clipped to 0, the same in and out of a batch (on the dense grid: to the rounding
+        # of its sums over the grid's nodes, which depend on how many members share the grid call)
+        assert a > 0 and abs(b - a) <= 1e-10 * a, (name, a, b)

@@ -1068,10 +1068,12 @@ CHECK_FREQUENCIES_HZ = np.geomspace(1e-2, 1e3, 6)
 #: realisation's (1.3e-5 -> 4.9e-3, 1.2e-6 -> 1.0e-4, 7.4e-11 -> below 1e-6), so this keeps it below
 #: about 1e-6.
 REALISATION_TOL = 1e-9
-#: The dense frequency grid (Hz: from, to, points) of the members the modal sum cannot vouch for:
-#: converged to 1e-6 against 200,000 points up to 1e8 Hz on such members
-#: (tests/test_exact_guarantees.py).
-DENSE_GRID_HZ = (1e-4, 1e5, 20000)
+#: The dense frequency grid (Hz: from, to, points) of the members the modal sum cannot vouch for. Measured
+#: on committed search optima that take this route (near-shorted ports, strut poles of 3e7-2e8 rad/s),
+#: against 800,000 points from 1e-6 to 1e9 Hz: at most 5e-8 relative on every Eq. 13 term (1e-7 with
+#: 40,000 points; with 20,000 points up to 1e5 Hz, 3e-6, most of it the body acceleration's
+#: high-frequency tail of such struts).
+DENSE_GRID_HZ = (1e-4, 1e8, 60000)
 #: A member with a mode faster than this (rad/s) goes to the dense grid. Such a mode is a numerically
 #: near-shorted port (|Y_e| ~ 1e12 S and more) or a near-rigid strut: it sits 10 or more decades above the
 #: car's modes (1-100 rad/s), and next to it the eigenvalues' rounding (~1e-16 of the fastest mode) swamps
@@ -1081,17 +1083,17 @@ DENSE_GRID_HZ = (1e-4, 1e5, 20000)
 FAST_POLE_LIMIT = 1e10
 #: A member with a mode faster than this (rad/s), and none above :data:`FAST_POLE_LIMIT`, is not left to
 #: the modal sum: it takes the checked Lyapunov route (and the dense grid where that check fails).
-#: Measured on the bound study's optima (results/bound at the previous physics version): where the
-#: fastest mode lies between 1.7e9 and 9.9e9 rad/s the modal sum's objective is off the dense grid's by
-#: 1e-6 to 2e-5 relative without flagging itself; no optimum has a mode between 540 and 4.6e8 rad/s but
-#: one at 4.6e5 rad/s, whose modal sum flags itself. A permanent-magnet motor's winding (R/L up to
-#: ~1e6 rad/s) stays below this limit.
-STIFF_POLE_LIMIT = 1e8
+#: Measured on the committed search and bound optima with a mode above 1e6 rad/s (about 120, against
+#: 200,000 grid points from 1e-5 to 1e8 Hz, whose own error is ~5e-9): up to a fastest mode of 7.4e8
+#: rad/s the modal sum is within 4e-8 of the grid on every Eq. 13 term; from 1.7e9 rad/s on it is off by
+#: up to 9e-5 without flagging itself (a near-shorted port at the passive plateau). A permanent-magnet
+#: motor's winding (R/L up to ~1e6 rad/s) stays well below this limit.
+STIFF_POLE_LIMIT = 1e9
 #: A mode with Re(lambda) >= -MARGINAL |lambda|_max (its damping below the eigenvalues' rounding) is
 #: marginal at double precision: left out of the modal sum if it is hidden (its residues vanish:
 #: uncontrollable from the road or unobservable in the outputs, as a cancelled factor), otherwise the
 #: RMS is infinite. The dense grid is no way out for it: on FALSE_ZERO (tests/test_exact_guarantees.py)
-#: it gives body_acc 52 x passive on 20,000 points and 243 x on 400,000.
+#: it gives body_acc 94 x passive on the dense grid's 60,000 points and 243 x on 400,000.
 MARGINAL = 1e-13
 
 

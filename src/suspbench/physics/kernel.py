@@ -547,11 +547,13 @@ def _l1(z):
 
 
 @nb.njit(**_HELPER)
-def _hess_lu(h, lam, tiny, m, swap, mult):
+def _hess_lu(h, lam, tiny, m, swap, mult, dinv):
     """LU of the upper Hessenberg (h - lam I) (h 1-based real, m 0-based complex) with partial pivoting
-    between adjacent rows: G (h - lam I) = U with G = L_{n-2} P_{n-2} ... L_0 P_0. Only the Hessenberg
-    band of ``m`` is written (zero below it, as the elimination keeps it); a pivot below ``tiny`` is
-    raised to it (an exact shift makes U singular: the solves then return the eigenvector)."""
+    between adjacent rows: G (h - lam I) = U with G = L_{n-2} P_{n-2} ... L_0 P_0, and ``dinv`` the
+    reciprocals of U's diagonal (one complex division per row for the factorisation and every solve).
+    Only the Hessenberg band of ``m`` is written (zero below it, as the elimination keeps it); a pivot
+    below ``tiny`` is raised to it (an exact shift makes U singular: the solves then return the
+    eigenvector)."""
     n = m.shape[0]
     for i in range(n):
         for j in range(max(i - 1, 0), n):
@@ -564,17 +566,20 @@ def _hess_lu(h, lam, tiny, m, swap, mult):
                 m[k, j], m[k + 1, j] = m[k + 1, j], m[k, j]
         if _l1(m[k, k]) < tiny:
             m[k, k] = tiny
-        f = m[k + 1, k] / m[k, k]
+        piv = 1.0 / m[k, k]
+        dinv[k] = piv
+        f = m[k + 1, k] * piv
         mult[k] = f
         if f != 0:
             for j in range(k + 1, n):
                 m[k + 1, j] -= f * m[k, j]
     if _l1(m[n - 1, n - 1]) < tiny:
         m[n - 1, n - 1] = tiny
+    dinv[n - 1] = 1.0 / m[n - 1, n - 1]
 
 
 @nb.njit(**_HELPER)
-def _hess_right(m, swap, mult, x):
+def _hess_right(m, swap, mult, dinv, x):
     """x <- (h - lam I)^-1 x from :func:`_hess_lu`."""
     n = m.shape[0]
     for k in range(n - 1):
@@ -585,18 +590,18 @@ def _hess_right(m, swap, mult, x):
         t = x[i]
         for j in range(i + 1, n):
             t -= m[i, j] * x[j]
-        x[i] = t / m[i, i]
+        x[i] = t * dinv[i]
 
 
 @nb.njit(**_HELPER)
-def _hess_left(m, swap, mult, w):
+def _hess_left(m, swap, mult, dinv, w):
     """w <- w (h - lam I)^-1 for a row vector w (w^T M^-1 = w^T U^-1 G) from :func:`_hess_lu`."""
     n = m.shape[0]
     for j in range(n):  # z U = w: forward over the columns of U
         t = w[j]
         for i in range(j):
             t -= w[i] * m[i, j]
-        w[j] = t / m[j, j]
+        w[j] = t * dinv[j]
     for k in range(n - 2, -1, -1):  # then times G = L_{n-2} P_{n-2} ... L_0 P_0, from the left factor on
         w[k] -= w[k + 1] * mult[k]
         if swap[k]:
@@ -647,8 +652,6 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         big = max(big, abs(lam[k]))
     if big > fast_limit:  # checked first: next to such a mode no slow mode's damping is resolved
         return var, FAST_MODE
-    if big > stiff_limit:  # the slow modes' damping is resolved, but not to the modal sum's accuracy
-        return var, ILL_CONDITIONED
     for k in range(n):
         if wr[k] > marginal * big:  # growing
             return var, UNSTABLE
@@ -663,18 +666,19 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
     mm = np.zeros((n, n), np.complex128)
     swap = np.zeros(max(n - 1, 1), np.bool_)
     mult = np.zeros(max(n - 1, 1), np.complex128)
+    dinv = np.zeros(max(n, 1), np.complex128)
     x = np.zeros(n, np.complex128)
     y = np.zeros(n, np.complex128)
     cv = np.zeros(p, np.complex128)
     k = 0
     while k < n:
-        _hess_lu(H, lam[k], tiny, mm, swap, mult)
+        _hess_lu(H, lam[k], tiny, mm, swap, mult, dinv)
         for i in range(n):
             x[i] = 1.0
             y[i] = 1.0
         for _ in range(2):  # two steps of inverse iteration (the second settles near-repeated modes)
-            _hess_right(mm, swap, mult, x)  # right eigenvector (unnormalised)
-            _hess_left(mm, swap, mult, y)  # left eigenvector as a row: y (H - lambda) = 0
+            _hess_right(mm, swap, mult, dinv, x)  # right eigenvector (unnormalised)
+            _hess_left(mm, swap, mult, dinv, y)  # left eigenvector as a row: y (H - lambda) = 0
             nx = 0.0
             ny = 0.0
             for i in range(n):
@@ -796,6 +800,8 @@ def modal_variance(A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit
         if not np.isfinite(total) or not (bound <= amp_limit * abs(total)):
             if total != 0.0 or bound != 0.0:
                 status = ILL_CONDITIONED
+    if status == OK and big > stiff_limit:  # stable and visible, but beyond the modal sum's accuracy
+        status = ILL_CONDITIONED
     return var, status
 
 
