@@ -160,7 +160,8 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
 def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes and they are
     visible in the outputs: marginal at double precision, so the RMS is infinite, never 0 (the dense grid
-    cannot settle it either: body_acc 94 x passive on its 60,000 points, 243 x on 400,000)."""
+    cannot settle it either: body_acc 255 x passive on its 40,000 nodes, 64 x on 40,001, 353 x on
+    400,000 over the same band)."""
     from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
 
     exp = _network_bound_experiment("parallel", 4, "paper")
@@ -168,9 +169,9 @@ def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     out = exact.rms(exp.car, exp.road, params)
     assert all(not np.isfinite(out[t][0]) for t in TERMS)
     lo, hi, n = exact.DENSE_GRID_HZ
-    coarse = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, int(n)))
-    fine = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(1e-6, 1e6, 400_000))
-    assert float(fine["body_acc"][0]) > 2.0 * float(coarse["body_acc"][0])  # the grid does not converge
+    on = [float(spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, k))["body_acc"][0])
+          for k in (int(n), int(n) + 1)]  # fmt: skip
+    assert max(on) > 2.0 * min(on)  # one node more changes it by a factor: the grid does not converge
     names = tuple(FALSE_ZERO)
     ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
     x = np.array([[FALSE_ZERO[n] for n in names]])
