@@ -46,6 +46,15 @@ FALSE_LOW = {
     "den2_s1": 2.9970082715359706e-08, "den2_s0": 0.13564654938815884,
 }  # fmt: skip
 
+#: A whole-strut optimum of the bound study (degree 3, factors, static spring, Eq. 15): strut poles up to
+#: 4.65e8 rad/s. Its modal sum flags itself as ill-conditioned; one Schur solve of its realisation then
+#: gives f = 4.643, while the dense grid and a Lyapunov solve of the car realised independently give
+#: 5.000 (the passive plateau): the Schur solve is wrong without a warning.
+FOOLED_SCHUR = {
+    "g": 1111.644125992985, "num1_s0": 0.9999772120534918, "num1_s1": 2.237843654766743e-08,
+    "num1_s2": 0.0, "den1_s0": 0.7410735890374843, "den1_s1": 1.00036848148751e-08, "den1_s2": 0.0,
+}  # fmt: skip
+
 #: The series / no constraints / degree-3 network-bound optimum from seed 0 (f = 4.995117).
 ORDINARY = {
     "g": 0.5307699040288304, "num1_s2": 0.002616270402262639, "num1_s1": 0.007931580264464189,
@@ -298,3 +307,37 @@ def test_compiled_strut_polynomials_equal_the_general_route_at_every_zero_patter
         np.testing.assert_allclose(yf[finite], ys[finite], rtol=1e-12, err_msg=st.netlist)
         tried += len(pats)
     assert tried > 1000
+
+
+def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeypatch):
+    """FOOLED_SCHUR: the Lyapunov route's answer stands only if the same solve in a second coordinate
+    system agrees. Unchecked, the route gives f = 4.643; checked, the set goes to the dense grid, which
+    gives the independent grid's value (the passive plateau, f = 5) to 1e-6."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    layout = {"positive_real": {"degree": 3, "parametrisation": "factors", "static": "spring"}}
+    exp = build_experiment(
+        validate_config(
+            {
+                "vehicle": "paper",
+                "suspension": {"layout": layout},
+                "road": dict(OPTIMISATION_ROAD),
+                "optimise": {"constraints": "paper"},
+                "evaluate": [],
+            }
+        )
+    )
+    params = {n: np.array([v]) for n, v in FOOLED_SCHUR.items()}
+    ref = exact.rms(exp.passive, exp.road)
+    out, routes = exact._variances_flagged(exp.car, exp.road, params)
+    f = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
+    grid = _reference_grid(exp.car, exp.road, params)
+    f_grid = _objective(grid, ref)
+    assert routes[0] == exact.DENSE_GRID and abs(f - f_grid) < 1e-6 and f_grid > 4.999, (f, f_grid)
+    with monkeypatch.context() as m:  # the route without its check: one solve, trusted
+        m.setattr(exact, "checked_lyapunov_variance", exact.lyapunov_variance)
+        out, routes = exact._variances_flagged(exp.car, exp.road, params)
+    f_unchecked = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
+    assert routes[0] == exact.LYAPUNOV and f_unchecked < 4.7, f_unchecked

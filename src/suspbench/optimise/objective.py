@@ -172,6 +172,13 @@ class Objective:
         return obj, viol, margins
 
 
+#: The referee's frequency grid (Hz: from, to, points): a dense grid on other nodes and a wider band
+#: than the exact evaluator's own (:data:`suspbench.physics.exact.DENSE_GRID_HZ`, which it sends the sets
+#: its modal sum cannot vouch for to), so that such a set is checked by another quadrature, not by the
+#: same computation again.
+REFEREE_GRID_HZ = (1e-5, 1e8, 60000)
+
+
 def dense_grid_objective(
     car: CarModel,
     reference: CarModel,
@@ -182,9 +189,9 @@ def dense_grid_objective(
     """Eq. 13's objective and Eq. 15's violation of one configured ``car`` on the dense frequency grid.
 
     A second route for a published optimum: :func:`suspbench.physics.spectral.rms` on
-    :data:`suspbench.physics.exact.DENSE_GRID_HZ` solves the car at each frequency directly and shares
-    no strut realisation, modal sum or Lyapunov solve with the exact evaluator; ``car`` and
-    ``reference`` (the passive car) are integrated on the same nodes. The violation is the optimiser's,
+    :data:`REFEREE_GRID_HZ` solves the car at each frequency directly and shares no strut realisation,
+    modal sum, Lyapunov solve or grid node with the exact evaluator; ``car`` and ``reference`` (the
+    passive car) are integrated on the same nodes. The violation is the optimiser's,
     ``sum_i max(0, ratio_i - 1 - FEAS_TOL)`` under ``constraints = "paper"``, else 0.
 
     Examples
@@ -201,10 +208,10 @@ def dense_grid_objective(
 
 
 def dense_grid_ratios(car: CarModel, reference: CarModel, road, params=None) -> dict[str, np.ndarray]:
-    """RMS ratios (B,) of ``car`` (with ``params``, batched) to ``reference`` on the dense frequency
-    grid (:data:`suspbench.physics.exact.DENSE_GRID_HZ`, both on the same nodes): the route of
+    """RMS ratios (B,) of ``car`` (with ``params``, batched) to ``reference`` on the referee's dense
+    frequency grid (:data:`REFEREE_GRID_HZ`, both on the same nodes): the route of
     :func:`dense_grid_objective`, for a batch of parameter sets."""
-    lo, hi, n = exact.DENSE_GRID_HZ
+    lo, hi, n = REFEREE_GRID_HZ
     grid = spectral.log_grid(lo, hi, int(n))
     out = spectral.rms(car, road, params, grid=grid)
     ref = spectral.rms(reference, road, grid=grid)

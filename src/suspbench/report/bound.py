@@ -120,8 +120,9 @@ def bound_table(jobs: pd.DataFrame, referee: str | None = None) -> Table | None:
         "first-pass seeds within tol = the seed routes of the first pass (each a whole job at the "
         "config's budget: restarts, polish, the nested ladder and its searches) whose run ends within "
         "tol of the bound",
-        "f on the dense grid: the same optimum on suspbench.physics.exact.DENSE_GRID_HZ (a second "
-        "evaluator that shares no realisation, modal sum or Lyapunov solve with the exact route)",
+        "f on the dense grid: the same optimum on suspbench.optimise.objective.REFEREE_GRID_HZ (a second "
+        "evaluator that shares no realisation, modal sum, Lyapunov solve or grid node with the exact "
+        "route)",
         "referee: the study's second optimiser with no swarm (multistart local search), run on the rows "
         "where the seeds disagreed; '-' where it was not needed",
     ]

@@ -199,8 +199,8 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
     n_bad = int((df["verdict"] != "agree").sum())
     notes = [
         "the dense grid: suspbench.physics.spectral.rms on "
-        "suspbench.physics.exact.DENSE_GRID_HZ, the car and the passive car on the same nodes; it shares "
-        "no realisation, modal sum or Lyapunov solve with the exact route",
+        "suspbench.optimise.objective.REFEREE_GRID_HZ, the car and the passive car on the same nodes; it "
+        "shares no realisation, modal sum, Lyapunov solve or grid node with the exact route",
         f"{len(df) - n_bad} of {len(df)} published bound values agree",
     ]
     rej = rejected_runs(res)

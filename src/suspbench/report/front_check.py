@@ -2,13 +2,14 @@
 
 A positive-real family can reach coefficients (a pole near 1e8 rad/s, a near short) where the exact
 evaluator's modal sum is off, and an optimiser seeks such points out. Every epsilon point of a family is
-therefore evaluated again on the dense frequency grid (:data:`suspbench.physics.exact.DENSE_GRID_HZ`,
-:func:`suspbench.physics.spectral.rms`), a route that shares no realisation, modal sum or Lyapunov solve
-with the exact evaluator, and kept only where both routes agree. The networks and the damper are
-realised from their netlists within their element bounds and are not re-checked point by point; the
-NSGA-II sets of a family (thousands of points) are not checked either, so they serve only the two
-routes' agreement, never a front. The report (:mod:`suspbench.report.pareto`) and the figure
-(:mod:`suspbench.report.front_plots`) read the points from here.
+therefore evaluated again on the referee's dense frequency grid
+(:data:`suspbench.optimise.objective.REFEREE_GRID_HZ`, :func:`suspbench.physics.spectral.rms`), a route
+that shares no realisation, modal sum, Lyapunov solve or grid node with the exact evaluator, and kept
+only where both routes agree. The networks and the damper are realised from their netlists within their
+element bounds and are not re-checked point by point; the NSGA-II sets of a family (thousands of points)
+are not checked either, so they serve only the two routes' agreement, never a front. The report
+(:mod:`suspbench.report.pareto`) and the figure (:mod:`suspbench.report.front_plots`) read the points
+from here.
 """
 
 from __future__ import annotations
@@ -48,19 +49,20 @@ def is_family(family) -> bool:
 def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
     """The positive-real family points of ``eps`` (:func:`suspbench.report.compare.front_points`) with
     ``x_grid`` and ``y_grid`` (SI), their metrics on the dense frequency grid
-    (:data:`suspbench.physics.exact.DENSE_GRID_HZ`), and ``grid_ok``: both within :data:`GRID_RTOL`."""
+    (:data:`suspbench.optimise.objective.REFEREE_GRID_HZ`), and ``grid_ok``: both within :data:`GRID_RTOL`."""
     import json
 
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import Config
-    from suspbench.physics import exact, spectral
+    from suspbench.optimise.objective import REFEREE_GRID_HZ
+    from suspbench.physics import spectral
 
     fam = eps[eps["family"].map(is_family)].copy()
     if fam.empty:
         return fam.assign(x_grid=[], y_grid=[], grid_ok=[])
     jobs = res.jobs.set_index("job_id")
     value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
-    lo, hi, n = exact.DENSE_GRID_HZ
+    lo, hi, n = REFEREE_GRID_HZ
     grid = spectral.log_grid(lo, hi, int(n))
     xg: dict[str, float] = {}
     yg: dict[str, float] = {}
