@@ -77,7 +77,7 @@ def _objective(out, ref, i=0):
 
 def _reference_grid(car, road, params):
     """An independent dense grid: other nodes and a wider band than DENSE_GRID_HZ."""
-    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-5, 1e7, 60000))
+    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-6, 1e9, 100000))
 
 
 def _network_bound_experiment(layout: str, degree: int, constraints: str):
@@ -157,7 +157,8 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
     monkeypatch.setattr(kernel, "car_variances", negative)
     out, routes = exact._variances_flagged(exp.passive, exp.road)
     assert routes[0] == exact.LYAPUNOV and out["body_acc"][0] > 0  # re-solved: the passive car's value
-    monkeypatch.setattr(exact, "_lyapunov_solve", lambda M, Q, CF, *a: (-np.ones(CF.shape[0]),) * 2)
+    # both solves give negative variances (whose terms are of the usual size)
+    monkeypatch.setattr(exact, "_lyapunov_solve", lambda M, Q, CF, *a: (-np.ones(len(CF)), np.ones(len(CF))))
     out, routes = exact._variances_flagged(exp.passive, exp.road)
     lo, hi, n = exact.DENSE_GRID_HZ
     grid = spectral.rms(exp.passive, exp.road, grid=spectral.log_grid(lo, hi, int(n)))
@@ -309,16 +310,14 @@ def test_compiled_strut_polynomials_equal_the_general_route_at_every_zero_patter
     assert tried > 1000
 
 
-def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeypatch):
-    """FOOLED_SCHUR: the Lyapunov route's answer stands only if the same solve in a second coordinate
-    system agrees. Unchecked, the route gives f = 4.643; checked, the set goes to the dense grid, which
-    gives the independent grid's value (the passive plateau, f = 5) to 1e-6."""
+def _whole_strut_experiment():
+    """The bound study's degree-3 whole strut (factors, static spring) under Eq. 15."""
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
     from suspbench.optimise.reference import OPTIMISATION_ROAD
 
     layout = {"positive_real": {"degree": 3, "parametrisation": "factors", "static": "spring"}}
-    exp = build_experiment(
+    return build_experiment(
         validate_config(
             {
                 "vehicle": "paper",
@@ -329,6 +328,47 @@ def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeyp
             }
         )
     )
+
+
+def _stiffer(scale: float) -> dict[str, np.ndarray]:
+    """FOOLED_SCHUR with its first-order terms scaled: the strut's fast pole moves up (x 1/scale)."""
+    return {
+        n: np.array([v * (scale if n in ("num1_s1", "den1_s1") else 1.0)]) for n, v in FOOLED_SCHUR.items()
+    }
+
+
+@pytest.mark.parametrize("scale", [0.3, 0.1])
+def test_a_stiff_set_with_a_realisation_off_its_admittance_goes_to_the_grid(scale, monkeypatch):
+    """Fastest modes of 1.5e9 and 4.7e9 rad/s (between STIFF_POLE_LIMIT and FAST_POLE_LIMIT) and a
+    realisation that misses its admittance: no solve of that realisation vouches for the set, so it goes
+    to the dense grid even if a Lyapunov solve of it would pass its check."""
+    exp = _whole_strut_experiment()
+    params = _stiffer(scale)
+    big = float(np.abs(exact.modes(exp.car, params)[0]).max())
+    assert exact.STIFF_POLE_LIMIT < big < exact.FAST_POLE_LIMIT, big
+    monkeypatch.setattr(exact, "checked_lyapunov_variance", exact.lyapunov_variance)  # would pass
+    assert exact._variances_flagged(exp.car, exp.road, params)[1][0] == exact.DENSE_GRID
+
+
+@pytest.mark.parametrize("scale", [0.3, 0.1])
+def test_a_stiff_sets_weighted_metrics_are_not_left_to_the_modal_sum(scale):
+    """The same sets: their ISO 2631-1 weighted accelerations take the checked Lyapunov route or the
+    grid, like their plain metrics, and agree with an independent dense grid to 1e-6 (left to the
+    weighted modal sum, W_e pitch was off by up to 6e-5)."""
+    exp = _whole_strut_experiment()
+    params = _stiffer(scale)
+    names = ["body_acc_wk", "pitch_acc_we"]
+    got = exact.rms(exp.car, exp.road, params, metrics=names)
+    want = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(1e-6, 1e9, 100000), metrics=names)
+    for name in names:
+        assert abs(float(got[name][0]) / float(want[name][0]) - 1) < 1e-6, name
+
+
+def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeypatch):
+    """FOOLED_SCHUR: the Lyapunov route's answer stands only if the same solve in a second coordinate
+    system agrees. Unchecked, the route gives f = 4.643; checked, the set goes to the dense grid, which
+    gives the independent grid's value (the passive plateau, f = 5) to 1e-6."""
+    exp = _whole_strut_experiment()
     params = {n: np.array([v]) for n, v in FOOLED_SCHUR.items()}
     ref = exact.rms(exp.passive, exp.road)
     out, routes = exact._variances_flagged(exp.car, exp.road, params)

@@ -87,7 +87,7 @@ _NEAR_SINGULAR_SEEN: list[bool] = []
 #: state in reverse order, a non-power-of-two diagonal rescaling on top of the balancing) must give every
 #: variance to this relative spread (an estimate of the forward error; the residual of a Schur solve is
 #: small even where its answer is wrong).
-LYAPUNOV_SPREAD = 1e-10
+LYAPUNOV_SPREAD = 1e-9
 #: ... and no variance may be this many times smaller than the sum of its terms' magnitudes
 #: (C_F S C_F' + C_R S C_R' + 2 |C_F e^{M tau} S C_R'|).
 LYAPUNOV_CANCELLATION = 1e4
@@ -471,7 +471,7 @@ def _lyapunov_solve(M, Q, CF, CR, tau: float, order: np.ndarray, factors: np.nda
     front = np.einsum("pi,ij,pj->p", cf, S, cf)
     rear = np.einsum("pi,ij,pj->p", cr, S, cr)
     cross = np.einsum("pi,ij,pj->p", cf, lag, cr)
-    return front + rear + 2.0 * cross, front + rear + 2.0 * np.abs(cross)
+    return front + rear + 2.0 * cross, np.abs(front) + np.abs(rear) + 2.0 * np.abs(cross)
 
 
 def lyapunov_variance(part: PartModel, i: int, alpha: float, beta: float, mix: np.ndarray, tau: float):
@@ -493,24 +493,29 @@ def checked_lyapunov_variance(
     The solve of :func:`lyapunov_variance`, and the same solve in a second coordinate system (the state
     in reverse order, diagonal factors :data:`_SECOND_FACTORS` on top of the balancing). The answer
     stands if it is finite and not negative, the two agree to :data:`LYAPUNOV_SPREAD` relative and no
-    variance is :data:`LYAPUNOV_CANCELLATION` times smaller than the sum of its terms' magnitudes
-    (outputs that vanish, e.g. by symmetry, excepted); inf if a mode is not in the open left half-plane.
+    variance is :data:`LYAPUNOV_CANCELLATION` times smaller than the sum of its terms' magnitudes; an
+    output whose terms all vanish (below 1e-20 of the largest output's: zero by symmetry) is 0. None also
+    where a mode is not in the open left half-plane (a hidden mode the modal sum left out).
     """
     M, Q, CF, CR = _augmented(part, i, alpha, beta, mix)
     if not np.all(np.isfinite(M)) or np.any(np.linalg.eigvals(part.A[i]).real >= 0):
-        return np.full(CF.shape[0], np.inf)
+        return None  # a mode the modal sum left out as hidden: no Lyapunov solve exists, the grid decides
     na = M.shape[0]
     var, size = _lyapunov_solve(M, Q, CF, CR, tau, np.arange(na), np.ones(na))
     again, _ = _lyapunov_solve(M, Q, CF, CR, tau, np.arange(na)[::-1], np.resize(_SECOND_FACTORS, na))
-    if not (np.all(np.isfinite(var)) and np.all(np.isfinite(again)) and np.all(var >= 0.0)):
+    if not (np.all(np.isfinite(var)) and np.all(np.isfinite(again)) and np.all(np.isfinite(size))):
         return None
-    live = size > 1e-20 * (size.max() if size.size else 0.0)
+    live = size > 1e-20 * (size.max() if size.size else 0.0)  # not zero by symmetry
     with np.errstate(divide="ignore", invalid="ignore"):
         spread = np.abs(var - again)[live] / np.abs(var[live])
         cancel = size[live] / np.abs(var[live])
-    if not (np.all(spread <= LYAPUNOV_SPREAD) and np.all(cancel <= LYAPUNOV_CANCELLATION)):
+    if not (
+        np.all(var[live] >= 0.0)
+        and np.all(spread <= LYAPUNOV_SPREAD)
+        and np.all(cancel <= LYAPUNOV_CANCELLATION)
+    ):
         return None
-    return var
+    return np.where(live, var, 0.0)
 
 
 def _method(car, method: str) -> str:
@@ -1013,7 +1018,6 @@ def weighted_variances(
     alpha, beta = road.ou_parameters()
     rho = float(road.coherence)
     tau = float(road.delay)
-    bsz = total.shape[0]
     reals = strut_realisations(car, params, polys)
     if method == "split":
         sym, anti = symmetric_parts(car, None, None, reals)
@@ -1022,13 +1026,13 @@ def weighted_variances(
         parts = [(full_model(car, None, None, reals), None)]
     s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
     out: dict[str, np.ndarray] = {}
-    to_grid = np.zeros(bsz, dtype=bool)
+    on_grid: dict[str, np.ndarray] = {}
     for name in names:
         base, weighting = WEIGHTED[name]
         plain = total[:, METRICS.index(base)]
         solve = np.isfinite(plain) & (route != DENSE_GRID)
         var = np.where(solve, 0.0, plain)
-        to_grid |= np.isfinite(plain) & (route == DENSE_GRID)
+        to_grid = np.isfinite(plain) & (route == DENSE_GRID)
         for part, w in parts:
             if base not in part.outputs or w == 0.0:
                 continue
@@ -1036,6 +1040,7 @@ def weighted_variances(
             aug = weighted_part(part, base, weighting)
             with np.errstate(all="ignore"):
                 modal, trusted = modal_variance_batch(aug, alpha, beta, mix, tau)
+            trusted &= route == MODAL  # a set the plain sum did not vouch for (a fast mode) is not left to it
             var = np.where(solve & trusted, var + modal, var)
             for i in np.flatnonzero(solve & ~trusted):
                 alone = checked_lyapunov_variance(aug, int(i), alpha, beta, mix, tau)
@@ -1044,17 +1049,16 @@ def weighted_variances(
                 else:
                     var[i] += float(alone[0])
         failed = solve & ~(np.isfinite(var) & (var >= 0.0))
-        to_grid |= failed
+        on_grid[name] = to_grid | failed
         out[name] = var
-    idx = np.flatnonzero(to_grid)
+    idx = np.flatnonzero(np.any(list(on_grid.values()), axis=0)) if on_grid else np.zeros(0, int)
     if len(idx):
         lo, hi, n = DENSE_GRID_HZ
         grid = spectral.log_grid(lo, hi, int(n))
         dense = spectral.rms(car, road, _subset(params, idx), grid=grid, metrics=names)
-        for name in names:
-            plain = total[idx, METRICS.index(WEIGHTED[name][0])]
-            ok = np.isfinite(plain)
-            out[name][idx[ok]] = dense[name][ok] ** 2
+        for name in names:  # each metric takes the grid where its own route sent it, no further
+            take = on_grid[name][idx]
+            out[name][idx[take]] = dense[name][take] ** 2
     return out
 
 

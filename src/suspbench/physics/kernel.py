@@ -893,12 +893,13 @@ def car_variances(
             v, st = modal_variance(
                 A, BF, BR, C, DF, DR, alpha, beta, tau, amp_limit, fast_limit, stiff_limit, marginal
             )
-            if st == OK and worst > real_tol:
-                st = FAST_MODE
             if st == OK:
                 for q in range(v.size):
                     if v[q] < 0.0:
                         st = NEGATIVE
+            # a realisation off its admittance: no solve of that realisation can vouch for the set
+            if worst > real_tol and (st == OK or st == ILL_CONDITIONED or st == NEGATIVE):
+                st = FAST_MODE
             rank[i] = max(rank[i], RANK[st])
             cc = cols[k]
             for q in range(v.size):
