@@ -170,7 +170,7 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
 def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes and they are
     visible in the outputs: marginal at double precision, so the RMS is infinite, never 0 (the dense grid
-    cannot settle it either: body_acc 255 x passive on its 40,000 nodes, 64 x on 40,001, 353 x on
+    cannot settle it either: body_acc 99 x passive on its 20,000 nodes, 255 x on 40,000, 353 x on
     400,000 over the same band)."""
     from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
 
@@ -180,8 +180,8 @@ def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     assert all(not np.isfinite(out[t][0]) for t in TERMS)
     lo, hi, n = exact.DENSE_GRID_HZ
     on = [float(spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, k))["body_acc"][0])
-          for k in (int(n), int(n) + 1)]  # fmt: skip
-    assert max(on) > 2.0 * min(on)  # one node more changes it by a factor: the grid does not converge
+          for k in (int(n), 2 * int(n))]  # fmt: skip
+    assert max(on) > 2.0 * min(on)  # twice the nodes change it by a factor: the grid does not converge
     names = tuple(FALSE_ZERO)
     ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
     x = np.array([[FALSE_ZERO[n] for n in names]])
@@ -367,7 +367,8 @@ def test_a_stiff_sets_weighted_metrics_are_not_left_to_the_modal_sum(scale):
 def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeypatch):
     """FOOLED_SCHUR: the Lyapunov route's answer stands only if the same solve in a second coordinate
     system agrees. Unchecked, the route gives f = 4.643; checked, the set goes to the dense grid, which
-    gives the independent grid's value (the passive plateau, f = 5) to 1e-6."""
+    gives the independent grid's value (the passive plateau, f = 5) to 5e-6, its quadrature's error (at
+    most 5e-7 on each of the five terms)."""
     exp = _whole_strut_experiment()
     params = {n: np.array([v]) for n, v in FOOLED_SCHUR.items()}
     ref = exact.rms(exp.passive, exp.road)
@@ -375,7 +376,7 @@ def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeyp
     f = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
     grid = _reference_grid(exp.car, exp.road, params)
     f_grid = _objective(grid, ref)
-    assert routes[0] == exact.DENSE_GRID and abs(f - f_grid) < 1e-6 and f_grid > 4.999, (f, f_grid)
+    assert routes[0] == exact.DENSE_GRID and abs(f - f_grid) < 5e-6 and f_grid > 4.999, (f, f_grid)
     with monkeypatch.context() as m:  # the route without its check: one solve, trusted
         m.setattr(exact, "checked_lyapunov_variance", exact.lyapunov_variance)
         out, routes = exact._variances_flagged(exp.car, exp.road, params)

@@ -1074,10 +1074,11 @@ CHECK_FREQUENCIES_HZ = np.geomspace(1e-2, 1e3, 6)
 REALISATION_TOL = 1e-9
 #: The dense frequency grid (Hz: from, to, points) of the members the modal sum cannot vouch for. Measured
 #: on committed search optima that take this route (near-shorted ports, strut poles of 3e7-2e8 rad/s),
-#: against 800,000 points from 1e-6 to 1e9 Hz: at most 1.2e-7 relative on every Eq. 13 term (5e-8 with
-#: 60,000 points, at 1.5 times the cost; with 20,000 points up to 1e5 Hz, 3e-6, most of it the body
-#: acceleration's high-frequency tail of such struts).
-DENSE_GRID_HZ = (1e-4, 1e8, 40000)
+#: against 800,000 points from 1e-6 to 1e9 Hz: at most 4.8e-7 relative on every Eq. 13 term, 40 times
+#: below the tightest tolerance a verdict uses (1.2e-7 with 40,000 points, 5e-8 with 60,000, at twice
+#: and three times the cost; with 20,000 points up to 1e5 Hz, 3e-6, most of it the body acceleration's
+#: high-frequency tail of such struts).
+DENSE_GRID_HZ = (1e-4, 1e8, 20000)
 #: A member with a mode faster than this (rad/s) goes to the dense grid. Such a mode is a numerically
 #: near-shorted port (|Y_e| ~ 1e12 S and more) or a near-rigid strut: it sits 10 or more decades above the
 #: car's modes (1-100 rad/s), and next to it the eigenvalues' rounding (~1e-16 of the fastest mode) swamps
@@ -1097,7 +1098,7 @@ STIFF_POLE_LIMIT = 1e9
 #: marginal at double precision: left out of the modal sum if it is hidden (its residues vanish:
 #: uncontrollable from the road or unobservable in the outputs, as a cancelled factor), otherwise the
 #: RMS is infinite. The dense grid is no way out for it: on FALSE_ZERO (tests/test_exact_guarantees.py)
-#: it gives body_acc 255 x passive on the dense grid's 40,000 nodes and 64 x on 40,001.
+#: it gives body_acc 99 x passive on the dense grid's 20,000 nodes and 255 x on 40,000.
 MARGINAL = 1e-13
 
 
