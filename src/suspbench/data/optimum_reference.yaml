@@ -28,7 +28,7 @@ cases:
     optimality: DE+polish and 3 restarts agree within 0 (3 of 3 within 1e-04 of the
       best)
     evaluations: 13722
-    wall_s: 4.4
+    wall_s: 4.0
   bridge_a/series/none:
     objective: 4.99792630130275
     violation: 0.0
@@ -46,7 +46,7 @@ cases:
     optimality: DE+polish and 3 restarts agree within 3.6e-15 (3 of 3 within 1e-04
       of the best)
     evaluations: 135445
-    wall_s: 8.9
+    wall_s: 8.0
   bridge_a/parallel/none:
     objective: 6.727792662503405
     violation: 0.0
@@ -64,4 +64,4 @@ cases:
     optimality: 'restarts disagree by 0.0057 (2 of 3 within 1e-04 of the best): increase
       the budget'
     evaluations: 140828
-    wall_s: 30.7
+    wall_s: 19.0
