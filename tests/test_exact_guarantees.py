@@ -55,6 +55,23 @@ FOOLED_SCHUR = {
     "num1_s2": 0.0, "den1_s0": 0.7410735890374843, "den1_s1": 1.00036848148751e-08, "den1_s2": 0.0,
 }  # fmt: skip
 
+#: Two optima with a fast strut mode on either side of STIFF_POLE_LIMIT. STIFF_BELOW, a search optimum
+#: (series, b = 308 kg, Eq. 15, c_r tuned): fastest mode 7.4e8 rad/s, where the modal sum is within 1e-8
+#: of a fine grid. STIFF_ABOVE, a degree-4 network-bound optimum (series, Eq. 15): fastest mode 4.7e9
+#: rad/s, where the modal sum is 9e-5 low without flagging itself.
+STIFF_BELOW_NETLIST = "R1 a c\nR2 a d\nR3 b c\nL1 c d\nC1 a b"
+STIFF_BELOW = {
+    "C1": 0.0008499561588624871, "L1": 1.0080901224845495e-05, "R1": 5000.0, "R2": 4999.9999997117875,
+    "R3": 4999.999999967492, "c": 1572.7552914695918,
+}  # fmt: skip
+STIFF_ABOVE = {
+    "g": 9.99538623875131, "num1_s0": 1e-06, "num1_s1": 7.369151532791653e-08,
+    "num1_s2": 0.008486127235999483, "num2_s0": 0.034809296593642756, "num2_s1": 0.02086992966990252,
+    "num2_s2": 0.0044171025883625445, "den1_s0": 0.9998744008955934, "den1_s1": 0.05230242969302389,
+    "den1_s2": 0.007342278164823176, "den2_s0": 1.0108124453250587e-07, "den2_s1": 4.9220635414765506e-08,
+    "den2_s2": 6.866570034659316e-08,
+}  # fmt: skip
+
 #: The series / no constraints / degree-3 network-bound optimum from seed 0 (f = 4.995117).
 ORDINARY = {
     "g": 0.5307699040288304, "num1_s2": 0.002616270402262639, "num1_s1": 0.007931580264464189,
@@ -382,3 +399,42 @@ def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeyp
         out, routes = exact._variances_flagged(exp.car, exp.road, params)
     f_unchecked = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
     assert routes[0] == exact.LYAPUNOV and f_unchecked < 4.7, f_unchecked
+
+
+def _worst_term_error(got, want) -> float:
+    return max(abs(float(got[t][0]) / float(want[t][0]) - 1.0) for t in TERMS)
+
+
+def test_the_modal_sum_stops_where_its_accuracy_does(monkeypatch):
+    """STIFF_POLE_LIMIT sits between where the modal sum is accurate and where it is not: left to the
+    modal sum (the limit lifted), STIFF_BELOW is within 1e-7 of a fine grid on every Eq. 13 term and
+    STIFF_ABOVE is off by more than 1e-5; with the limit, STIFF_ABOVE leaves the modal sum and agrees to
+    1e-6."""
+    from dataclasses import replace
+
+    from suspbench.physics.netlist import parse_netlist
+    from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
+
+    fine = spectral.log_grid(1e-6, 1e9, 200000)
+    below_exp = _network_bound_experiment("series", 2, "paper")  # its road
+    below = build_car(
+        replace(PAPER_VEHICLE, b=308.0), "series", parse_netlist(STIFF_BELOW_NETLIST), STIFF_BELOW
+    )
+    above_exp = _network_bound_experiment("series", 4, "paper")
+    above = {n: np.array([v]) for n, v in STIFF_ABOVE.items()}
+    big_below = float(np.abs(exact.modes(below)[0]).max())
+    big_above = float(np.abs(exact.modes(above_exp.car, above)[0]).max())
+    assert big_below < exact.STIFF_POLE_LIMIT < big_above < exact.FAST_POLE_LIMIT, (big_below, big_above)
+    want_below = spectral.rms(below, below_exp.road, grid=fine)
+    want_above = spectral.rms(above_exp.car, above_exp.road, above, grid=fine)
+    with monkeypatch.context() as m:
+        m.setattr(exact, "STIFF_POLE_LIMIT", np.inf)
+        got, routes = exact._variances_flagged(below, below_exp.road)
+        assert routes[0] == exact.MODAL
+        assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_below) < 1e-7
+        got, routes = exact._variances_flagged(above_exp.car, above_exp.road, above)
+        assert routes[0] == exact.MODAL
+        assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_above) > 1e-5
+    got, routes = exact._variances_flagged(above_exp.car, above_exp.road, above)
+    assert routes[0] != exact.MODAL
+    assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_above) < 1e-6
