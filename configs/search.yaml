@@ -85,8 +85,12 @@ routes:
   # (each route keeps its best run of a network). What still disagrees goes to a third optimiser with
   # no swarm and no population (multistart local search), which either reaches the lower of the two
   # values to within 1e-4 (that value then has two routes) or is rerun once at a larger budget.
+  # The two inertances pose problems with the same tuned parameters: each problem's objective is also
+  # evaluated at the other inertance's best point, and a problem that point beats by more than 1e-3 is
+  # rerun like a disagreement (two routes can stop on the same plateau).
   tolerance: 1e-3
   confirm: 1e-4
+  siblings: [vehicle.b]
   primary:
     name: pso
     rounds:

@@ -172,3 +172,110 @@ def test_the_search_study_reruns_its_first_rechecks_as_the_recheck_configs_did()
     pso = [j for j in jobs if j["stage"]["route"] == "pso"]
     assert {problem_key(j["config"]) for j in de} <= {problem_key(j["config"]) for j in pso}
     assert {j["config"]["optimise"]["method"] for j in de} == {"de"}
+
+
+# -------------------------------------------------------------------------------- sibling problems
+def _sibling_toy(**routes):
+    raw = copy.deepcopy(TOY)
+    raw["sweep"] = {"vehicle.b": ["308 kg", "30 kg"]}
+    raw["routes"].update({"siblings": ["vehicle.b"], **routes})
+    return validate_config(raw)
+
+
+def _state(cfg, values, points):
+    """A folder's state in which every first-pass job of problem (network, b) has ``values[...]``."""
+    from suspbench.study import StudyState
+
+    jobs = first_pass(cfg)
+    state = StudyState()
+    for j in jobs:
+        j["problem"] = problem_key(j["config"])
+        key = (j["config"]["suspension"]["network"], j["config"]["vehicle"]["b"])
+        state.outcomes[j["job_id"]] = values.get(key, (5.0, True))
+        state.points[j["job_id"]] = points.get(key, {"R1": 1.0})
+    return jobs, state
+
+
+def _fake_evaluate(table):
+    """An evaluator that knows the objective of each (b, point R1) pair it is asked about."""
+
+    def evaluate(config, _problem, points):
+        return [table.get((config["vehicle"]["b"], p["R1"])) for p in points]
+
+    return evaluate
+
+
+@pytest.mark.parametrize(
+    ("at_sibling", "flagged"),
+    [
+        ((4.995, True), True),  # lower than both routes' 5.0 by 5e-3 > 1e-3: both routes missed it
+        ((4.9995, True), False),  # within the tolerance: the routes' value stands
+        ((4.9, False), False),  # infeasible in this problem: no evidence
+        (None, False),  # the point does not name the problem's parameters
+    ],
+)
+def test_a_sibling_point_is_evidence_only_when_it_beats_the_routes_by_the_tolerance(at_sibling, flagged):
+    from suspbench.study import sibling_evidence
+
+    cfg = _sibling_toy()
+    # bridge_a at b = 30 kg found 4.99 at R1 = 2; at b = 308 kg both routes stopped at 5.0 (R1 = 1)
+    jobs, state = _state(cfg, {("bridge_a", 30.0): (4.99, True)}, {("bridge_a", 30.0): {"R1": 2.0}})
+    table = {(308.0, 2.0): at_sibling, (30.0, 1.0): (6.0, True)}
+    got = sibling_evidence(cfg.routes, jobs, state, _fake_evaluate(table))
+    b308 = {j["problem"] for j in jobs if j["config"]["vehicle"]["b"] == 308.0}
+    a308 = {
+        j["problem"]
+        for j in jobs
+        if j["config"]["vehicle"]["b"] == 308.0 and j["config"]["suspension"]["network"] == "bridge_a"
+    }
+    if flagged:
+        assert set(got) == a308 and next(iter(got.values()))[0] == at_sibling[0]
+    else:
+        assert not set(got) & b308
+    # the b = 30 kg problem is not flagged: its own best (4.99) beats the b = 308 kg point there (6.0)
+    assert all(j["config"]["vehicle"]["b"] == 308.0 for j in jobs if j["problem"] in got)
+
+
+def test_a_problem_that_a_sibling_point_beats_is_rerun_and_its_referee_must_reach_that_point(monkeypatch):
+    import suspbench.study as study
+
+    cfg = _sibling_toy(tolerance=1e-3)
+    jobs, state = _state(cfg, {("bridge_a", 30.0): (4.99, True)}, {("bridge_a", 30.0): {"R1": 2.0}})
+    monkeypatch.setattr(study, "_evaluate_at", _fake_evaluate({(308.0, 2.0): (4.995, True)}))
+    stages = study_stages(cfg, state)
+    rerun = {
+        (j["stage"]["route"], j["config"]["suspension"]["network"], j["config"]["vehicle"]["b"])
+        for j in stages[1].jobs
+    }
+    assert rerun == {("pso", "bridge_a", 308.0), ("de", "bridge_a", 308.0)}
+    # the disagreement's lower value is the sibling point's objective, not the routes' 5.0
+    assert set(study.disagreements(cfg.routes, jobs, state).values()) == {4.995}
+    # without siblings nothing disagrees: both routes agree on every problem
+    plain = toy()
+    assert study.sibling_evidence(plain.routes, jobs, state) == {}
+
+
+def test_the_objective_at_a_shorted_port_is_the_passive_car():
+    """L1 across the port (``L1 a b``) at 0 shorts it: the motor locks the inerter and the series strut is
+    k_r || c_r, with c_r = Table 1's 1.5 kN*s/m the passive car, whose Eq. 13 objective is 5 by
+    definition (and Eq. 15 holds with equality). The search's sibling evidence is this objective."""
+    from suspbench.optimise.job import objective_at
+
+    cfg = load_config(ROOT / "configs" / "search.yaml")
+    jobs = [
+        j
+        for j in first_pass(cfg)
+        if j["config"]["suspension"]["layout"] == "series"
+        and j["config"]["optimise"]["bounds"].get("c") is not None
+        and "L1 a b" in j["config"]["suspension"]["network"]["netlist"].splitlines()
+    ]
+    assert len({j["config"]["optimise"]["constraints"] for j in jobs}) == 2
+    for job in jobs[:4]:
+        names = [
+            n
+            for n in ("C1", "L1", "R1", "R2", "R3")
+            if n in job["config"]["suspension"]["network"]["netlist"]
+        ]
+        point = {n: 0.0 if n == "L1" else 1e-3 if n == "C1" else 100.0 for n in names} | {"c": 1500.0}
+        ((f, feasible),) = objective_at(job["config"], [point])
+        assert feasible and f == pytest.approx(5.0, abs=1e-6)

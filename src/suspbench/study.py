@@ -13,6 +13,12 @@ still disagrees then goes to the *referee*, a third optimiser started from the p
 two independent routes). The referee's further rounds (``routes.referee.rounds``) rerun what it did not
 confirm.
 
+Two routes can agree and both be wrong: caught in the same basin (a plateau where the network does
+nothing, say). Problems that differ only in the config paths of ``routes.siblings`` (an inertance, say)
+share their tuned parameters, so each problem's objective is also evaluated at its siblings' best points
+(:func:`sibling_evidence`). A problem that such a point beats by more than the tolerance is rerun as a
+disagreement, and the point's value is the lower value its referee must reach.
+
 Which problems a round reruns is decided from the results of the earlier rounds in the folder, so a
 study reruns from scratch with its one command, resumes after an interruption (finished jobs are
 skipped), and never needs a list copied from results into a config. Each job carries its ``route`` and
@@ -41,6 +47,8 @@ __all__ = [
     "StudyState",
     "problem_key",
     "run_study",
+    "sibling_evidence",
+    "sibling_key",
     "study_stages",
 ]
 
@@ -85,6 +93,28 @@ def problem_key(config: Mapping[str, Any]) -> str:
             opt.pop(f, None)
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def sibling_key(config: Mapping[str, Any], paths: list[str]) -> str:
+    """:func:`problem_key` of ``config`` without the dotted ``paths``: problems with the same sibling key
+    differ only there.
+
+    Examples
+    --------
+    >>> a = {"vehicle": {"b": 308.0}, "optimise": {"constraints": "paper"}}
+    >>> b = {"vehicle": {"b": 30.0}, "optimise": {"constraints": "paper"}}
+    >>> problem_key(a) == problem_key(b), sibling_key(a, ["vehicle.b"]) == sibling_key(b, ["vehicle.b"])
+    (False, True)
+    """
+    data = copy.deepcopy(dict(config))
+    for path in paths:
+        *head, last = path.split(".")
+        node: Any = data
+        for part in head:
+            node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict):
+            node.pop(last, None)
+    return problem_key(data)
 
 
 @dataclass
@@ -173,6 +203,8 @@ class StudyState:
     """What the folder knows about a study's jobs: each job's objective and feasibility (or absence)."""
 
     outcomes: dict[str, tuple[float, bool] | None] = field(default_factory=dict)
+    #: job id -> its optimum (parameter name -> SI value), for the jobs that have one
+    points: dict[str, dict[str, float]] = field(default_factory=dict)
 
     @classmethod
     def read(cls, out_dir: str | Path) -> StudyState:
@@ -181,13 +213,20 @@ class StudyState:
         out_dir = Path(out_dir)
         parts = {**table_parts(out_dir), **load_parts(out_dir)} if out_dir.is_dir() else {}
         out: dict[str, tuple[float, bool] | None] = {}
+        points: dict[str, dict[str, float]] = {}
         for jid, part in parts.items():
             head = part["job"]
             if head.get("status") != "done":
                 continue
             f = head.get("objective")
             out[jid] = (math.nan if f is None else float(f), bool(head.get("feasible")))
-        return cls(out)
+            values: dict[str, float] = {}
+            for row in part.get("parameters") or []:
+                if row.get("value") is not None:
+                    values.setdefault(str(row["element"]), float(row["value"]))
+            if values:
+                points[jid] = values
+        return cls(out, points)
 
     def known(self, jobs: list[dict[str, Any]]) -> bool:
         return all(j["job_id"] in self.outcomes for j in jobs)
@@ -219,9 +258,74 @@ def _disagree(a: tuple[float, bool], b: tuple[float, bool], tol: float) -> bool:
     return a[1] and not abs(a[0] - b[0]) <= tol
 
 
+#: (problem, point) -> (objective, feasible) of the point in the problem: the evaluations of
+#: :func:`sibling_evidence`, which every stage decision of a run repeats
+_AT_SIBLING: dict[tuple[str, tuple[tuple[str, float], ...]], tuple[float, bool] | None] = {}
+
+
+def _evaluate_at(config: dict[str, Any], key: str, points: list[dict[str, float]]) -> list[Any]:
+    from suspbench.optimise.job import objective_at
+
+    tags = [(key, tuple(sorted(p.items()))) for p in points]
+    todo = [i for i, t in enumerate(tags) if t not in _AT_SIBLING]
+    if todo:
+        for i, got in zip(todo, objective_at(config, [points[i] for i in todo]), strict=True):
+            _AT_SIBLING[tags[i]] = got
+    return [_AT_SIBLING[t] for t in tags]
+
+
+def sibling_evidence(
+    routes: RoutesConfig,
+    jobs: list[dict[str, Any]],
+    state: StudyState,
+    evaluate: Callable[[dict[str, Any], str, list[dict[str, float]]], list[Any]] | None = None,
+) -> dict[str, tuple[float, str]]:
+    """Problems that a sibling's best point beats: problem -> (its objective at that point, the sibling).
+
+    Siblings are problems with the same :func:`sibling_key` over ``routes.siblings``. A problem's best is
+    the best run of any route (feasible first, then the lower objective); its objective is evaluated at
+    each sibling's best feasible point, and the problem is returned when one of them is feasible there
+    and lower than its best by more than ``routes.tolerance`` (or when it has no feasible run at all).
+    ``evaluate(config, problem, points)`` gives (objective, feasible) or None per point (default: the
+    optimiser's objective of ``config``, :func:`suspbench.optimise.job.objective_at`).
+    """
+    if not routes.siblings:
+        return {}
+    evaluate = evaluate or _evaluate_at
+    best: dict[str, tuple[tuple[float, bool], dict[str, Any]]] = {}
+    for j in jobs:
+        got = state.outcomes.get(j["job_id"])
+        if got is None:
+            continue
+        old = best.get(j["problem"])
+        if old is None or _rank(got) < _rank(old[0]):
+            best[j["problem"]] = (got, j)
+    groups: dict[str, list[str]] = {}
+    for key in sorted(best):
+        groups.setdefault(sibling_key(best[key][1]["config"], routes.siblings), []).append(key)
+    out: dict[str, tuple[float, str]] = {}
+    for members in groups.values():
+        for key in members:
+            (f_own, feasible), job = best[key]
+            own = f_own if feasible and math.isfinite(f_own) else math.inf
+            others = [
+                k for k in members if k != key and best[k][0][1] and best[k][1]["job_id"] in state.points
+            ]
+            if not others:
+                continue
+            points = [state.points[best[k][1]["job_id"]] for k in others]
+            for k, got in zip(others, evaluate(job["config"], key, points), strict=True):
+                if got is None or not got[1] or not math.isfinite(got[0]):
+                    continue
+                if got[0] < own - routes.tolerance and got[0] < out.get(key, (math.inf, ""))[0]:
+                    out[key] = (got[0], k)
+    return out
+
+
 def disagreements(routes: RoutesConfig, jobs: list[dict[str, Any]], state: StudyState) -> dict[str, float]:
-    """Problems on which the primary and a check route disagree: problem -> the lowest feasible best
-    objective of the routes. Two routes that are both infeasible agree."""
+    """Problems on which the primary and a check route disagree, or that a sibling's best point beats
+    (:func:`sibling_evidence`): problem -> the lowest feasible value of the routes and that point. Two
+    routes that are both infeasible agree."""
     best = _bests(jobs, state)
     prim = best.get(routes.primary.name, {})
     out: dict[str, float] = {}
@@ -231,6 +335,9 @@ def disagreements(routes: RoutesConfig, jobs: list[dict[str, Any]], state: Study
             a, b = prim[key], other[key]
             if _disagree(a, b, routes.tolerance):
                 out[key] = min([x[0] for x in (a, b) if x[1]] + [out.get(key, math.inf)])
+    for key, (f, _sibling) in sibling_evidence(routes, jobs, state).items():
+        low = min([x[key][0] for x in best.values() if key in x and x[key][1]] + [out.get(key, math.inf)])
+        out[key] = min(f, low)
     return out
 
 

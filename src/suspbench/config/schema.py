@@ -1332,6 +1332,12 @@ class RoutesConfig(_Model):
     lists; what is still in disagreement then goes to the ``referee`` (a third optimiser), whose further
     rounds (``referee.rounds``) rerun the problems it did not resolve (reach the lower of the two to
     within ``confirm``).
+
+    ``siblings`` lists config paths (e.g. ``vehicle.b``): problems that differ only there share their
+    tuned parameters, so each problem's objective is also evaluated at its siblings' best points. A
+    problem that such a point beats by more than ``tolerance`` (every route stopped in a basin that a
+    sibling's optimum shows to be the worse one) is rerun like a disagreement, with that point as the
+    lower value the referee must reach.
     """
 
     primary: RouteSpec
@@ -1339,6 +1345,7 @@ class RoutesConfig(_Model):
     referee: RouteSpec | None = None
     tolerance: _quantity("dimensionless", what="the objective difference two routes may have") = 1e-3
     confirm: _quantity("dimensionless", what="how close the referee must come to confirm a value") = 1e-4
+    siblings: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _consistent(self) -> RoutesConfig:

@@ -77,6 +77,52 @@ def build_objective(exp, names):
     return objective, passive_rms
 
 
+def objective_names(exp) -> tuple[str, ...]:
+    """The parameters the optimiser of experiment ``exp`` tunes, in its order: a positive-real family's
+    coordinates, else the tuned strut's elements with bounds in ``optimise.bounds``."""
+    family = exp.car.struts[exp.car.tuned[0]].family
+    if family is not None:
+        return tuple(family.names)
+    return tuned_names(exp.car, exp.config.optimise.active_bounds)
+
+
+def objective_at(config: dict, points: list[dict[str, float]]) -> list[tuple[float, bool] | None]:
+    """The optimiser's objective and feasibility of the resolved job config ``config`` at each point
+    (parameter name -> SI value), in one batched call; None for a point that does not name every tuned
+    parameter.
+
+    Examples
+    --------
+    >>> from suspbench.config.loader import validate_config
+    >>> from suspbench.config.sweep import expand_jobs
+    >>> cfg = validate_config({"name": "x", "vehicle": "paper",
+    ...                        "suspension": {"layout": "series", "network": "bridge_a"},
+    ...                        "road": {"model": "filtered", "class": "C", "speed": "20 km/h"},
+    ...                        "optimise": {"constraints": "none"}})
+    >>> job = expand_jobs(cfg)[0]
+    >>> from suspbench.paper import table2_values
+    >>> values = table2_values()["bridge_a"]
+    >>> (f, feasible), missing = objective_at(job["config"], [values, {"R1": 1.0}])
+    >>> round(f, 3), feasible, missing  # Table 2's bridge (a) is worse than passive (f = 5) here
+    (5.276, True, None)
+    """
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+
+    exp = build_experiment(validate_config(config, check_element_keys=False))
+    names = objective_names(exp)
+    rows = [i for i, p in enumerate(points) if all(n in p for n in names)]
+    out: list[tuple[float, bool] | None] = [None] * len(points)
+    if not rows or not names:
+        return out
+    objective, _ = build_objective(exp, names)
+    X = np.array([[float(points[i][n]) for n in names] for i in rows])
+    f, viol = objective(X)
+    for k, i in enumerate(rows):
+        out[i] = (float(f[k]), bool(viol[k] == 0))
+    return out
+
+
 def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: str | None = None):
     """:func:`optimise`, plus the nested ladder's lower-degree optimum (:func:`_lower_degree_optimum`,
     or None when not nested)."""
@@ -85,7 +131,7 @@ def _optimise(exp, cfg, progress: Callable[[dict], None] | None = None, ladder: 
     opt = cfg.optimise
     bounds = opt.active_bounds
     family = exp.car.struts[exp.car.tuned[0]].family
-    names = family.names if family is not None else tuned_names(exp.car, bounds)
+    names = objective_names(exp)
     objective, passive_rms = build_objective(exp, names)
     if not names:
         return names, None, objective, passive_rms, None
