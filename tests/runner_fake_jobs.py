@@ -127,6 +127,16 @@ def env_job(job: dict[str, Any]) -> dict[str, Any]:
     return result
 
 
+def blas_threads_job(job: dict[str, Any]) -> dict[str, Any]:
+    """Reports the BLAS thread counts the job runs with (threadpoolctl) in ``result["job"]["method"]``."""
+    from threadpoolctl import threadpool_info
+
+    result = deterministic_job(job)
+    counts = sorted({int(p["num_threads"]) for p in threadpool_info() if p.get("user_api") == "blas"})
+    result["job"]["method"] = ",".join(map(str, counts))
+    return result
+
+
 def bad_result_job(job: dict[str, Any]) -> dict[str, Any]:
     """Returns a result that breaks the contract (a string where a float belongs)."""
     result = deterministic_job(job)

@@ -116,6 +116,24 @@ def test_process_workers_pin_threads_and_env_is_restored(tmp_path, monkeypatch):
     assert {v: os.environ.get(v) for v in THREAD_VARS}["OMP_NUM_THREADS"] == "7"
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_job_runs_on_one_blas_thread_in_the_calling_process_as_on_a_worker(tmp_path, workers):
+    """A threaded BLAS sums in another order: a job run in the calling process (1 worker) must see the
+    single BLAS thread a worker process has, or the same seed gives other numbers with 1 worker than
+    with 2 (seen: a road test's peak-to-peak changes by 65 % points between the two)."""
+    from threadpoolctl import threadpool_limits
+
+    from suspbench.runner.run import run_jobs
+
+    with threadpool_limits(limits=2, user_api="blas"):  # the caller's BLAS is threaded
+        run_jobs(
+            jobs_(2), tmp_path, fn="tests.runner_fake_jobs:blas_threads_job", workers=workers, quiet=True
+        )
+    import pandas as pd
+
+    assert set(pd.read_parquet(tmp_path / "jobs.parquet")["method"]) == {"1"}
+
+
 def test_closing_early_cancels_and_does_not_wait(tmp_path):
     jobs = [fake.make_job(0, sleep_s=0.0)] + [fake.make_job(i, sleep_s=30) for i in range(1, 6)]
     with ProcessExecutor(2) as ex:

@@ -238,7 +238,7 @@ def _speedup_runs(
 def _warm_in_process(jobs: Sequence[Any], tmp: str) -> None:
     """The matrix at a few iterations on 1 worker (in this process, untimed): the 1-worker runs then
     start as warm as the 2-worker runs, whose workers fork from the preloaded fork server (the library
-    imports scipy.signal and the kernel where first used; the first in-process job would pay for them)."""
+    imports scipy.stats and the kernels where first used; the first in-process job would pay for them)."""
     from suspbench.runner.run import run_jobs
 
     run_jobs(jobs, os.path.join(tmp, "warm-1"), workers=1, quiet=True, progress=False)

@@ -57,11 +57,10 @@ def optimise_command(
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand_jobs
     from suspbench.report.plan import plan_cost
-    from suspbench.report.results import record_last
     from suspbench.report.summary import job_summaries, summary_text
     from suspbench.runner.executors import default_workers
     from suspbench.runner.run import run_jobs
-    from suspbench.runner.store import done_ids
+    from suspbench.runner.store import done_ids, record_last
 
     if executor not in ("process", "dask"):
         raise UsageError("--executor", executor, "'process' or 'dask'")

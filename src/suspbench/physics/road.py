@@ -249,9 +249,9 @@ class RoadSpec:
         e = rng.standard_normal(total)
         x = e * (sigma * math.sqrt(-math.expm1(-2.0 * alpha * dt)))
         x[0] = sigma * e[0]  # stationary start
-        from scipy.signal import lfilter
+        from suspbench.physics.recursion import ar1
 
-        g = lfilter([1.0], [1.0, -a], x)
+        g = ar1(a, x)
         front = g[p:]
         if frac == 0.0:
             return front, g[p - m : p - m + n]

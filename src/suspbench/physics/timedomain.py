@@ -25,7 +25,7 @@ Simulation
 ----------
 :func:`simulate` discretises exactly.  ``hold="foh"`` (default) is exact for a road that is linear between
 its samples; ``"zoh"`` holds each sample (at 5 ms it inflates the tyre-load RMS by several %).  The
-recursion x_{k+1} = Ad x_k + Bd u_k runs per eigen-mode of Ad with :func:`scipy.signal.lfilter` (one
+recursion x_{k+1} = Ad x_k + Bd u_k runs per eigen-mode of Ad (:mod:`suspbench.physics.recursion`, one
 conjugate of each complex pair), falling back to a plain recursion if Ad's eigenvectors are ill-conditioned.
 """
 
@@ -367,12 +367,13 @@ def simulate_discrete(ss: StateSpace, dm: DiscreteModel, q, x0="static") -> np.n
 
 
 def _modal_run(dm: DiscreteModel, lam, vec, q, xt0) -> np.ndarray:
-    """Run each eigen-mode of Ad as a first-order recursion (lfilter); one conjugate per complex pair.
+    """Run each eigen-mode of Ad as a first-order recursion (:func:`suspbench.physics.recursion.first_order`);
+    one conjugate per complex pair.
 
     The modal sequences are stacked as real rows [real modes, Re(complex), Im(complex)] so the outputs
     are one real matrix product.
     """
-    from scipy.signal import lfilter  # here: importing scipy.signal costs most of a second
+    from suspbench.physics.recursion import first_order
 
     vinv = np.linalg.inv(vec)
     gin = vinv @ dm.Bd  # (n, m) modal input matrix
@@ -391,10 +392,10 @@ def _modal_run(dm: DiscreteModel, lam, vec, q, xt0) -> np.ndarray:
             w[r, 0] = wj
             w[r, 1:] = drive[r, :-1]
         else:
-            w[r] = lfilter([0.0, 1.0], [1.0, -lr], drive[r], zi=[wj])[0]
+            w[r] = first_order(lr, drive[r], wj)
     for r, j in enumerate(cplx):
         d = drive[nr + r] + 1j * drive[nr + nc + r]
-        wc = lfilter([0.0, 1.0], [1.0, -lam[j]], d, zi=[w0[j]])[0]
+        wc = first_order(complex(lam[j]), d, complex(w0[j]))
         w[nr + r] = wc.real
         w[nr + nc + r] = wc.imag
     cc = 2.0 * cv[:, cplx]

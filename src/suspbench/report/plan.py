@@ -155,14 +155,14 @@ def _done_jobs(out_dir: str | Path, extra: tuple[str, ...] = ()):
     """The done jobs of ``out_dir`` with a wall time and evaluations (a pandas frame), or None. The wall
     times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had them); a
     folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has none."""
+    f = Path(out_dir) / "jobs.parquet"
+    if not f.is_file():  # before importing pandas: a first run into a new folder never needs it
+        return None
     import pandas as pd
     import pyarrow.parquet as pq
 
     from suspbench.report.results import with_provenance
 
-    f = Path(out_dir) / "jobs.parquet"
-    if not f.is_file():
-        return None
     try:
         names = pq.read_schema(f).names
         cols = [c for c in ("job_id", "status", "evaluations", "wall_s", *extra) if c in names]

@@ -37,7 +37,8 @@ import pyarrow as pa
 from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import PAPER_METRICS, UNITS, change_pct
-from suspbench.runner.store import PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
+from suspbench.runner.store import LAST_POINTER, PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
+from suspbench.runner.store import record_last as record_last  # the pointer optimise writes
 
 RESULT_FILES: tuple[str, ...] = TABLES
 #: Columns each table must have: the schema's contract columns (:attr:`store.Column.required`).
@@ -281,27 +282,8 @@ def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
     return Results(parts[0].path, cat("jobs"), cat("metrics"), cat("parameters"), cat("history"))
 
 
-#: The file in a results root that names the folder ``suspbench optimise`` last wrote there.
-LAST_POINTER = ".last"
 #: The folder under the results root that is read when ``optimise`` has recorded none.
 PAPER_FOLDER = "paper"
-
-
-def record_last(out_dir: str | Path) -> Path | None:
-    """Record ``out_dir`` as the last folder written by ``optimise``: its name in ``<parent>/.last``.
-
-    Returns the pointer file, or None if it could not be written (never raises: a results folder that
-    was written is not undone by a pointer that was not).
-    """
-    from suspbench.runner.store import atomic_write_bytes
-
-    out_dir = Path(out_dir)
-    pointer = out_dir.parent / LAST_POINTER
-    try:
-        atomic_write_bytes(pointer, (out_dir.name + "\n").encode())
-    except OSError:
-        return None
-    return pointer
 
 
 def default_results(root: str | Path = "results") -> tuple[Path, str]:

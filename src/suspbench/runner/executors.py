@@ -83,11 +83,17 @@ def execute(fn_path: str, job: Job) -> Result:
     Runs on the worker. Timing (``wall_s``, ``started``, ``finished``) is filled in where the job function
     did not report it, and the worker's provenance is attached under ``"provenance"``.
     """
+    from threadpoolctl import threadpool_limits
+
     started = utc_now()
     t0 = time.perf_counter()
     tb = None
     try:
-        result = normalise_result(job, load_function(fn_path)(job))
+        # one BLAS thread, as in a worker process (THREAD_ENV): a threaded BLAS sums in another order,
+        # and a job run in the calling process would differ from the same job on a worker in the last
+        # bits, which a chaotic statistic (a peak of a near-zero signal) turns into visible differences
+        with threadpool_limits(limits=1):
+            result = normalise_result(job, load_function(fn_path)(job))
     except (Exception, SystemExit) as exc:  # KeyboardInterrupt is let through: it stops the run
         result = failed_result(job, error_message(exc))
         tb = traceback.format_exc()

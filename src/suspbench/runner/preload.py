@@ -3,8 +3,8 @@ instead of paying, on its first job, for what a process does once:
 
 * the exact evaluator's compiled kernel, the compiled loops of the positive-real test and the frequency
   grid's compiled responses are loaded (or compiled, once) from the on-disk cache;
-* the scipy modules that the library imports only where it uses them (the time-domain recursion and
-  road records: scipy.signal, which loads scipy.stats; the multistart design) are imported;
+* the scipy modules that the library imports only where it uses them (scipy.stats for the multistart
+  design, scipy.fft) are imported;
 * the parent's main script (the console script and its CLI, or a calling script) is imported as each
   worker would import it (:data:`suspbench.runner.executors.MAIN_ENV`);
 * one small optimisation job (the paper's car and network, a 4-particle, 2-iteration swarm, its pulse
@@ -16,7 +16,6 @@ instead of paying, on its first job, for what a process does once:
 import os
 
 import scipy.fft  # noqa: F401
-import scipy.signal  # noqa: F401
 import scipy.stats  # noqa: F401
 
 from suspbench.physics.exact import warm_up

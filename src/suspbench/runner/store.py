@@ -842,3 +842,24 @@ def schema_markdown() -> str:
         '(microseconds, UTC). Each Parquet field carries its unit in its metadata: `{"unit": ...}`.'
     )
     return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------------------- the last folder
+#: The file in a results root that names the folder ``suspbench optimise`` last wrote there.
+LAST_POINTER = ".last"
+
+
+def record_last(out_dir: str | os.PathLike[str]) -> Path | None:
+    """Record ``out_dir`` as the last folder written by ``optimise``: its name in ``<parent>/.last``
+    (read by :func:`suspbench.report.results.default_results`).
+
+    Returns the pointer file, or None if it could not be written (never raises: a results folder that
+    was written is not undone by a pointer that was not).
+    """
+    out_dir = Path(out_dir)
+    pointer = out_dir.parent / LAST_POINTER
+    try:
+        atomic_write_bytes(pointer, (out_dir.name + "\n").encode())
+    except OSError:
+        return None
+    return pointer
