@@ -481,8 +481,9 @@ def run_study(
 
 
 def roles(routes: RoutesConfig) -> dict[str, Any]:
-    """What a study's folder records of its routes (``study.json``): names, roles and tolerances."""
-    return {
+    """What a study's folder records of its routes (``study.json``): names, roles and tolerances, and
+    the sibling paths where there are any."""
+    out: dict[str, Any] = {
         "primary": routes.primary.name,
         "checks": [c.name for c in routes.checks],
         "referee": routes.referee.name if routes.referee is not None else None,
@@ -490,6 +491,33 @@ def roles(routes: RoutesConfig) -> dict[str, Any]:
         "confirm": routes.confirm,
         "rounds": len(routes.primary.rounds),
     }
+    if routes.siblings:
+        out["siblings"] = list(routes.siblings)
+    return out
+
+
+def first_pass_sibling_evidence(out_dir: str | Path) -> tuple[dict[str, tuple[float, str]], list[dict]]:
+    """:func:`sibling_evidence` on the first pass of the study in ``out_dir``, from its ``study.json``
+    and its results alone: the problems that the rechecks ran because of a sibling's optimum, and the
+    folder's jobs (``job_id``, ``config``, ``stage``, ``problem``) of every round."""
+    from types import SimpleNamespace
+
+    from suspbench.report.results import study_roles
+    from suspbench.runner.store import table_parts
+
+    roles = study_roles(out_dir) or {}
+    if not roles.get("siblings"):
+        return {}, []
+    jobs = []
+    for jid, part in table_parts(out_dir).items():
+        if part.get("config") is None or part.get("stage") is None:
+            continue
+        jobs.append({"job_id": jid, "config": part["config"], "stage": part["stage"]})
+        jobs[-1]["problem"] = problem_key(part["config"])
+    state = StudyState.read(out_dir)
+    routes = SimpleNamespace(siblings=list(roles["siblings"]), tolerance=float(roles["tolerance"]))
+    first = [j for j in jobs if int(j["stage"].get("round", 0)) == 0]
+    return sibling_evidence(routes, first, state), jobs  # type: ignore[arg-type]
 
 
 def write_roles(cfg: Config, out_dir: str | Path) -> Path:

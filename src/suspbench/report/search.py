@@ -402,6 +402,26 @@ def _third_section(frame, other, third) -> list[str]:
     ]
 
 
+def _sibling_section(folder: Path) -> list[str]:
+    """SEARCH.md's sibling section (:func:`suspbench.report.search_crosscheck.sibling_table`)."""
+    from suspbench.report.search_crosscheck import sibling_table
+
+    table = sibling_table(folder)
+    if table is None:
+        return []
+    return [
+        "## Sibling evidence: two routes on one plateau",
+        "",
+        "Two routes that agree can both be wrong, stopped on the same plateau. Each network's problem at "
+        "one inertance tunes the same parameters as at the other, so the study evaluates each problem at "
+        "the other inertance's first-pass optimum; a problem lower there by more than 1e-3 is rerun as a "
+        "disagreement (`routes.siblings` in `configs/search.yaml`). These are the problems it reran so:",
+        "",
+        _md(table),
+        "",
+    ]
+
+
 def _rounds_text(src: results.StudySources) -> str:
     roles = results.study_roles(src.folder) or {}
     n = int(roles.get("rounds") or 0)
@@ -467,6 +487,7 @@ def _search_text(
         ]
         if third is not None:
             second += _third_section(frame, other, third)
+        second += _sibling_section(src.folder)
     out = [
         "# Structure search",
         "",

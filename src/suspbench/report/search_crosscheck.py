@@ -25,6 +25,7 @@ __all__ = [
     "CONFIRM_TOL",
     "crosscheck_frame",
     "crosscheck_table",
+    "sibling_table",
     "third_route_table",
     "third_verdicts",
 ]
@@ -261,3 +262,62 @@ def third_route_table(
         "route; 'agrees with the higher', 'between the two', 'above both', 'infeasible': unresolved",
     ]
     return Table(f"Third route: {label} on the networks where PSO and DE disagree", cols, rows, notes)
+
+
+def sibling_table(folder) -> Table | None:
+    """The problems of the study in ``folder`` that its first pass left above a sibling's optimum
+    (:func:`suspbench.study.first_pass_sibling_evidence`): per problem its cell and network, the best
+    first-pass objective of its routes, its objective at the sibling's optimum, and its best objective
+    after every round (which route and round). None for a study without siblings or with no such
+    problem."""
+    from suspbench.study import first_pass_sibling_evidence
+
+    evidence, jobs = first_pass_sibling_evidence(folder)
+    if not evidence:
+        return None
+    from suspbench.report import results
+    from suspbench.study import StudyState
+
+    res = results.load_results(folder)
+    frame = ranking.job_frame(res).set_index("job_id")
+    state = StudyState.read(folder)
+    cols = [
+        Column("cell", "text"),
+        Column("network", "text"),
+        Column("first pass: best f of the routes", digits=7),
+        Column("f at the sibling's optimum", digits=7),
+        Column("sibling", "text"),
+        Column("after the rechecks: best f", digits=7),
+        Column("by (route, round)", "text"),
+    ]
+    rows = []
+    for key, (f_sib, sib) in sorted(evidence.items()):
+        mine = [j for j in jobs if j["problem"] == key and state.outcomes.get(j["job_id"])]
+        feas = [(state.outcomes[j["job_id"]][0], j) for j in mine if state.outcomes[j["job_id"]][1]]
+        first = [f for f, j in feas if int(j["stage"]["round"]) == 0]
+        best_f, best_j = min(feas, key=lambda t: t[0]) if feas else (math.nan, None)
+        row = frame.loc[mine[0]["job_id"]]
+        cell = ranking.Cell(*(row[k] for k in ranking.CELL_KEYS))
+        sib_job = next(j for j in jobs if j["problem"] == sib)
+        sib_b = frame.loc[sib_job["job_id"], "b"]
+        rows.append(
+            [
+                cell.short,
+                str(row["network"]),
+                min(first) if first else math.nan,
+                f_sib,
+                f"b = {sib_b:g} kg",
+                best_f,
+                "-" if best_j is None else f"{best_j['stage']['route']}, {best_j['stage']['round']}",
+            ]
+        )
+    notes = [
+        "problems that differ only in the study's `routes.siblings` paths tune the same parameters: each "
+        "problem's objective was evaluated at its siblings' best first-pass points (suspbench.study."
+        "sibling_evidence); these problems were lower there by more than the routes' tolerance, although no "
+        "pair of their routes disagreed, and were rerun as disagreements",
+        "a value after the rechecks is a route's run, not the sibling's point",
+    ]
+    return Table(
+        "Sibling evidence: problems rerun because the other inertance's optimum beat them", cols, rows, notes
+    )
