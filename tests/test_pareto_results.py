@@ -159,12 +159,28 @@ def test_pareto_md_is_generated_from_the_committed_folder():
     assert strip == keep
 
 
-def test_the_dense_grid_rejects_the_point_that_fools_the_exact_route(res):
-    """A degree-2 strut point with a pole near -3e8 rad/s: the exact route's modal sum gives a body
-    acceleration 11 % below the grid's (PARETO.md, the two evaluators); it is left out of every front."""
-    from suspbench.report.front_check import verified_points
+def test_every_point_the_referee_grid_leaves_out_is_its_own_quadrature_error(res, verified):
+    """The family points the referee grid rejects (PARETO.md, the two evaluators) are left out of every
+    front; on a grid of 400,000 nodes to 1e10 Hz each agrees with the exact value within 1e-4, so the
+    rejection is the referee's coarseness, not a wrong exact value (docs/pareto.md)."""
+    import json
 
-    eps, _, checked = verified_points(res)
-    bad = checked.set_index("job_id").loc["b4bc4d9c8807"]
-    assert not bad["grid_ok"] and bad["y_grid"] > 1.1 * bad["y"]
-    assert "b4bc4d9c8807" not in set(eps["job_id"])
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+    from suspbench.physics import spectral
+    from suspbench.report.front_check import GRID_RTOL, spectral_metrics
+
+    eps, _, checked = verified
+    bad = checked[~checked["grid_ok"].astype(bool)]
+    assert not set(bad["job_id"]) & set(eps["job_id"])  # left out of the fronts
+    jobs = res.jobs.set_index("job_id")
+    grid = spectral.log_grid(1e-7, 1e10, 400_000)
+    for r in bad.itertuples():
+        exp = build_experiment(Config.model_validate(json.loads(jobs.loc[r.job_id, "config_json"])))
+        p = res.parameters[res.parameters["job_id"] == r.job_id].drop_duplicates("element")
+        params = {str(e): np.array([float(v)]) for e, v in zip(p["element"], p["value"], strict=True)}
+        names = exp.car.struts[exp.car.tuned[0]].family.names
+        extra = [m for m in (r.x_metric, r.y_metric) if m not in spectral_metrics()]
+        out = spectral.rms(exp.car, exp.road, {n: params[n] for n in names}, grid=grid, metrics=extra or None)
+        for metric, value in ((r.x_metric, r.x), (r.y_metric, r.y)):
+            assert float(out[metric][0]) == pytest.approx(value, rel=GRID_RTOL)

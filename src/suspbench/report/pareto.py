@@ -386,9 +386,8 @@ def _grid_lines(checked: pd.DataFrame) -> list[str]:
         f"(a route sharing no realisation or modal sum with the exact evaluator): {len(checked) - len(bad)} "
         f"of {len(checked)} agree within {GRID_RTOL:g} (largest difference "
         f"{(good.max() if len(good) else float('nan')):.2g}); the {len(bad)} others are left out of every "
-        "front above. Where the two disagree, either the exact route's modal sum is off (measured: a pole "
-        "near -3e8 rad/s) or the grid, which ends at 1e5 Hz, misses part of a very stiff strut's tyre "
-        "load; neither value is published.",
+        "front above: where the two disagree, neither value is published (on denser grids than the "
+        "referee's, every point listed here converges to the exact value: docs/pareto.md).",
     ]
     if len(bad):
         cols = [
