@@ -480,6 +480,26 @@ def run_study(
     return out
 
 
+#: The file in a study's folder that records its routes (:func:`roles`).
+STUDY_FILE = "study.json"
+
+
+def study_roles(path: str | Path) -> dict[str, object] | None:
+    """The routes of the study that wrote ``path`` (its ``study.json``: ``primary``, ``checks``,
+    ``referee``, ``tolerance``, ``confirm``, ``rounds`` and any ``siblings``), or None for a folder of
+    plain runs."""
+    from suspbench.errors import ResultsError
+
+    f = Path(path) / STUDY_FILE
+    if not f.is_file():
+        return None
+    try:
+        data = json.loads(f.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise ResultsError(str(f), type(err).__name__, "a readable JSON file") from None
+    return data if isinstance(data, dict) else None
+
+
 def roles(routes: RoutesConfig) -> dict[str, Any]:
     """What a study's folder records of its routes (``study.json``): names, roles and tolerances, and
     the sibling paths where there are any."""
@@ -502,7 +522,6 @@ def first_pass_sibling_evidence(out_dir: str | Path) -> tuple[dict[str, tuple[fl
     folder's jobs (``job_id``, ``config``, ``stage``, ``problem``) of every round."""
     from types import SimpleNamespace
 
-    from suspbench.report.results import study_roles
     from suspbench.runner.store import table_parts
 
     roles = study_roles(out_dir) or {}
@@ -522,7 +541,6 @@ def first_pass_sibling_evidence(out_dir: str | Path) -> tuple[dict[str, tuple[fl
 
 def write_roles(cfg: Config, out_dir: str | Path) -> Path:
     """Write ``study.json`` into ``out_dir`` (stable bytes: a rerun that agrees leaves it unchanged)."""
-    from suspbench.report.results import STUDY_FILE
     from suspbench.runner.store import atomic_write_bytes
 
     assert cfg.routes is not None

@@ -39,6 +39,8 @@ from suspbench.errors import ResultsError
 from suspbench.physics.metrics import PAPER_METRICS, UNITS, change_pct
 from suspbench.runner.store import LAST_POINTER, PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
 from suspbench.runner.store import record_last as record_last  # the pointer optimise writes
+from suspbench.study import STUDY_FILE as STUDY_FILE  # the routes of a study folder
+from suspbench.study import study_roles as study_roles
 
 RESULT_FILES: tuple[str, ...] = TABLES
 #: Columns each table must have: the schema's contract columns (:attr:`store.Column.required`).
@@ -184,19 +186,6 @@ def filter_jobs(res: Results, job_ids: set[str] | Sequence[str]) -> Results:
     )
 
 
-def study_roles(path: str | Path) -> dict[str, object] | None:
-    """The routes of the study that wrote ``path`` (its ``study.json``: ``primary``, ``checks``,
-    ``referee``, ``tolerance``, ``confirm``), or None for a folder of plain runs."""
-    f = Path(path) / STUDY_FILE
-    if not f.is_file():
-        return None
-    try:
-        data = json.loads(f.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise ResultsError(str(f), type(err).__name__, "a readable JSON file") from None
-    return data if isinstance(data, dict) else None
-
-
 @dataclass(frozen=True)
 class StudySources:
     """Where each route of a study's folder is read from (:func:`study_sources`)."""
@@ -259,10 +248,6 @@ def bound_folders(root: str | Path) -> list[Path]:
         if fam.isin(["positive_real", "positive_real_strut"]).any():
             out.append(d)
     return out
-
-
-#: The file of a study's folder that names its routes and their roles (written by ``suspbench.study``).
-STUDY_FILE = "study.json"
 
 
 def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
