@@ -753,6 +753,8 @@ def table_parts(out_dir: str | os.PathLike[str], exclude: Iterable[str] = ()) ->
     (tables written while they were columns there), else they are null.
     """
     out_dir = Path(out_dir)
+    if not all((out_dir / f"{t}.parquet").is_file() for t in TABLES):
+        return {}  # checked first: reading a missing file costs pyarrow's dataset import (half a second)
     try:
         tables = {t: pq.read_table(out_dir / f"{t}.parquet").to_pylist() for t in TABLES}
     except (OSError, ValueError, pa.ArrowException):
