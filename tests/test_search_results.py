@@ -243,10 +243,15 @@ def test_each_recheck_round_reruns_what_the_report_counts_as_disagreements():
     """Two independent readings of "the routes disagree": the study decides its rounds by problem (a
     job's config without its optimiser settings, suspbench.study); the report counts disagreements by
     cell and network from the ranking frames (search_crosscheck), the best passive strut included.
-    Round r reruns, by both routes, exactly what the report counts after the rounds before it; the
-    referee's first round runs exactly the networks that still disagree after all of them."""
+    Round r reruns, by both routes, exactly what the report counts after the rounds before it, and the
+    problems that a sibling's optimum beats (each route those it ran); the referee's first round runs
+    exactly the networks that still disagree after all of them."""
+    from suspbench.config.loader import load_config
     from suspbench.report.search_crosscheck import _disagrees
+    from suspbench.study import StudyState, sibling_evidence
 
+    routes = load_config(ROOT / "configs" / "search.yaml").routes
+    state = StudyState.read(FOLDER)
     stages = _study()
     assert all(s.decided for s in stages) and len(stages) >= 3
     res = results.load_results(FOLDER)
@@ -264,13 +269,49 @@ def test_each_recheck_round_reruns_what_the_report_counts_as_disagreements():
             for r in nets[_disagrees(nets)].itertuples()
         }
         wanted |= _damper_disagreements(res.jobs[res.jobs["job_id"].isin(before)])
+        earlier = [j for s in stages if s.round < st.round for j in s.jobs]
+        flagged = set(sibling_evidence(routes, earlier, state))
         if st.kind == "recheck":
             for route in ("pso", "de"):
+                ran = [j for j in stages[0].jobs if j["stage"]["route"] == route and j["problem"] in flagged]
                 got = _pairs(j for j in st.jobs if j["stage"]["route"] == route)
-                assert got == wanted, (st.round, route)
+                assert got == wanted | _pairs(ran), (st.round, route)
         elif st.round == n_rechecks + 1:  # the referee starts from the networks still in disagreement
-            assert _pairs(st.jobs) == wanted
+            ran = [j for j in stages[0].jobs if j["stage"]["route"] == "pso" and j["problem"] in flagged]
+            assert _pairs(st.jobs) == wanted | _pairs(ran)
         assert len(set(res.jobs["job_id"]) & {j["job_id"] for j in st.jobs}) == len(st.jobs)
+
+
+def test_the_sibling_evidence_re_evaluates_and_the_rechecks_reached_it():
+    """Each problem the study reran because the other inertance's first-pass optimum beat it (SEARCH.md,
+    sibling evidence): its objective at that point, evaluated again through `suspbench evaluate
+    --points`'s path from the folder's own config and parameters, is the published value, lower than
+    every route's first pass by more than the tolerance; and after the rechecks a route's run lies within
+    the tolerance of it or below."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.report.points import evaluate_points, tuned_parameters
+    from suspbench.study import first_pass_sibling_evidence
+
+    evidence, jobs = first_pass_sibling_evidence(FOLDER)
+    assert evidence  # the committed study reran at least one problem so
+    res = results.load_results(FOLDER)
+    by_id = res.jobs.set_index("job_id")
+    for key, (f_sib, sib) in evidence.items():
+        mine = by_id[by_id.index.isin([j["job_id"] for j in jobs if j["problem"] == key])]
+        theirs = by_id[by_id.index.isin([j["job_id"] for j in jobs if j["problem"] == sib])]
+        first = theirs[(theirs["round"] == 0) & theirs["feasible"].astype(bool)].sort_values("objective")
+        exp = build_experiment(
+            validate_config(json.loads(mine["config_json"].iloc[0]), check_element_keys=False)
+        )
+        names = [p.name for p in tuned_parameters(exp)]
+        par = res.parameters[res.parameters["job_id"] == first.index[0]].drop_duplicates("element")
+        values = dict(zip(par["element"], par["value"], strict=True))
+        (point,) = evaluate_points(exp, names, np.array([[values[n] for n in names]]))["points"]
+        assert point["feasible"] and point["objective"] == pytest.approx(f_sib, rel=1e-9, abs=1e-12)
+        feas = mine[mine["feasible"].astype(bool)]
+        assert f_sib < feas.loc[feas["round"] == 0, "objective"].min() - 1e-3
+        assert feas["objective"].min() <= f_sib + 1e-3
 
 
 def test_the_study_folder_holds_every_route_and_round():
