@@ -63,11 +63,11 @@ def test_the_dense_grid_objective_is_the_exact_one_on_a_smooth_car():
     not (ROOT / "results" / "search" / "jobs.parquet").exists(), reason="results/search not committed"
 )
 def test_the_committed_bounds_on_the_grid():
-    """Every bound run is evaluated again on the dense grid (``with_bound(verify=True)``). The runs the
-    grid rejects (more than GRID_TOL above the exact route) are the exact route's artefact: the grid puts
-    each on the passive car, f = 5 within 1e-9, and they are all network-level runs with a nearly shorted
-    port; the ranking publishes the best of the other runs, and every published value agrees with the
-    grid within GRID_TOL. The batched grid values are the one-job route's (dense_grid_objective)."""
+    """Every bound run is evaluated again on the dense grid (``with_bound(verify=True)``). The grid
+    rejects none (none lies more than GRID_TOL above its exact value): the exact evaluator sends the
+    sets it cannot vouch for to its own grid, so no run of the study sits below the passive plateau
+    where a nearly shorted port would put it, and every published value agrees with the grid within
+    GRID_TOL. The batched grid values are the one-job route's (dense_grid_objective)."""
     from suspbench.report import ranking, results
     from suspbench.report.bound_check import bound_grid_frame, rejected_runs
     from suspbench.report.search import with_bound
@@ -79,22 +79,14 @@ def test_the_committed_bounds_on_the_grid():
     df = bound_grid_frame(res, frame)
     assert len(df) >= 28 and set(df["level"]) == {"network", "strut_spring"}
     assert (df["verdict"] == "agree").all() and (df["difference"].abs() <= GRID_TOL).all()
-    rej = rejected_runs(res)
-    assert len(rej) >= 5  # measured: 8 network runs in series under Eq. 15, 4 whole-strut runs
-    assert (rej["grid"] > rej["exact"] + GRID_TOL).all()  # every one: the exact route too low
-    net = rej[rej["layout"] != "whole strut"]
-    # at the network level each is the near-short artefact: the passive car on the grid (within 1e-7;
-    # measured: 3.3e-9 at most, a nearly but not exactly shorted port)
-    assert (
-        len(net) >= 5 and ((net["grid"] - 5.0).abs() < 1e-7).all() and (net["exact"] < 5.0 - GRID_TOL).all()
-    )
-    assert set(net["layout"]) == {"series"} and set(net["constraints"]) == {"paper"}
-    # the whole-strut ones went through the Lyapunov fallback; a third route settles them
-    # (tests/test_bound_results.py::test_the_runs_the_grid_rejects_are_the_exact_routes_error)
+    assert len(rejected_runs(res)) == 0
     jobs = ranking.job_frame(res)
     jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
-    published = set(frame.loc[frame["kind"] == "pr_bound", "job_id"])
-    assert not published & set(jobs.loc[ranking.grid_rejected(jobs), "job_id"])
+    assert not ranking.grid_rejected(jobs).any()
+    # no network-level run in series under Eq. 15 lies below the passive car (f = 5), by either route
+    plateau = jobs[(jobs["layout"] == "series") & (jobs["constraints"] == "paper") & jobs["feasible"]]
+    assert len(plateau) >= 15 and (plateau["objective"] >= 5.0 - GRID_TOL).all()
+    assert (plateau["grid_objective"] >= 5.0 - GRID_TOL).all()
     for j in list(jobs["job_id"])[::25]:  # the batched route against the one-job route
         f, v = _one_job_grid_objective(res, j)
         row = jobs[jobs["job_id"] == j].iloc[0]

@@ -131,7 +131,9 @@ def bound_table(jobs: pd.DataFrame, referee: str | None = None) -> Table | None:
 
 def _rounds(jobs: pd.DataFrame) -> str:
     per = jobs.groupby(["round", "route"])["job_id"].count()
-    return "; ".join(f"round {int(r)} {route}: {int(n)} jobs" for (r, route), n in per.items())
+    return "; ".join(
+        f"round {int(r)} {route}: {int(n)} job{'s' if int(n) != 1 else ''}" for (r, route), n in per.items()
+    )
 
 
 def build_bound_report(results_dir: str | Path) -> str:

@@ -5,10 +5,9 @@ of each bound, network level and whole strut) is rebuilt from its committed conf
 objective is computed again on the dense frequency grid
 (:func:`suspbench.optimise.objective.dense_grid_objective`), a route that shares no strut realisation,
 modal sum or Lyapunov solve with the exact evaluator that the optimiser used. Where the two differ by
-more than :data:`GRID_TOL` the row says which way; in the series layout under Eq. 15 an earlier exact
-evaluator put nearly shorted ports a little below the passive plateau (today's sends such members to
-the dense grid itself, docs/evaluators.md), and this table is where the published bound is corrected
-to the grid's value.
+more than :data:`GRID_TOL` the row says which way, and a run that the grid puts above its exact value
+is left out of the published bound (:func:`rejected_runs`). The exact evaluator sends the sets it
+cannot vouch for to a grid of its own (docs/evaluators.md); this referee uses another one.
 """
 
 from __future__ import annotations
@@ -207,7 +206,7 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
     if len(rej):
         notes.append(
             f"not published: {len(rej)} bound runs whose optimum the grid puts more than {GRID_TOL:g} above "
-            "the exact route's value (its artefact at a nearly shorted port, docs/evaluators.md); "
+            "the exact route's value (the two evaluators disagree there; docs/evaluators.md); "
             "each row above is the best of the other runs: "
             + "; ".join(
                 f"{r.label}, {r.layout}, {'Eq. 15' if r.constraints == 'paper' else 'no constraints'}, "

@@ -51,8 +51,8 @@ BEAT_TOL = 1e-3
 
 #: A positive-real bound run is rejected (never published) when its optimum, evaluated again on the dense
 #: frequency grid (``with_bound(..., verify=True)``, :mod:`suspbench.report.bound_check`), is worse than
-#: the exact route's value by more than this: the exact route's known artefact at a nearly shorted port
-#: (docs/evaluators.md). Below the rankings' 1e-4; the grid's own error on the bound optima is
+#: the exact route's value by more than this (the two evaluators then disagree on the run;
+#: docs/evaluators.md). Below the rankings' 1e-4; the grid's own error on the bound optima is
 #: below 1e-5.
 GRID_TOL = 2e-5
 #: Table 1's rear damper (N*s/m): the value the passive reference uses.

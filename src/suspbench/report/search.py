@@ -541,20 +541,14 @@ def _search_text(
         out += [
             "## Is the positive-real bound reached from any seed?",
             "",
-            "A bound is a bound only as far as the optimiser reaches it. The strut-level bound's jobs are "
-            "run again from other seeds, and those the seeds do not agree on at three times the restarts; "
-            "the one that PSO still does not reach from every seed is run by a second route with no "
-            "swarm, multistart local search. The degree-4 strut rows are also run with nested searches "
-            "(after only 2 PSO restarts per degree, local searches from the degree-3 optimum plus a "
-            "small inerter-like branch). The network rows of degree 2 and 4 run again from seeds 1 and 2, "
-            "the degree-4 network rows with nested searches from seeds 0 to 4, and the degree-3 and "
-            "degree-4 network rows without constraints with a third kind, a resonant branch tuned to the "
-            "car's modes. The ranking's reference rows above are the best run of each. The bound runs "
-            "computed by an earlier evaluator at a nearly shorted port can sit below the passive plateau "
-            "in the series layout under Eq. 15; on the dense grid each such optimum is the passive car, "
-            "f = 5 (the next section, and `tests/test_bound_seeds.py`, which checks every network-level "
-            "optimum against the grid), and those rows ran again with an evaluator that sends such "
-            "members to the dense grid, as the exact evaluator now does itself.",
+            "A bound is a bound only as far as the optimiser reaches it. Every row of the bound's study "
+            "(`configs/bound.yaml`) is solved from three seeds, each a whole job at the bound's budget: "
+            "PSO with 8 restarts, its polish, the nested ladder from the degree below and the local "
+            "searches with a small branch added (a pole at infinity, a pole at zero, a resonance tuned to "
+            "each of the car's modes; docs/bound.md). Rows on which the seeds differ by more than 1e-3 "
+            "run again from every seed at three times the restarts, and what still differs goes to "
+            "multistart local search, a route with no swarm (the study's `routes` section). The "
+            "ranking's reference rows above are the best run of each row.",
             "",
             _md(seeds_t),
             "Command: `make bound` (the bound's study, `configs/bound.yaml`), then `make search`; "
@@ -573,9 +567,8 @@ def _search_text(
                 "bound run is rebuilt from its committed config and values and its optimum evaluated again "
                 "on the dense frequency grid, which shares no realisation, modal sum or Lyapunov solve with "
                 "the exact route. A run that the grid puts above its exact value by more than the tolerance "
-                "is the artefact of an earlier exact evaluator at a nearly shorted port: it is left out, "
-                "and the ranking publishes the best of the other runs (the notes name the runs left out). "
-                "Each published bound, both ways:",
+                "would be left out, and the ranking would publish the best of the other runs (the notes "
+                "name any run left out). Each published bound, both ways:",
                 "",
                 _md(grid_t),
                 f"Command: `suspbench report search {label} --out SEARCH.md` (this table); "

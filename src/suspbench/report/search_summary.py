@@ -153,7 +153,7 @@ def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
             f"; {len(rej)} bound runs that the grid puts above their exact value by more than that are "
             f"left out ({rej['exact'].min():.7g} to {rej['exact'].max():.7g} by the exact route"
             + (", the passive car on the grid" if passive else "")
-            + "; the exact route's artefact at a nearly shorted port, docs/evaluators.md)"
+            + "; the two evaluators disagree there, docs/evaluators.md)"
         )
     return [text + "."]
 
