@@ -46,6 +46,32 @@ FALSE_LOW = {
     "den2_s1": 2.9970082715359706e-08, "den2_s0": 0.13564654938815884,
 }  # fmt: skip
 
+#: A whole-strut optimum of the bound study (degree 3, factors, static spring, Eq. 15): strut poles up to
+#: 4.65e8 rad/s. Its modal sum flags itself as ill-conditioned; one Schur solve of its realisation then
+#: gives f = 4.643, while the dense grid and a Lyapunov solve of the car realised independently give
+#: 5.000 (the passive plateau): the Schur solve is wrong without a warning.
+FOOLED_SCHUR = {
+    "g": 1111.644125992985, "num1_s0": 0.9999772120534918, "num1_s1": 2.237843654766743e-08,
+    "num1_s2": 0.0, "den1_s0": 0.7410735890374843, "den1_s1": 1.00036848148751e-08, "den1_s2": 0.0,
+}  # fmt: skip
+
+#: Two optima with a fast strut mode on either side of STIFF_POLE_LIMIT. STIFF_BELOW, a search optimum
+#: (series, b = 308 kg, Eq. 15, c_r tuned): fastest mode 7.4e8 rad/s, where the modal sum is within 1e-8
+#: of a fine grid. STIFF_ABOVE, a degree-4 network-bound optimum (series, Eq. 15): fastest mode 4.7e9
+#: rad/s, where the modal sum is 9e-5 low without flagging itself.
+STIFF_BELOW_NETLIST = "R1 a c\nR2 a d\nR3 b c\nL1 c d\nC1 a b"
+STIFF_BELOW = {
+    "C1": 0.0008499561588624871, "L1": 1.0080901224845495e-05, "R1": 5000.0, "R2": 4999.9999997117875,
+    "R3": 4999.999999967492, "c": 1572.7552914695918,
+}  # fmt: skip
+STIFF_ABOVE = {
+    "g": 9.99538623875131, "num1_s0": 1e-06, "num1_s1": 7.369151532791653e-08,
+    "num1_s2": 0.008486127235999483, "num2_s0": 0.034809296593642756, "num2_s1": 0.02086992966990252,
+    "num2_s2": 0.0044171025883625445, "den1_s0": 0.9998744008955934, "den1_s1": 0.05230242969302389,
+    "den1_s2": 0.007342278164823176, "den2_s0": 1.0108124453250587e-07, "den2_s1": 4.9220635414765506e-08,
+    "den2_s2": 6.866570034659316e-08,
+}  # fmt: skip
+
 #: The series / no constraints / degree-3 network-bound optimum from seed 0 (f = 4.995117).
 ORDINARY = {
     "g": 0.5307699040288304, "num1_s2": 0.002616270402262639, "num1_s1": 0.007931580264464189,
@@ -68,7 +94,7 @@ def _objective(out, ref, i=0):
 
 def _reference_grid(car, road, params):
     """An independent dense grid: other nodes and a wider band than DENSE_GRID_HZ."""
-    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-5, 1e7, 60000))
+    return spectral.rms(car, road, params, grid=spectral.log_grid(1e-6, 1e9, 100000))
 
 
 def _network_bound_experiment(layout: str, degree: int, constraints: str):
@@ -132,8 +158,10 @@ def test_ordinary_members_take_the_modal_sum(strut_exp):
 
 
 def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monkeypatch):
-    """A member whose modal sum gives a negative variance goes to the Lyapunov route; if that too gives a
-    negative variance, the member's RMS is NaN (the objective marks it invalid), never 0."""
+    """A member whose modal sum gives a negative variance goes to the checked Lyapunov route; if that
+    too gives a negative variance, the dense grid decides: the member has the grid's value, never 0."""
+    from suspbench.physics import spectral
+
     exp = strut_exp
     real = kernel.car_variances
 
@@ -146,15 +174,21 @@ def test_a_negative_variance_is_resolved_again_and_never_clipped(strut_exp, monk
     monkeypatch.setattr(kernel, "car_variances", negative)
     out, routes = exact._variances_flagged(exp.passive, exp.road)
     assert routes[0] == exact.LYAPUNOV and out["body_acc"][0] > 0  # re-solved: the passive car's value
-    monkeypatch.setattr(exact, "lyapunov_variance", lambda part, *a: -np.ones(part.C.shape[1]))
-    got = exact.rms(exp.passive, exp.road)
-    assert all(np.isnan(got[t][0]) for t in TERMS)
+    # both solves give negative variances (whose terms are of the usual size)
+    monkeypatch.setattr(exact, "_lyapunov_solve", lambda M, Q, CF, *a: (-np.ones(len(CF)), np.ones(len(CF))))
+    out, routes = exact._variances_flagged(exp.passive, exp.road)
+    lo, hi, n = exact.DENSE_GRID_HZ
+    grid = spectral.rms(exp.passive, exp.road, grid=spectral.log_grid(lo, hi, int(n)))
+    assert routes[0] == exact.DENSE_GRID
+    for t in TERMS:
+        assert out[t][0] == float(grid[t][0]) ** 2 > 0, t
 
 
 def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     """FALSE_ZERO: its slowest modes' damping is below the rounding of its 8.7e9 rad/s modes and they are
     visible in the outputs: marginal at double precision, so the RMS is infinite, never 0 (the dense grid
-    cannot settle it either: body_acc 52 x passive on 20,000 points, 243 x on 400,000)."""
+    cannot settle it either: body_acc 99 x passive on its 20,000 nodes, 255 x on 40,000, 353 x on
+    400,000 over the same band)."""
     from suspbench.optimise.objective import WORST_OBJECTIVE, WORST_VIOLATION, Objective
 
     exp = _network_bound_experiment("parallel", 4, "paper")
@@ -162,9 +196,9 @@ def test_a_visible_undamped_mode_is_not_finite_and_never_zero():
     out = exact.rms(exp.car, exp.road, params)
     assert all(not np.isfinite(out[t][0]) for t in TERMS)
     lo, hi, n = exact.DENSE_GRID_HZ
-    coarse = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, int(n)))
-    fine = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(1e-6, 1e6, 400_000))
-    assert float(fine["body_acc"][0]) > 3.0 * float(coarse["body_acc"][0])  # the grid does not converge
+    on = [float(spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(lo, hi, k))["body_acc"][0])
+          for k in (int(n), 2 * int(n))]  # fmt: skip
+    assert max(on) > 2.0 * min(on)  # twice the nodes change it by a factor: the grid does not converge
     names = tuple(FALSE_ZERO)
     ref = {k: float(v[0]) for k, v in exact.rms(exp.passive, exp.road).items()}
     x = np.array([[FALSE_ZERO[n] for n in names]])
@@ -291,3 +325,116 @@ def test_compiled_strut_polynomials_equal_the_general_route_at_every_zero_patter
         np.testing.assert_allclose(yf[finite], ys[finite], rtol=1e-12, err_msg=st.netlist)
         tried += len(pats)
     assert tried > 1000
+
+
+def _whole_strut_experiment():
+    """The bound study's degree-3 whole strut (factors, static spring) under Eq. 15."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.loader import validate_config
+    from suspbench.optimise.reference import OPTIMISATION_ROAD
+
+    layout = {"positive_real": {"degree": 3, "parametrisation": "factors", "static": "spring"}}
+    return build_experiment(
+        validate_config(
+            {
+                "vehicle": "paper",
+                "suspension": {"layout": layout},
+                "road": dict(OPTIMISATION_ROAD),
+                "optimise": {"constraints": "paper"},
+                "evaluate": [],
+            }
+        )
+    )
+
+
+def _stiffer(scale: float) -> dict[str, np.ndarray]:
+    """FOOLED_SCHUR with its first-order terms scaled: the strut's fast pole moves up (x 1/scale)."""
+    return {
+        n: np.array([v * (scale if n in ("num1_s1", "den1_s1") else 1.0)]) for n, v in FOOLED_SCHUR.items()
+    }
+
+
+@pytest.mark.parametrize("scale", [0.3, 0.1])
+def test_a_stiff_set_with_a_realisation_off_its_admittance_goes_to_the_grid(scale, monkeypatch):
+    """Fastest modes of 1.5e9 and 4.7e9 rad/s (between STIFF_POLE_LIMIT and FAST_POLE_LIMIT) and a
+    realisation that misses its admittance: no solve of that realisation vouches for the set, so it goes
+    to the dense grid even if a Lyapunov solve of it would pass its check."""
+    exp = _whole_strut_experiment()
+    params = _stiffer(scale)
+    big = float(np.abs(exact.modes(exp.car, params)[0]).max())
+    assert exact.STIFF_POLE_LIMIT < big < exact.FAST_POLE_LIMIT, big
+    monkeypatch.setattr(exact, "checked_lyapunov_variance", exact.lyapunov_variance)  # would pass
+    assert exact._variances_flagged(exp.car, exp.road, params)[1][0] == exact.DENSE_GRID
+
+
+@pytest.mark.parametrize("scale", [0.3, 0.1])
+def test_a_stiff_sets_weighted_metrics_are_not_left_to_the_modal_sum(scale):
+    """The same sets: their ISO 2631-1 weighted accelerations take the checked Lyapunov route or the
+    grid, like their plain metrics, and agree with an independent dense grid to 1e-6 (left to the
+    weighted modal sum, W_e pitch was off by up to 6e-5)."""
+    exp = _whole_strut_experiment()
+    params = _stiffer(scale)
+    names = ["body_acc_wk", "pitch_acc_we"]
+    got = exact.rms(exp.car, exp.road, params, metrics=names)
+    want = spectral.rms(exp.car, exp.road, params, grid=spectral.log_grid(1e-6, 1e9, 100000), metrics=names)
+    for name in names:
+        assert abs(float(got[name][0]) / float(want[name][0]) - 1) < 1e-6, name
+
+
+def test_a_lyapunov_solve_that_depends_on_its_coordinates_does_not_stand(monkeypatch):
+    """FOOLED_SCHUR: the Lyapunov route's answer stands only if the same solve in a second coordinate
+    system agrees. Unchecked, the route gives f = 4.643; checked, the set goes to the dense grid, which
+    gives the independent grid's value (the passive plateau, f = 5) to 5e-6, its quadrature's error (at
+    most 5e-7 on each of the five terms)."""
+    exp = _whole_strut_experiment()
+    params = {n: np.array([v]) for n, v in FOOLED_SCHUR.items()}
+    ref = exact.rms(exp.passive, exp.road)
+    out, routes = exact._variances_flagged(exp.car, exp.road, params)
+    f = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
+    grid = _reference_grid(exp.car, exp.road, params)
+    f_grid = _objective(grid, ref)
+    assert routes[0] == exact.DENSE_GRID and abs(f - f_grid) < 5e-6 and f_grid > 4.999, (f, f_grid)
+    with monkeypatch.context() as m:  # the route without its check: one solve, trusted
+        m.setattr(exact, "checked_lyapunov_variance", exact.lyapunov_variance)
+        out, routes = exact._variances_flagged(exp.car, exp.road, params)
+    f_unchecked = sum(float(np.sqrt(out[t][0]) / ref[t][0]) for t in TERMS)
+    assert routes[0] == exact.LYAPUNOV and f_unchecked < 4.7, f_unchecked
+
+
+def _worst_term_error(got, want) -> float:
+    return max(abs(float(got[t][0]) / float(want[t][0]) - 1.0) for t in TERMS)
+
+
+def test_the_modal_sum_stops_where_its_accuracy_does(monkeypatch):
+    """STIFF_POLE_LIMIT sits between where the modal sum is accurate and where it is not: left to the
+    modal sum (the limit lifted), STIFF_BELOW is within 1e-7 of a fine grid on every Eq. 13 term and
+    STIFF_ABOVE is off by more than 1e-5; with the limit, STIFF_ABOVE leaves the modal sum and agrees to
+    1e-6."""
+    from dataclasses import replace
+
+    from suspbench.physics.netlist import parse_netlist
+    from suspbench.physics.vehicle import PAPER_VEHICLE, build_car
+
+    fine = spectral.log_grid(1e-6, 1e9, 200000)
+    below_exp = _network_bound_experiment("series", 2, "paper")  # its road
+    below = build_car(
+        replace(PAPER_VEHICLE, b=308.0), "series", parse_netlist(STIFF_BELOW_NETLIST), STIFF_BELOW
+    )
+    above_exp = _network_bound_experiment("series", 4, "paper")
+    above = {n: np.array([v]) for n, v in STIFF_ABOVE.items()}
+    big_below = float(np.abs(exact.modes(below)[0]).max())
+    big_above = float(np.abs(exact.modes(above_exp.car, above)[0]).max())
+    assert big_below < exact.STIFF_POLE_LIMIT < big_above < exact.FAST_POLE_LIMIT, (big_below, big_above)
+    want_below = spectral.rms(below, below_exp.road, grid=fine)
+    want_above = spectral.rms(above_exp.car, above_exp.road, above, grid=fine)
+    with monkeypatch.context() as m:
+        m.setattr(exact, "STIFF_POLE_LIMIT", np.inf)
+        got, routes = exact._variances_flagged(below, below_exp.road)
+        assert routes[0] == exact.MODAL
+        assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_below) < 1e-7
+        got, routes = exact._variances_flagged(above_exp.car, above_exp.road, above)
+        assert routes[0] == exact.MODAL
+        assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_above) > 1e-5
+    got, routes = exact._variances_flagged(above_exp.car, above_exp.road, above)
+    assert routes[0] != exact.MODAL
+    assert _worst_term_error({t: np.sqrt(v) for t, v in got.items()}, want_above) < 1e-6

@@ -37,7 +37,10 @@ import pyarrow as pa
 from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import PAPER_METRICS, UNITS, change_pct
-from suspbench.runner.store import PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
+from suspbench.runner.store import LAST_POINTER, PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
+from suspbench.runner.store import record_last as record_last  # the pointer optimise writes
+from suspbench.study import STUDY_FILE as STUDY_FILE  # the routes of a study folder
+from suspbench.study import study_roles as study_roles
 
 RESULT_FILES: tuple[str, ...] = TABLES
 #: Columns each table must have: the schema's contract columns (:attr:`store.Column.required`).
@@ -183,19 +186,6 @@ def filter_jobs(res: Results, job_ids: set[str] | Sequence[str]) -> Results:
     )
 
 
-def study_roles(path: str | Path) -> dict[str, object] | None:
-    """The routes of the study that wrote ``path`` (its ``study.json``: ``primary``, ``checks``,
-    ``referee``, ``tolerance``, ``confirm``), or None for a folder of plain runs."""
-    f = Path(path) / STUDY_FILE
-    if not f.is_file():
-        return None
-    try:
-        data = json.loads(f.read_text(encoding="utf-8"))
-    except (OSError, ValueError) as err:
-        raise ResultsError(str(f), type(err).__name__, "a readable JSON file") from None
-    return data if isinstance(data, dict) else None
-
-
 @dataclass(frozen=True)
 class StudySources:
     """Where each route of a study's folder is read from (:func:`study_sources`)."""
@@ -260,10 +250,6 @@ def bound_folders(root: str | Path) -> list[Path]:
     return out
 
 
-#: The file of a study's folder that names its routes and their roles (written by ``suspbench.study``).
-STUDY_FILE = "study.json"
-
-
 def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
     """One :class:`Results` from several directories (or routes) of the same study, e.g. two routes of
     a study's folder: their rows one after another, the first one's path. A single path is
@@ -281,27 +267,8 @@ def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
     return Results(parts[0].path, cat("jobs"), cat("metrics"), cat("parameters"), cat("history"))
 
 
-#: The file in a results root that names the folder ``suspbench optimise`` last wrote there.
-LAST_POINTER = ".last"
 #: The folder under the results root that is read when ``optimise`` has recorded none.
 PAPER_FOLDER = "paper"
-
-
-def record_last(out_dir: str | Path) -> Path | None:
-    """Record ``out_dir`` as the last folder written by ``optimise``: its name in ``<parent>/.last``.
-
-    Returns the pointer file, or None if it could not be written (never raises: a results folder that
-    was written is not undone by a pointer that was not).
-    """
-    from suspbench.runner.store import atomic_write_bytes
-
-    out_dir = Path(out_dir)
-    pointer = out_dir.parent / LAST_POINTER
-    try:
-        atomic_write_bytes(pointer, (out_dir.name + "\n").encode())
-    except OSError:
-        return None
-    return pointer
 
 
 def default_results(root: str | Path = "results") -> tuple[Path, str]:
