@@ -49,8 +49,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# scipy.fft and scipy.signal are imported where a time record is made: importing scipy.signal costs
-# most of a second (it loads scipy.stats), which every command that only evaluates spectra would pay.
+# scipy.fft is imported where a time record is made, so that a command that only evaluates spectra does
+# not pay for it; the records' AR(1) recursions are compiled (suspbench.physics.recursion), not
+# scipy.signal's lfilter, whose import costs most of a second (it loads scipy.stats).
 
 #: ISO 8608 roughness classes: geometric-mean Gd(n0) in m^3 at n0 = 0.1 cycles/m (16e-6 * 4**k).
 ISO_CLASSES: dict[str, float] = {c: 16e-6 * 4.0**k for k, c in enumerate("ABCDEFGH")}
