@@ -104,6 +104,8 @@ def test_plan_shows_the_cost_and_warns_on_a_huge_budget(tmp_path):
     assert row.split()[:6] == ["0", "first", "pass", "de,", "pso", "12"] and f"{first:,}" in row
     assert "decided stages: ~" in res.stdout
     assert "warning" not in res.stdout
+    # a new folder has no wall times: the plan says that its time is the whole budget at a probe's rate
+    assert "time: every job's whole budget at the rate of a short probe" in res.stdout
 
 
 def test_plan_counts_done_jobs_and_their_rate(tmp_path):

@@ -312,12 +312,13 @@ def stages_json(stages) -> list[dict[str, Any]]:
 def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool) -> tuple[list, list[str]]:
     """The plan's rows of rounds 0 .. n - 1 (``undecided(round)`` for a stage not decided yet) and its
     time line."""
-    rows, total_s, unknown = [], 0.0, False
+    rows, total_s, unknown, probed = [], 0.0, False, False
     for rnd in range(n):
         st = stages.get(rnd)
         if st is not None and st.decided:
             cost = plan_cost(st.jobs, out_dir, workers, measure)
             t = cost.seconds
+            probed |= t is not None and cost.todo > 0 and cost.seconds_per_budget is None
             total_s += t or 0.0
             unknown |= t is None and cost.todo > 0
             routes_run = ", ".join(sorted({j["stage"]["route"] for j in st.jobs})) or "-"
@@ -330,7 +331,14 @@ def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool)
     line = f"decided stages: ~{format_seconds(total_s)} with {w} worker{'s' if w != 1 else ''}" + (
         " (plus the stages not decided yet)" if unknown else ""
     )
-    return rows, [line]
+    lines = [line]
+    if probed:  # no wall times of this study's own jobs: every job's whole budget at a probe's rate
+        lines.append(
+            "time: every job's whole budget at the rate of a short probe of one job, an over-estimate "
+            "where jobs stop early or run larger batches (a folder that a run wrote keeps its jobs' "
+            "wall times in provenance.parquet, and the estimate then uses what its done jobs took)"
+        )
+    return rows, lines
 
 
 def study_plan(cfg: Any, out_dir: str | Path, workers: int, measure: bool = True) -> tuple[Table, list[str]]:
