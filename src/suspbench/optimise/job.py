@@ -89,7 +89,8 @@ def objective_names(exp) -> tuple[str, ...]:
 def objective_at(config: dict, points: list[dict[str, float]]) -> list[tuple[float, bool] | None]:
     """The optimiser's objective and feasibility of the resolved job config ``config`` at each point
     (parameter name -> SI value), in one batched call; None for a point that does not name every tuned
-    parameter.
+    parameter or lies outside the config's bounds (``optimise.bounds``), which the optimiser never
+    leaves.
 
     Examples
     --------
@@ -102,16 +103,23 @@ def objective_at(config: dict, points: list[dict[str, float]]) -> list[tuple[flo
     >>> job = expand_jobs(cfg)[0]
     >>> from suspbench.paper import table2_values
     >>> values = table2_values()["bridge_a"]
-    >>> (f, feasible), missing = objective_at(job["config"], [values, {"R1": 1.0}])
-    >>> round(f, 3), feasible, missing  # Table 2's bridge (a) is worse than passive (f = 5) here
-    (5.276, True, None)
+    >>> points = [values, {"R1": 1.0}, values | {"R1": -1.0}]
+    >>> (f, feasible), missing, outside = objective_at(job["config"], points)
+    >>> round(f, 3), feasible, missing, outside  # Table 2's bridge (a) is worse than passive (f = 5) here
+    (5.276, True, None, None)
     """
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
 
     exp = build_experiment(validate_config(config, check_element_keys=False))
     names = objective_names(exp)
-    rows = [i for i, p in enumerate(points) if all(n in p for n in names)]
+    family = exp.car.struts[exp.car.tuned[0]].family
+    bounds = {} if family is not None else exp.config.optimise.active_bounds
+
+    def inside(p: dict[str, float]) -> bool:
+        return all(n in p and (n not in bounds or bounds[n][0] <= p[n] <= bounds[n][1]) for n in names)
+
+    rows = [i for i, p in enumerate(points) if inside(p)]
     out: list[tuple[float, bool] | None] = [None] * len(points)
     if not rows or not names:
         return out
