@@ -293,7 +293,7 @@ def test_the_sibling_evidence_re_evaluates_and_the_rechecks_reached_it():
     from suspbench.report.points import evaluate_points, tuned_parameters
     from suspbench.study import first_pass_sibling_evidence
 
-    evidence, jobs = first_pass_sibling_evidence(FOLDER)
+    evidence, jobs, _ = first_pass_sibling_evidence(FOLDER)
     assert evidence  # the committed study reran at least one problem so
     res = results.load_results(FOLDER)
     by_id = res.jobs.set_index("job_id")

@@ -198,6 +198,14 @@ def _rerun(
     }
 
 
+def _folder_parts(out_dir: str | Path) -> dict[str, dict[str, Any]]:
+    """Every job of a study folder as a part: its tables' jobs, and the parts beside them."""
+    from suspbench.runner.store import load_parts, table_parts
+
+    out_dir = Path(out_dir)
+    return {**table_parts(out_dir), **load_parts(out_dir)} if out_dir.is_dir() else {}
+
+
 @dataclass
 class StudyState:
     """What the folder knows about a study's jobs: each job's objective and feasibility (or absence)."""
@@ -208,10 +216,11 @@ class StudyState:
 
     @classmethod
     def read(cls, out_dir: str | Path) -> StudyState:
-        from suspbench.runner.store import load_parts, table_parts
+        return cls.from_parts(_folder_parts(out_dir))
 
-        out_dir = Path(out_dir)
-        parts = {**table_parts(out_dir), **load_parts(out_dir)} if out_dir.is_dir() else {}
+    @classmethod
+    def from_parts(cls, parts: Mapping[str, dict[str, Any]]) -> StudyState:
+        """The state of the job parts ``parts`` (job id -> part, :mod:`suspbench.runner.store`)."""
         out: dict[str, tuple[float, bool] | None] = {}
         points: dict[str, dict[str, float]] = {}
         for jid, part in parts.items():
@@ -516,27 +525,28 @@ def roles(routes: RoutesConfig) -> dict[str, Any]:
     return out
 
 
-def first_pass_sibling_evidence(out_dir: str | Path) -> tuple[dict[str, tuple[float, str]], list[dict]]:
+def first_pass_sibling_evidence(
+    out_dir: str | Path,
+) -> tuple[dict[str, tuple[float, str]], list[dict], StudyState]:
     """:func:`sibling_evidence` on the first pass of the study in ``out_dir``, from its ``study.json``
-    and its results alone: the problems that the rechecks ran because of a sibling's optimum, and the
-    folder's jobs (``job_id``, ``config``, ``stage``, ``problem``) of every round."""
+    and its results alone: the problems that the rechecks ran because of a sibling's optimum, the
+    folder's jobs (``job_id``, ``config``, ``stage``, ``problem``) of every round, and its state."""
     from types import SimpleNamespace
-
-    from suspbench.runner.store import table_parts
 
     roles = study_roles(out_dir) or {}
     if not roles.get("siblings"):
-        return {}, []
+        return {}, [], StudyState()
+    parts = _folder_parts(out_dir)
     jobs = []
-    for jid, part in table_parts(out_dir).items():
+    for jid, part in parts.items():
         if part.get("config") is None or part.get("stage") is None:
             continue
         jobs.append({"job_id": jid, "config": part["config"], "stage": part["stage"]})
         jobs[-1]["problem"] = problem_key(part["config"])
-    state = StudyState.read(out_dir)
+    state = StudyState.from_parts(parts)
     routes = SimpleNamespace(siblings=list(roles["siblings"]), tolerance=float(roles["tolerance"]))
     first = [j for j in jobs if int(j["stage"].get("round", 0)) == 0]
-    return sibling_evidence(routes, first, state), jobs  # type: ignore[arg-type]
+    return sibling_evidence(routes, first, state), jobs, state  # type: ignore[arg-type]
 
 
 def write_roles(cfg: Config, out_dir: str | Path) -> Path:

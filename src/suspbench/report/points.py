@@ -44,16 +44,16 @@ def tuned_parameters(exp: Any) -> tuple[TunedParameter, ...]:
     searches, in its order: a positive-real family's coordinates, else the tuned strut's elements with
     bounds in ``optimise.bounds`` (C1 L1 R1 R2 R3 for the paper)."""
     from suspbench.config.quantities import KIND_DIMENSIONS
-    from suspbench.optimise.job import tuned_names
+    from suspbench.optimise.job import objective_names
     from suspbench.physics.netlist import UNITS
 
     strut = exp.car.struts[exp.car.tuned[0]]
     family = strut.family
     if family is not None:
         units = family.units()
-        return tuple(TunedParameter(n, units[n]) for n in family.names)
+        return tuple(TunedParameter(n, units[n]) for n in objective_names(exp))
     out = []
-    for n in tuned_names(exp.car, exp.config.optimise.active_bounds):
+    for n in objective_names(exp):
         net = strut.network
         kind = net.element(n).kind if net is not None and n in net.names else strut.layout.element(n).kind
         out.append(TunedParameter(n, UNITS[kind], KIND_DIMENSIONS[kind]))

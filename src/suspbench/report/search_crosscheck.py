@@ -272,15 +272,13 @@ def sibling_table(folder) -> Table | None:
     problem."""
     from suspbench.study import first_pass_sibling_evidence
 
-    evidence, jobs = first_pass_sibling_evidence(folder)
+    evidence, jobs, state = first_pass_sibling_evidence(folder)
     if not evidence:
         return None
     from suspbench.report import results
-    from suspbench.study import StudyState
 
     res = results.load_results(folder)
     frame = ranking.job_frame(res).set_index("job_id")
-    state = StudyState.read(folder)
     cols = [
         Column("cell", "text"),
         Column("network", "text"),
