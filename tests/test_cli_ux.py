@@ -104,8 +104,9 @@ def test_plan_shows_the_cost_and_warns_on_a_huge_budget(tmp_path):
     assert row.split()[:6] == ["0", "first", "pass", "de,", "pso", "12"] and f"{first:,}" in row
     assert "decided stages: ~" in res.stdout
     assert "warning" not in res.stdout
-    # a new folder has no wall times: the plan says that its time is the whole budget at a probe's rate
-    assert "time: every job's whole budget at the rate of a short probe" in res.stdout
+    # a new folder has no wall times: the plan says that its time is the whole budget at probed rates
+    probed = "time: every job's whole budget, an over-estimate where jobs stop early, at the rates of short"
+    assert probed in res.stdout
 
 
 def test_plan_counts_done_jobs_and_their_rate(tmp_path):
@@ -162,6 +163,53 @@ def test_plan_times_the_budget_by_what_done_jobs_used_of_theirs(tmp_path):
     # the objective's rate alone (evaluations / wall: the median job ran at budget / 40 per second) would
     # have given 4/3 of that
     assert cost.evaluations / cost.rate_per_s / 2 == pytest.approx(4 / 3 * cost.seconds)
+
+
+def test_the_probe_counts_the_evaluations_of_a_profiled_candidate_as_the_budget_does():
+    """Known answer: on a clock that advances 1 s per reading, two PSO steps of n candidates are timed
+    at n evaluations per second, and n x 31 when every candidate runs the profile's inner search of
+    31 evaluations (the unit in which job_evaluations counts the job's budget)."""
+    import itertools
+
+    from suspbench.config.loader import load_config
+    from suspbench.optimise.cost import job_evaluations, per_candidate
+    from suspbench.optimise.profile import DEFAULT_COST
+    from suspbench.report.plan import probe_rate
+
+    base = ["optimise.bounds.c=[0.1 kN*s/m, 10 kN*s/m]", "optimise.pso.particles=6", "optimise.restarts=1"]
+    plain = load_config(str(CONFIGS / "bridge_a.yaml"), base)
+    profiled = load_config(str(CONFIGS / "bridge_a.yaml"), [*base, "optimise.profile=c"])
+    assert per_candidate(profiled.optimise) == DEFAULT_COST == 31 and per_candidate(plain.optimise) == 1
+    assert job_evaluations(profiled)[0] == DEFAULT_COST * job_evaluations(plain)[0]
+    for cfg, per in ((plain, 1), (profiled, DEFAULT_COST)):
+        ticks = itertools.count()
+        assert probe_rate(cfg, 6, clock=lambda t=ticks: float(next(t))) == 6 * per
+
+
+def test_a_folder_without_wall_times_counts_the_evaluations_its_tables_record(tmp_path, monkeypatch):
+    """Known answer: a folder whose jobs.parquet records E_j evaluations for two of four jobs and no wall
+    times; every kind of job probed at R evaluations/s. One worker's time is (E_1 + E_2 + the two other
+    budgets) / R, and two workers take half of it."""
+    import pandas as pd
+
+    from suspbench.config.loader import load_config
+    from suspbench.config.sweep import expand
+    from suspbench.optimise.cost import job_evaluations
+    from suspbench.report import plan
+
+    small = ["optimise.pso.iterations=2", "optimise.pso.particles=4", "optimise.restarts=2"]
+    jobs = expand(load_config(str(CONFIGS / "paper.yaml"), small))[:4]
+    budgets = [job_evaluations(j.config)[0] for j in jobs]
+    pd.DataFrame(
+        {"job_id": [jobs[0].job_id, jobs[1].job_id], "status": ["done"] * 2, "evaluations": [7, 1000]}
+    ).to_parquet(tmp_path / "jobs.parquet")
+    monkeypatch.setattr(plan, "probe_rate", lambda cfg, batch, spread=None: 50.0)
+    monkeypatch.setattr("suspbench.physics.exact.warm_up", lambda: None)
+    cost = plan.plan_cost(jobs, tmp_path, workers=2)
+    assert cost.todo == 4 and cost.recorded == 2 and cost.seconds_per_budget is None
+    assert cost.work_s == pytest.approx((7 + 1000 + budgets[2] + budgets[3]) / 50.0)
+    assert cost.seconds == pytest.approx(cost.work_s / 2)
+    assert "2 of 4 jobs counted as the folder's tables record them" in cost.lines()[1]
 
 
 def test_network_show_json_is_labelled_and_frequencies_checked():

@@ -23,11 +23,18 @@ RESONANCE_MODES = 4
 LOCAL_SEARCH_EVALUATIONS = 4000
 
 
+def per_candidate(opt: Any) -> int:
+    """Objective evaluations per candidate point of optimiser settings ``opt`` (``cfg.optimise``): a
+    profiled PSO (``optimise.profile``) runs its inner 1-D search for every candidate, else 1."""
+    from suspbench.optimise.profile import DEFAULT_COST
+
+    return DEFAULT_COST if getattr(opt, "profile", None) else 1
+
+
 def job_evaluations(cfg: Any) -> tuple[int, int]:
     """(objective evaluations at most, points per batch) of one job's resolved config."""
     from suspbench.config.build import build_experiment
     from suspbench.optimise.job import NESTED_FRACTIONS, RESONANCE_FRACTIONS, tuned_names
-    from suspbench.optimise.profile import DEFAULT_COST
 
     opt = cfg.optimise
     car = build_experiment(cfg).car
@@ -48,7 +55,7 @@ def job_evaluations(cfg: Any) -> tuple[int, int]:
             searches += max(0, rungs - 2) * RESONANCE_MODES * len(RESONANCE_FRACTIONS)
     extra = searches * LOCAL_SEARCH_EVALUATIONS
     if opt.method == "pso":
-        per = DEFAULT_COST if getattr(opt, "profile", None) else 1  # the inner search per candidate
+        per = per_candidate(opt)
         return runs * opt.pso.particles * (opt.pso.iterations + 1) * per + extra, opt.pso.particles
     if opt.method == "multistart":  # the design, then the local searches, which dominate: their
         ms = opt.multistart  # batches are finite-difference gradients of 2d + 1 points (the probe's)

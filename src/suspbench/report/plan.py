@@ -73,6 +73,10 @@ class Cost:
     seconds_per_budget: float | None = None
     #: the fraction of their budgets the done jobs used (summed evaluations over summed budgets)
     budget_used: float | None = None
+    #: one worker's seconds for all the jobs to run, from probed rates (:func:`plan_cost`), when known
+    work_s: float | None = None
+    #: jobs to run whose evaluations the folder's tables record (the rest count their budget)
+    recorded: int = 0
 
     @property
     def todo(self) -> int:
@@ -80,16 +84,22 @@ class Cost:
 
     @property
     def seconds(self) -> float | None:
+        w = max(1, min(self.workers, max(self.todo, 1)))
         if self.seconds_per_budget is not None:
-            return self.evaluations * self.seconds_per_budget / max(1, min(self.workers, max(self.todo, 1)))
+            return self.evaluations * self.seconds_per_budget / w
+        if self.work_s is not None:
+            return self.work_s / w
         if self.rate_per_s is None or not self.rate_per_s > 0:
             return None
         return self.seconds_at(self.rate_per_s)
 
     def seconds_at(self, rate: float) -> float:
         """The time at ``rate`` objective evaluations per second, scaled like :attr:`seconds`."""
+        w = max(1, min(self.workers, max(self.todo, 1)))
+        if self.work_s is not None and self.rate_per_s:
+            return self.work_s * self.rate_per_s / rate / w
         used = 1.0 if self.budget_used is None else self.budget_used
-        return self.evaluations * used / rate / max(1, min(self.workers, max(self.todo, 1)))
+        return self.evaluations * used / rate / w
 
     def warnings(self) -> list[str]:
         out = []
@@ -120,6 +130,8 @@ class Cost:
         )
         if self.seconds_per_budget is not None and self.budget_used is not None:
             rate += f", which used {100 * self.budget_used:.0f} % of their budgets"
+        elif self.work_s is not None and self.recorded:
+            rate += f"; {self.recorded} of {self.todo} jobs counted as the folder's tables record them"
         return [
             f"{self.jobs} job(s), {self.done} already done, {self.todo} to run",
             f"at most {self.evaluations:,} objective evaluations{rate}; time: {eta}",
@@ -221,31 +233,96 @@ def budget_rates(out_dir: str | Path) -> tuple[float, float] | None:
     return (wall / budgets, evals / budgets) if budgets > 0 else None
 
 
-def probe_rate(cfg: Any, batch: int, spread: list[float] | None = None) -> float | None:
-    """Evaluations per second of the job's objective, timed over two PSO iterations of one batch
-    (``spread``, if given, receives the rate of each iteration)."""
+#: Kinds of job (:func:`probe_key`) probed per stage at most, the ones with the most work first; a kind
+#: not probed is given the slowest rate that was measured.
+PROBE_KINDS = 4
+
+
+def recorded_evaluations(out_dir: str | Path) -> dict[str, int]:
+    """Objective evaluations of each done job in ``out_dir``'s ``jobs.parquet`` (wall times or not: the
+    same job, seeded the same, evaluates the same points again), {} without the table."""
+    f = Path(out_dir) / "jobs.parquet"
+    if not f.is_file():
+        return {}
+    import pyarrow.parquet as pq
+
+    try:
+        t = pq.read_table(f, columns=["job_id", "status", "evaluations"]).to_pydict()
+    except Exception:  # noqa: BLE001 - an unreadable or older table: budgets instead
+        return {}
+    return {
+        j: int(e)
+        for j, st, e in zip(t["job_id"], t["status"], t["evaluations"], strict=True)
+        if st == "done" and e is not None and e > 0
+    }
+
+
+def probe_key(cfg: Any, batch: int) -> tuple:
+    """Jobs that run at one rate: the optimiser, its points per batch, the evaluations per candidate
+    (:func:`suspbench.optimise.cost.per_candidate`) and a nested positive-real ladder."""
+    from suspbench.optimise.cost import per_candidate
+
+    opt = cfg.optimise
+    return (opt.method, int(batch), per_candidate(opt), bool(getattr(opt, "nested", False)))
+
+
+def probe_rate(
+    cfg: Any, batch: int, spread: list[float] | None = None, clock=time.perf_counter
+) -> float | None:
+    """Objective evaluations per second of one job of config ``cfg``, counted as
+    :func:`suspbench.optimise.cost.job_evaluations` counts its budget, or None.
+
+    A multistart job runs one local search from a small design, and a nested positive-real job its
+    ladder with three PSO iterations per rung: their local searches set their rate, and the probe is
+    timed whole (its evaluations as the optimiser counts them). Any other job runs two PSO iterations of
+    one batch (``batch`` points, at most :data:`PROBE_BATCH_MAX`), each candidate costing
+    :func:`~suspbench.optimise.cost.per_candidate` evaluations, timed between the iterations. That times
+    the objective, not the rest of a job (its polish, the optimiser's own work), so a job's time comes
+    out low (in the committed search by up to 2x). ``spread``, if given, receives the rate of each timed
+    step."""
+    from suspbench.config.build import build_experiment
     from suspbench.config.schema import Config
+    from suspbench.optimise.cost import per_candidate
     from suspbench.optimise.job import optimise
 
     data = cfg.model_dump(mode="json")
     n = max(2, min(batch, PROBE_BATCH_MAX))
-    data["optimise"].update(method="pso")
+    if cfg.optimise.method == "multistart" or probe_key(cfg, batch)[3]:  # timed whole
+        data["optimise"].update(restarts=1, polish=cfg.optimise.method == "multistart")
+        data["optimise"]["multistart"].update(samples=16, starts=1)
+        data["optimise"]["pso"].update(particles=n, iterations=3, stall_iterations=None)
+        probe = Config.model_validate(data)
+        t0 = clock()
+        res = optimise(build_experiment(probe), probe)[1]
+        dt = clock() - t0
+        if res is None or not dt > 0:
+            return None
+        if spread is not None:
+            spread.append(res.evaluations / dt)
+        return res.evaluations / dt
+    data["optimise"].update(method="pso", restarts=1, polish=False)
     data["optimise"]["pso"].update(particles=n, iterations=3, stall_iterations=None)
     probe = Config.model_validate(data)
+    per = n * per_candidate(probe.optimise)
     stamps: list[float] = []
-
-    from suspbench.config.build import build_experiment
-
-    optimise(build_experiment(probe), probe, progress=lambda rec: stamps.append(time.perf_counter()))
-    if len(stamps) < 3:
+    optimise(build_experiment(probe), probe, progress=lambda rec: stamps.append(clock()))
+    if len(stamps) < 3 or not stamps[-1] > stamps[0]:
         return None
     if spread is not None:
-        spread += [n / (b - a) for a, b in zip(stamps, stamps[1:], strict=False) if b > a]
-    return n * (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        spread += [per / (b - a) for a, b in zip(stamps, stamps[1:], strict=False) if b > a]
+    return per * (len(stamps) - 1) / (stamps[-1] - stamps[0])
 
 
-def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: bool = True) -> Cost:
-    """The :class:`Cost` of running ``jobs`` (``config.sweep.Job`` or job dicts) into ``out_dir``."""
+def plan_cost(
+    jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: bool = True, rates: dict | None = None
+) -> Cost:
+    """The :class:`Cost` of running ``jobs`` (``config.sweep.Job`` or job dicts) into ``out_dir``.
+
+    With wall times in the folder (its ``provenance.parquet``), the time is what its done jobs took per
+    budgeted evaluation. Without them (``measure``), each kind of job (:func:`probe_key`) is probed
+    (:func:`probe_rate`; ``rates``, a dict shared between calls, keeps the rates probed) and each job
+    counts the evaluations it used in the folder's tables (:func:`recorded_evaluations`), else its
+    budget."""
     from suspbench.config.schema import Config
     from suspbench.runner.store import done_ids
 
@@ -255,22 +332,46 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
         return j.job_id, j.config
 
     done = done_ids(out_dir) if Path(out_dir).is_dir() else set()
-    todo = [c for jid, c in map(parts, jobs) if jid not in done]
-    per_job = [job_evaluations(c) for c in todo]
+    todo = [(jid, c) for jid, c in map(parts, jobs) if jid not in done]
+    per_job = [job_evaluations(c) for _, c in todo]
     evaluations = sum(e for e, _ in per_job)
     batch = max((b for _, b in per_job), default=0)
     rate, source = measured_rate(out_dir), f"earlier jobs in {out_dir}"
     rng = measured_range(out_dir) if rate is not None else None
     budget = budget_rates(out_dir) if rate is not None and todo else None
+    work = None
+    recorded_jobs = 0
     if rate is None and measure and todo and evaluations:
         why = ""
         d = Path(out_dir)
         if (d / "jobs.parquet").is_file() and not (d / "provenance.parquet").is_file():
             why = f"; {out_dir} has no provenance.parquet with wall times"
+        recorded = recorded_evaluations(out_dir)
+        recorded_jobs = sum(jid in recorded for jid, _ in todo)
+        expected = [recorded.get(jid, e) for (jid, _), (e, _) in zip(todo, per_job, strict=True)]
+        kinds: dict[tuple, list[int]] = {}
+        for i, ((_, c), (_, b)) in enumerate(zip(todo, per_job, strict=True)):
+            kinds.setdefault(probe_key(c, b), []).append(i)
+        rates = {} if rates is None else rates
         spread: list[float] = []
-        rate, source = probe_rate(todo[0], batch, spread), f"measured now on the first job{why}"
-        rng = (min(spread), max(spread)) if spread else None
-    methods = tuple(dict.fromkeys(c.optimise.method for c in todo))
+        probed = 0
+        for key in sorted(kinds, key=lambda k: -sum(expected[i] for i in kinds[k])):
+            if key not in rates and probed < PROBE_KINDS:
+                if not rates:  # the compiled kernels' load from their cache is no job's rate
+                    from suspbench.physics.exact import warm_up
+
+                    warm_up()
+                heaviest = max(kinds[key], key=lambda i: expected[i])  # the kind's time is its big jobs'
+                rates[key] = probe_rate(todo[heaviest][1], per_job[heaviest][1], spread)
+                probed += 1
+        known = [rates[k] for k in kinds if rates.get(k)]
+        if known:
+            work = sum(expected[i] / (rates.get(k) or min(known)) for k, idx in kinds.items() for i in idx)
+            rate = sum(expected) / work if work > 0 else None
+            n_kinds = len(kinds)
+            source = f"probed now, {n_kinds} kind{'s' if n_kinds != 1 else ''} of job{why}"
+            rng = (min(spread), max(spread)) if spread and n_kinds == 1 else None
+    methods = tuple(dict.fromkeys(c.optimise.method for _, c in todo))
     per_budget, used = budget if budget is not None else (None, None)
     return Cost(
         len(jobs),
@@ -284,6 +385,8 @@ def plan_cost(jobs: Sequence[Any], out_dir: str | Path, workers: int, measure: b
         methods,
         per_budget,
         used,
+        work,
+        recorded_jobs,
     )
 
 
@@ -312,13 +415,15 @@ def stages_json(stages) -> list[dict[str, Any]]:
 def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool) -> tuple[list, list[str]]:
     """The plan's rows of rounds 0 .. n - 1 (``undecided(round)`` for a stage not decided yet) and its
     time line."""
-    rows, total_s, unknown, probed = [], 0.0, False, False
+    rows, total_s, unknown, probed, recorded = [], 0.0, False, False, 0
+    rates: dict = {}  # probed rates, shared by the stages
     for rnd in range(n):
         st = stages.get(rnd)
         if st is not None and st.decided:
-            cost = plan_cost(st.jobs, out_dir, workers, measure)
+            cost = plan_cost(st.jobs, out_dir, workers, measure, rates)
             t = cost.seconds
             probed |= t is not None and cost.todo > 0 and cost.seconds_per_budget is None
+            recorded += cost.recorded
             total_s += t or 0.0
             unknown |= t is None and cost.todo > 0
             routes_run = ", ".join(sorted({j["stage"]["route"] for j in st.jobs})) or "-"
@@ -332,11 +437,17 @@ def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool)
         " (plus the stages not decided yet)" if unknown else ""
     )
     lines = [line]
-    if probed:  # no wall times of this study's own jobs: every job's whole budget at a probe's rate
+    if probed:  # no wall times of this study's own jobs: probed rates
+        counted = (
+            f"the evaluations the folder's tables record for {recorded} of its jobs (a job seeded the same "
+            "evaluates the same points) and the whole budget of the others"
+            if recorded
+            else "every job's whole budget, an over-estimate where jobs stop early"
+        )
         lines.append(
-            "time: every job's whole budget at the rate of a short probe of one job, an over-estimate "
-            "where jobs stop early or run larger batches (a folder that a run wrote keeps its jobs' "
-            "wall times in provenance.parquet, and the estimate then uses what its done jobs took)"
+            f"time: {counted}, at the rates of short probes of each kind of job (optimiser, batch, inner "
+            "search); a folder that a run wrote keeps its jobs' wall times in provenance.parquet, and the "
+            "estimate then uses what its done jobs took"
         )
     return rows, lines
 
