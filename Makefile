@@ -49,7 +49,7 @@ pareto: $(STAMP)   # two-objective fronts of every strut against the tuned dampe
 	$(BIN)/suspbench report pareto results/pareto --out PARETO.md
 
 roadtest-evidence: $(STAMP)   # src/suspbench/data/roadtest_evidence.csv (3 x 400 virtual road tests)
-	$(BIN)/python -c "from suspbench.report.roadtest import write_evidence; print(write_evidence())"
+	$(BIN)/python -c "from suspbench.roadtest import write_evidence; print(write_evidence())"
 
 clean:
 	rm -rf $(VENV) .pytest_cache build src/*.egg-info

@@ -10,10 +10,10 @@ from dataclasses import replace
 import pytest
 from typer.testing import CliRunner
 
+from suspbench import calibrate
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.physics.metrics import PAPER_METRICS
-from suspbench.report import calibrate
 
 runner = CliRunner()
 CONFIG = "name: cal\nsuspension:\n  network: bridge_a\n  layout: series\n"

@@ -20,8 +20,8 @@ import pytest
 from typer.testing import CliRunner
 
 from suspbench.cli import app
+from suspbench.plan import measured_rate, plan_cost
 from suspbench.report import results
-from suspbench.report.plan import measured_rate, plan_cost
 from suspbench.runner import store
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -112,7 +112,7 @@ def test_plan_shows_the_cost_and_warns_on_a_huge_budget(tmp_path):
 def test_plan_counts_done_jobs_and_their_rate(tmp_path):
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
-    from suspbench.report.plan import plan_cost
+    from suspbench.plan import plan_cost
     from suspbench.runner import run_jobs
 
     small = ["optimise.pso.iterations=2", "optimise.pso.particles=4", "optimise.restarts=2"]
@@ -141,7 +141,7 @@ def test_plan_times_the_budget_by_what_done_jobs_used_of_theirs(tmp_path):
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
     from suspbench.optimise.cost import job_evaluations
-    from suspbench.report.plan import budget_rates, plan_cost
+    from suspbench.plan import budget_rates, plan_cost
 
     jobs = expand(load_config(str(CONFIGS / "paper.yaml")))
     budget = job_evaluations(jobs[0].config)[0]
@@ -174,7 +174,7 @@ def test_the_probe_counts_the_evaluations_of_a_profiled_candidate_as_the_budget_
     from suspbench.config.loader import load_config
     from suspbench.optimise.cost import job_evaluations, per_candidate
     from suspbench.optimise.profile import DEFAULT_COST
-    from suspbench.report.plan import probe_rate
+    from suspbench.plan import probe_rate
 
     base = ["optimise.bounds.c=[0.1 kN*s/m, 10 kN*s/m]", "optimise.pso.particles=6", "optimise.restarts=1"]
     plain = load_config(str(CONFIGS / "bridge_a.yaml"), base)
@@ -192,10 +192,10 @@ def test_a_folder_without_wall_times_counts_the_evaluations_its_tables_record(tm
     budgets) / R, and two workers take half of it."""
     import pandas as pd
 
+    from suspbench import plan
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
     from suspbench.optimise.cost import job_evaluations
-    from suspbench.report import plan
 
     small = ["optimise.pso.iterations=2", "optimise.pso.particles=4", "optimise.restarts=2"]
     jobs = expand(load_config(str(CONFIGS / "paper.yaml"), small))[:4]
@@ -334,7 +334,7 @@ def test_a_misspelt_flag_is_named_with_its_likely_meaning(capsys, monkeypatch):
 
 
 def test_a_long_estimate_names_the_budget_keys_of_its_optimiser_and_its_range():
-    from suspbench.report.plan import Cost
+    from suspbench.plan import Cost
 
     c = Cost(1, 0, 10**8, 64, 1000.0, "measured now", 1, (500.0, 2000.0), ("multistart",))
     (warn,) = c.warnings()

@@ -109,9 +109,9 @@ def _degree(job) -> int:
 
 
 def test_job_cost_is_the_plan_estimate():
+    from suspbench import plan
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand
-    from suspbench.report import plan
 
     assert plan.job_evaluations is job_evaluations  # one estimate, defined below the runner
     (job,) = expand(load_config(ROOT / "configs" / "bridge_a.yaml", ["optimise.restarts=2"]))

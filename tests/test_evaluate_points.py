@@ -1,4 +1,4 @@
-"""``suspbench evaluate CONFIG --points FILE``: many parameter sets in one batch (suspbench.report.points).
+"""``suspbench evaluate CONFIG --points FILE``: many parameter sets in one batch (suspbench.points).
 
 (a) the metrics are the library's stationary RMS of each row and the objective is the optimiser's own
 objective function; (b) rows keep their order; (c) the committed optimum of results/paper (bridge (a))
@@ -16,12 +16,12 @@ import pandas as pd
 import pytest
 from typer.testing import CliRunner
 
+from suspbench import points
 from suspbench.cli import app
 from suspbench.config.build import build_experiment
 from suspbench.config.loader import load_config
 from suspbench.physics import exact
 from suspbench.physics.metrics import METRICS
-from suspbench.report import points
 
 ROOT = Path(__file__).resolve().parents[1]
 BRIDGE_A = str(ROOT / "configs" / "bridge_a.yaml")

@@ -22,6 +22,11 @@ LAYERS = {
     "report": 6,
     "study": 6,
     "frontstudy": 6,
+    "plan": 6,
+    "points": 6,
+    "roadtest": 6,
+    "measured": 6,
+    "calibrate": 6,
     "bench": 6,
     "cli": 7,
 }

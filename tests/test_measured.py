@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from suspbench import measured
 from suspbench.cli import app
 from suspbench.errors import UserError
-from suspbench.report import measured
 from tests.report_fixtures import factor, passive_value, synthetic_results
 
 runner = CliRunner()

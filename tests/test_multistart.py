@@ -182,7 +182,7 @@ def test_default_settings_keep_job_ids_and_bad_values_are_one_line_errors():
 
 
 def test_plan_counts_the_design_and_the_local_searches():
-    from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS, job_evaluations
+    from suspbench.plan import LOCAL_SEARCH_EVALUATIONS, job_evaluations
 
     cfg = validate_config(_job(method="multistart", restarts=2, multistart={"samples": 512, "starts": 4}))
     # bridge (a): d = 5 elements; the probe measures batches of a gradient's 2d + 1 points

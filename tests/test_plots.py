@@ -391,8 +391,8 @@ def test_a_run_without_optimised_values_is_a_one_line_error_naming_case(tmp_path
 
 
 def test_roadtest_counts_have_integer_ticks_and_physical_titles(tmp_path, monkeypatch):
+    from suspbench import roadtest as rr
     from suspbench.report import figures as figs
-    from suspbench.report import roadtest as rr
 
     drawn = []
     monkeypatch.setattr(figs, "save", lambda fig, out, dpi=plots.DPI: drawn.append(fig) or out)

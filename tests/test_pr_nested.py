@@ -191,7 +191,7 @@ def test_free_strut_family_warns_and_spring_does_not():
 
 
 def test_plan_counts_the_family_and_the_nested_ladder():
-    from suspbench.report.plan import job_evaluations
+    from suspbench.plan import job_evaluations
 
     layout = {"positive_real": {"degree": 3, "static": "spring"}}
     budget = {"particles": 10, "iterations": 4, "restarts": 2}
@@ -201,7 +201,7 @@ def test_plan_counts_the_family_and_the_nested_ladder():
     assert job_evaluations(nested) == (3 * 2 * 10 * 5, 10)  # degrees 1, 2 and 3
     searches = _cfg(layout, nested=True, nested_searches=["pole_at_infinity"], **budget)
     from suspbench.optimise.job import RESONANCE_FRACTIONS
-    from suspbench.report.plan import LOCAL_SEARCH_EVALUATIONS, RESONANCE_MODES
+    from suspbench.plan import LOCAL_SEARCH_EVALUATIONS, RESONANCE_MODES
 
     # degrees 2 and 3 are raised from the one below: 3 local searches each
     assert job_evaluations(searches) == (3 * 2 * 10 * 5 + 2 * 3 * LOCAL_SEARCH_EVALUATIONS, 10)

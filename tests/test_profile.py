@@ -149,7 +149,7 @@ def test_profile_misuse_is_a_one_line_error():
 
 
 def test_plan_counts_the_inner_search():
-    from suspbench.report.plan import job_evaluations
+    from suspbench.plan import job_evaluations
 
     pso = {"particles": 10, "iterations": 4}
     plain = validate_config(_search_job(NET_60D8, 308.0, restarts=2, pso=pso))

@@ -12,6 +12,7 @@ import pytest
 from scipy import linalg
 from typer.testing import CliRunner
 
+from suspbench import roadtest as rr
 from suspbench.cli import app
 from suspbench.errors import UserError
 from suspbench.physics import roadtest as rt
@@ -20,7 +21,6 @@ from suspbench.physics import timedomain as td
 from suspbench.physics.metrics import METRICS
 from suspbench.physics.road import PulseSpec, RoadSpec, resolve_delay
 from suspbench.physics.vehicle import PAPER_VEHICLE, build_car, passive_car
-from suspbench.report import roadtest as rr
 
 runner = CliRunner()
 TABLE2_A = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}

@@ -290,7 +290,7 @@ def test_the_sibling_evidence_re_evaluates_and_the_rechecks_reached_it():
     the tolerance of it or below."""
     from suspbench.config.build import build_experiment
     from suspbench.config.loader import validate_config
-    from suspbench.report.points import evaluate_points, tuned_parameters
+    from suspbench.points import evaluate_points, tuned_parameters
     from suspbench.study import first_pass_sibling_evidence
 
     evidence, jobs, _ = first_pass_sibling_evidence(FOLDER)

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from suspbench import measured
 from suspbench.cli import app
 from suspbench.config.build import build_experiment
 from suspbench.config.loader import load_config
@@ -26,7 +27,6 @@ from suspbench.physics import exact, spectral, timedomain, weighting
 from suspbench.physics.metrics import EXTRA_METRICS, METRICS
 from suspbench.physics.road import ISO_CLASSES, RoadSpec
 from suspbench.physics.vehicle import passive_car
-from suspbench.report import measured
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 TABLE2_A = {"C1": 8e-3, "L1": 18.8e-3, "R1": 2908.0, "R2": 2984.0, "R3": 2992.0}

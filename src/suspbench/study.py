@@ -247,17 +247,30 @@ def _rank(outcome: tuple[float, bool]) -> tuple[bool, float]:
     return (not feas, f if math.isfinite(f) else math.inf)
 
 
-def _bests(jobs: list[dict[str, Any]], state: StudyState) -> dict[str, dict[str, tuple[float, bool]]]:
-    """route -> problem -> (best objective, feasible): the best feasible run, else the best run."""
-    out: dict[str, dict[str, tuple[float, bool]]] = {}
+def _best_runs(
+    jobs: list[dict[str, Any]],
+    state: StudyState,
+    key: Callable[[dict[str, Any]], Any] = lambda j: j["problem"],
+) -> dict[Any, tuple[tuple[float, bool], dict[str, Any]]]:
+    """``key(job)`` -> ((best objective, feasible), its job): the best feasible run, else the best run (the
+    first of equals)."""
+    out: dict[Any, tuple[tuple[float, bool], dict[str, Any]]] = {}
     for j in jobs:
         got = state.outcomes.get(j["job_id"])
         if got is None:
             continue
-        per = out.setdefault(j["stage"]["route"], {})
-        old = per.get(j["problem"])
-        if old is None or _rank(got) < _rank(old):
-            per[j["problem"]] = got
+        old = out.get(key(j))
+        if old is None or _rank(got) < _rank(old[0]):
+            out[key(j)] = (got, j)
+    return out
+
+
+def _bests(jobs: list[dict[str, Any]], state: StudyState) -> dict[str, dict[str, tuple[float, bool]]]:
+    """route -> problem -> (best objective, feasible) (:func:`_best_runs` per route)."""
+    out: dict[str, dict[str, tuple[float, bool]]] = {}
+    per_route = _best_runs(jobs, state, lambda j: (j["stage"]["route"], j["problem"]))
+    for (route, problem), (got, _) in per_route.items():
+        out.setdefault(route, {})[problem] = got
     return out
 
 
@@ -301,14 +314,7 @@ def sibling_evidence(
     if not routes.siblings:
         return {}
     evaluate = evaluate or _evaluate_at
-    best: dict[str, tuple[tuple[float, bool], dict[str, Any]]] = {}
-    for j in jobs:
-        got = state.outcomes.get(j["job_id"])
-        if got is None:
-            continue
-        old = best.get(j["problem"])
-        if old is None or _rank(got) < _rank(old[0]):
-            best[j["problem"]] = (got, j)
+    best = _best_runs(jobs, state)  # over all routes
     groups: dict[str, list[str]] = {}
     for key in sorted(best):
         groups.setdefault(sibling_key(best[key][1]["config"], routes.siblings), []).append(key)

@@ -7,7 +7,7 @@
   ``--job``).
 * ``evaluate CONFIG --points FILE [--json] [--job ID]``: many parameter sets (a CSV or Parquet file, a
   column per tuned parameter) in one batched evaluation, with the optimiser's objective
-  (:mod:`suspbench.report.points`).
+  (:mod:`suspbench.points`).
 """
 
 from __future__ import annotations
@@ -62,7 +62,7 @@ def plan_command(
     The cost: jobs already done in the results directory, objective evaluations (at most), and a time
     estimated from the evaluation rate of earlier jobs there or, failing that, measured now.
     """
-    from suspbench.report import plan
+    from suspbench import plan
     from suspbench.report.tables import render
 
     cfg, jobs = _jobs(config, overrides)
@@ -110,7 +110,8 @@ def evaluate_command(
     ] = None,
 ) -> None:
     """Evaluate the passive baseline and the configured strut: RMS on `road`, peak-to-peak on `pulse`."""
-    from suspbench.report import evaluate, plan
+    from suspbench import plan
+    from suspbench.report import evaluate
     from suspbench.report.tables import render
 
     cfg, jobs = _jobs(config, overrides)
@@ -121,7 +122,7 @@ def evaluate_command(
             raise UsageError("--job", job, f"the id (or a unique prefix) of one job: {ids}")
         jobs = picked
     if points is not None:
-        from suspbench.report.points import evaluate_points_file
+        from suspbench.points import evaluate_points_file
 
         if len(jobs) != 1:
             raise UsageError("--points", str(points), f"one job: pick it with --job ({ids})")

@@ -56,7 +56,7 @@ def optimise_command(
     """
     from suspbench.config.loader import load_config
     from suspbench.config.sweep import expand_jobs
-    from suspbench.report.plan import plan_cost
+    from suspbench.plan import plan_cost
     from suspbench.report.summary import job_summaries, summary_text
     from suspbench.runner.executors import default_workers
     from suspbench.runner.run import run_jobs

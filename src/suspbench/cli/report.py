@@ -54,7 +54,7 @@ def metrics_cmd(
     fmt: Annotated[str, typer.Option("--format", help=FORMAT_HELP)] = "table",
 ) -> None:
     """RMS and peak-to-peak of measured signals (the paper's road test sampled 0.005 s for 10 s)."""
-    from suspbench.report import measured
+    from suspbench import measured
     from suspbench.report.tables import emit
 
     check_format(fmt)
@@ -211,7 +211,7 @@ def calibrate_cmd(
     json_: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
     """Fit road.scale and road.coherence to published passive RMS values (least squares on log ratios)."""
-    from suspbench.report import calibrate
+    from suspbench import calibrate
     from suspbench.report.tables import emit
 
     fit = calibrate.calibrate(config, reference, list(set_ or []), parse_list(metrics) or None, condition)

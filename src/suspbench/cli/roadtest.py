@@ -1,6 +1,6 @@
 """``suspbench roadtest CONFIG``: what a 10 s vehicle test can and cannot show (a virtual road test).
 
-Parses the options and dispatches to :mod:`suspbench.report.roadtest` (statistics, jobs) and
+Parses the options and dispatches to :mod:`suspbench.roadtest` (statistics, jobs) and
 :mod:`suspbench.physics.roadtest` (one test run).  Exit codes: 0 done, 1 some run failed, 2 bad input,
 130 interrupted (re-run the same command to resume).
 """
@@ -75,7 +75,7 @@ def roadtest_command(
     detect the expected and the paper's claimed improvement (80 % power, two-sided 5 %). Random road
     (RMS) and pulse (peak-to-peak). Runs are resumable: re-running adds only missing runs.
     """
-    from suspbench.report import roadtest
+    from suspbench import roadtest
     from suspbench.report.tables import emit
 
     protocol = roadtest.make_protocol(

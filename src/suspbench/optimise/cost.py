@@ -1,6 +1,6 @@
 """What one optimisation job costs, estimated from its config alone: objective evaluations at most.
 
-:func:`job_evaluations` is the estimate of ``suspbench plan`` (:mod:`suspbench.report.plan` adds the
+:func:`job_evaluations` is the estimate of ``suspbench plan`` (:mod:`suspbench.plan` adds the
 measured rate and the time); :func:`job_cost` is the same number for a runner's job dict, the key by which
 the runner submits jobs longest first (:func:`suspbench.runner.run.dispatch_order`).
 

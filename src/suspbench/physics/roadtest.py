@@ -2,7 +2,7 @@
 
 The paper compares one 10 s run of the passive car with one run of the modified car, sampled at
 0.005 s, "on the same road section, along the white line" (Tables 6, 7).  This module simulates one
-such test pair; :mod:`suspbench.report.roadtest` runs many of them through the runner and does the
+such test pair; :mod:`suspbench.roadtest` runs many of them through the runner and does the
 statistics.
 
 The road is a field in space

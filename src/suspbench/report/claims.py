@@ -463,8 +463,8 @@ def eval_rear_vs_front(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, st
 
 def _virtual_test(c: Mapping[str, Any]) -> str:
     """What a single 10 s test would show in our model (the virtual road test's committed evidence)."""
-    from suspbench.report.roadtest import CLAIMS as ROADTEST_CLAIMS
-    from suspbench.report.roadtest import paper_claim_evidence
+    from suspbench.roadtest import CLAIMS as ROADTEST_CLAIMS
+    from suspbench.roadtest import paper_claim_evidence
 
     if c["id"] not in ROADTEST_CLAIMS:
         return ""

@@ -43,7 +43,7 @@ from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
 
 KINDS: tuple[str, ...] = ("frequency", "pulse", "convergence", "impedance")
-#: Kinds plotted from other directories: ``roadtest`` (``suspbench roadtest``, report/roadtest.py).
+#: Kinds plotted from other directories: ``roadtest`` (``suspbench roadtest``, suspbench/roadtest.py).
 OTHER_KINDS: tuple[str, ...] = ("roadtest", "front")
 EXTENSIONS: tuple[str, ...] = (".png", ".pdf", ".svg")
 #: Which network values to draw: the optimised ones, the config's own (e.g. the paper's Table 2), or both.
@@ -625,7 +625,7 @@ def plot(
     if reason:  # before anything is computed
         raise ResultsError("--out", str(path), f"a file that can be written ({reason})")
     if kind == "roadtest":  # a road-test directory (suspbench roadtest), not an optimisation's
-        from suspbench.report.roadtest import plot_roadtest
+        from suspbench.roadtest import plot_roadtest
 
         return plot_roadtest(results_dir, path, metrics=metrics)
     if kind == "front":  # two-objective fronts (report/front_plots.py)

@@ -309,9 +309,9 @@ def _calibration_fit(ev: Evidence) -> tuple[Any, float] | str:
     """Calibrating this run's config to Table 3's passive RMS (deterministic): (fit, worst %), or why not."""
     if ev.config is None:
         return "(no resolved config in the results to calibrate)"
+    from suspbench.calibrate import calibrate_experiment
     from suspbench.config.build import build_experiment
     from suspbench.config.schema import Config
-    from suspbench.report.calibrate import calibrate_experiment
 
     try:
         fit = calibrate_experiment(build_experiment(Config.model_validate(ev.config)), "paper")

@@ -44,7 +44,7 @@ from suspbench.errors import ResultsError
 from suspbench.physics.metrics import LABELS, METRICS, PAPER_METRICS, UNITS
 
 KIND = "roadtest"
-JOB_FN = "suspbench.report.roadtest:run_job"
+JOB_FN = "suspbench.roadtest:run_job"
 EXCITATIONS: tuple[str, ...] = ("random", "pulse")
 CONDITIONS: dict[str, str] = {"random": "roadtest_random", "pulse": "roadtest_pulse"}
 STATISTIC: dict[str, str] = {"random": "rms", "pulse": "p2p"}
