@@ -361,8 +361,9 @@ def plan_cost(
                     from suspbench.physics.exact import warm_up
 
                     warm_up()
-                heaviest = max(kinds[key], key=lambda i: expected[i])  # the kind's time is its big jobs'
-                rates[key] = probe_rate(todo[heaviest][1], per_job[heaviest][1], spread)
+                # the kind's median job: its smallest jobs' rates are set-up, its largest take long to probe
+                middle = sorted(kinds[key], key=lambda i: expected[i])[len(kinds[key]) // 2]
+                rates[key] = probe_rate(todo[middle][1], per_job[middle][1], spread)
                 probed += 1
         known = [rates[k] for k in kinds if rates.get(k)]
         if known:
@@ -446,8 +447,9 @@ def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool)
         )
         lines.append(
             f"time: {counted}, at the rates of short probes of each kind of job (optimiser, batch, inner "
-            "search); a folder that a run wrote keeps its jobs' wall times in provenance.parquet, and the "
-            "estimate then uses what its done jobs took"
+            "search), which time the objective and not a job's polish or the optimiser's own work (so "
+            "the time is low); a folder that a run wrote keeps its jobs' wall times in "
+            "provenance.parquet, and the estimate then uses what its done jobs took"
         )
     return rows, lines
 
