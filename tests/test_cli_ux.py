@@ -105,7 +105,7 @@ def test_plan_shows_the_cost_and_warns_on_a_huge_budget(tmp_path):
     assert "decided stages: ~" in res.stdout
     assert "warning" not in res.stdout
     # a new folder has no wall times: the plan says that its time is the whole budget at probed rates
-    probed = "time: every job's whole budget, an over-estimate where jobs stop early, at the rates of short"
+    probed = "time: every job's whole budget (high where jobs stop early), at the rates of short probes"
     assert probed in res.stdout
 
 

@@ -443,13 +443,13 @@ def _stage_rows(stages, n: int, undecided, out_dir, workers: int, measure: bool)
             f"the evaluations the folder's tables record for {recorded} of its jobs (a job seeded the same "
             "evaluates the same points) and the whole budget of the others"
             if recorded
-            else "every job's whole budget, an over-estimate where jobs stop early"
+            else "every job's whole budget (high where jobs stop early)"
         )
         lines.append(
             f"time: {counted}, at the rates of short probes of each kind of job (optimiser, batch, inner "
-            "search), which time the objective and not a job's polish or the optimiser's own work (so "
-            "the time is low); a folder that a run wrote keeps its jobs' wall times in "
-            "provenance.parquet, and the estimate then uses what its done jobs took"
+            "search), which time the objective and not a job's polish or the optimiser's own work (low); "
+            "a folder that a run wrote keeps its jobs' wall times in provenance.parquet, and the "
+            "estimate then uses what its done jobs took"
         )
     return rows, lines
 
