@@ -163,10 +163,11 @@ BUDGET_KEYS = {
 BUDGET_SAMPLE = 64
 
 
-def _done_jobs(out_dir: str | Path, extra: tuple[str, ...] = ()):
-    """The done jobs of ``out_dir`` with a wall time and evaluations (a pandas frame), or None. The wall
-    times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had them); a
-    folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has none."""
+def _done_jobs(out_dir: str | Path, extra: tuple[str, ...] = (), timed: bool = True):
+    """The done jobs of ``out_dir`` with evaluations and (``timed``) a wall time (a pandas frame), or
+    None. The wall times are those of ``provenance.parquet`` (or of ``jobs.parquet`` written while it had
+    them); a folder without them (a fresh clone, where ``provenance.parquet`` is not committed) has no
+    timed jobs."""
     f = Path(out_dir) / "jobs.parquet"
     if not f.is_file():  # before importing pandas: a first run into a new folder never needs it
         return None
@@ -179,7 +180,9 @@ def _done_jobs(out_dir: str | Path, extra: tuple[str, ...] = ()):
         names = pq.read_schema(f).names
         cols = [c for c in ("job_id", "status", "evaluations", "wall_s", *extra) if c in names]
         jobs = with_provenance(pd.read_parquet(f, columns=cols), out_dir)
-        done = jobs[(jobs["status"] == "done") & (jobs["wall_s"] > 0) & (jobs["evaluations"] > 0)]
+        done = jobs[(jobs["status"] == "done") & (jobs["evaluations"] > 0)]
+        if timed:
+            done = done[done["wall_s"] > 0]
     except Exception:  # noqa: BLE001 - an unreadable or older table: measure instead
         return None
     return None if done.empty else done
@@ -241,20 +244,8 @@ PROBE_KINDS = 4
 def recorded_evaluations(out_dir: str | Path) -> dict[str, int]:
     """Objective evaluations of each done job in ``out_dir``'s ``jobs.parquet`` (wall times or not: the
     same job, seeded the same, evaluates the same points again), {} without the table."""
-    f = Path(out_dir) / "jobs.parquet"
-    if not f.is_file():
-        return {}
-    import pyarrow.parquet as pq
-
-    try:
-        t = pq.read_table(f, columns=["job_id", "status", "evaluations"]).to_pydict()
-    except Exception:  # noqa: BLE001 - an unreadable or older table: budgets instead
-        return {}
-    return {
-        j: int(e)
-        for j, st, e in zip(t["job_id"], t["status"], t["evaluations"], strict=True)
-        if st == "done" and e is not None and e > 0
-    }
+    done = _done_jobs(out_dir, timed=False)
+    return {} if done is None else dict(zip(done["job_id"], done["evaluations"].astype(int), strict=True))
 
 
 def probe_key(cfg: Any, batch: int) -> tuple:
@@ -287,7 +278,7 @@ def probe_rate(
 
     data = cfg.model_dump(mode="json")
     n = max(2, min(batch, PROBE_BATCH_MAX))
-    if cfg.optimise.method == "multistart" or probe_key(cfg, batch)[3]:  # timed whole
+    if cfg.optimise.method == "multistart" or getattr(cfg.optimise, "nested", False):  # timed whole
         data["optimise"].update(restarts=1, polish=cfg.optimise.method == "multistart")
         data["optimise"]["multistart"].update(samples=16, starts=1)
         data["optimise"]["pso"].update(particles=n, iterations=3, stall_iterations=None)
