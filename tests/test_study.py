@@ -117,6 +117,49 @@ def test_problem_key_ignores_the_optimiser_but_not_the_problem():
     assert len({keys[("pso", n)] for n in ("bridge_a", "bridge_b", "bridge_c")}) == 3
 
 
+def _deep_problem_key(config):
+    """problem_key computed on a deep copy with every removal spelled out: the reference the
+    copy-on-write keys must equal."""
+    import copy
+    import hashlib
+    import json
+
+    from suspbench.study import ALGORITHM_FIELDS
+
+    data = copy.deepcopy(config)
+    for k in ("name", "evaluate", "routes"):
+        data.pop(k, None)
+    for f in ALGORITHM_FIELDS:
+        data["optimise"].pop(f, None)
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def test_the_keys_leave_the_config_as_it_is_and_equal_a_deep_copy_reference():
+    import copy
+
+    from suspbench.frontstudy import base_key, front_of
+    from suspbench.study import sibling_key
+
+    for j in first_pass(toy()):
+        config = j["config"]
+        before = copy.deepcopy(config)
+        assert problem_key(config) == _deep_problem_key(before)
+        ref = copy.deepcopy(before)
+        ref["vehicle"].pop("b")
+        assert sibling_key(config, ["vehicle.b"]) == _deep_problem_key(ref) != problem_key(config)
+        assert config == before
+        fronted = copy.deepcopy(config)
+        fronted["optimise"]["front"] = {"span": 1.0, "point": {"role": "point"}, "x": "sws_lr"}
+        snapshot = copy.deepcopy(fronted)
+        ref = copy.deepcopy(snapshot)
+        del ref["optimise"]["front"]["span"], ref["optimise"]["front"]["point"]
+        assert base_key(fronted) == _deep_problem_key(ref)
+        del ref["suspension"], ref["optimise"]["bounds"]
+        assert front_of(fronted) == _deep_problem_key(ref)
+        assert fronted == snapshot
+
+
 @pytest.mark.parametrize(
     ("routes", "where"),
     [

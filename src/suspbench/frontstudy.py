@@ -63,11 +63,17 @@ STUDY_ONLY = ("span",)
 
 
 def _without_study_settings(config: dict[str, Any]) -> dict[str, Any]:
-    data = copy.deepcopy(dict(config))
-    front = (data.get("optimise") or {}).get("front")
-    if isinstance(front, dict):
-        for key in STUDY_ONLY:
-            front.pop(key, None)
+    """``config`` without :data:`STUDY_ONLY`; its top level, ``optimise`` and ``optimise.front`` are
+    copies (the callers remove keys there), the rest is shared with ``config``, which stays as it is."""
+    data = dict(config)
+    opt = data.get("optimise")
+    if isinstance(opt, dict):
+        data["optimise"] = opt = dict(opt)
+        front = opt.get("front")
+        if isinstance(front, dict):
+            opt["front"] = front = dict(front)
+            for key in STUDY_ONLY:
+                front.pop(key, None)
     return data
 
 
@@ -127,7 +133,7 @@ def front_job(
 ) -> dict[str, Any]:
     """The runner job of ``base`` in ``role`` (``least_x``, ``least_y``, ``point``, ``nsga2``) at
     ``epsilon``, its ``rnd``-th rerun with ``factor`` times the budget (and the seed plus ``rnd``)."""
-    raw = _without_study_settings(base["config"])
+    raw = copy.deepcopy(_without_study_settings(base["config"]))  # validated below: a config of its own
     raw["optimise"]["front"]["point"] = {"role": role, "epsilon": epsilon, "round": rnd}
     if rnd:
         raw["optimise"]["seed"] = int(raw["optimise"].get("seed", 0)) + rnd

@@ -83,12 +83,13 @@ def problem_key(config: Mapping[str, Any]) -> str:
     >>> problem_key(a) == problem_key({"optimise": {"method": "pso", "constraints": "none"}})
     False
     """
-    data = copy.deepcopy(dict(config))
+    data = dict(config)
     data.pop("name", None)
     data.pop("evaluate", None)
     data.pop("routes", None)
     opt = data.get("optimise")
     if isinstance(opt, dict):
+        data["optimise"] = opt = dict(opt)  # a copy of the dicts on the way: ``config`` stays as it is
         for f in ALGORITHM_FIELDS:
             opt.pop(f, None)
     text = json.dumps(data, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
@@ -106,12 +107,15 @@ def sibling_key(config: Mapping[str, Any], paths: list[str]) -> str:
     >>> problem_key(a) == problem_key(b), sibling_key(a, ["vehicle.b"]) == sibling_key(b, ["vehicle.b"])
     (False, True)
     """
-    data = copy.deepcopy(dict(config))
+    data = dict(config)
     for path in paths:
         *head, last = path.split(".")
         node: Any = data
-        for part in head:
-            node = node.get(part) if isinstance(node, dict) else None
+        for part in head:  # copy each dict on the path before it changes: ``config`` stays as it is
+            child = node.get(part) if isinstance(node, dict) else None
+            if isinstance(child, dict):
+                child = node[part] = dict(child)
+            node = child
         if isinstance(node, dict):
             node.pop(last, None)
     return problem_key(data)
