@@ -56,7 +56,15 @@ from numpy.typing import NDArray
 from scipy.optimize import NonlinearConstraint, differential_evolution, minimize
 
 from suspbench.errors import ConfigError
-from suspbench.optimise.result import BatchFun, OptimiseResult, Seed, deb_better, history_record, sanitise
+from suspbench.optimise.result import (
+    BatchFun,
+    OptimiseResult,
+    Seed,
+    deb_argbest,
+    deb_better,
+    history_record,
+    sanitise,
+)
 from suspbench.optimise.space import SearchSpace
 
 __all__ = ["minimise_de"]
@@ -101,9 +109,12 @@ class _Memo:
             for j, i in enumerate(idx):
                 self.cache[keys[i]] = (float(obj[j]), float(viol[j]), bool(invalid[j]))
                 self.log.append(self.cache[keys[i]])
-                if self.best_u is None or deb_better(obj[j], viol[j], *self.best):
-                    self.best = (float(obj[j]), float(viol[j]))
-                    self.best_u = U[i].copy()
+            # the batch's first Deb-best replaces the best so far if strictly better: what a scan in
+            # order, replacing on every strict improvement, ends with
+            j = deb_argbest(obj, viol)
+            if self.best_u is None or deb_better(obj[j], viol[j], *self.best):
+                self.best = (float(obj[j]), float(viol[j]))
+                self.best_u = U[idx[j]].copy()
         hits = [self.cache[k] for k in keys]
         obj = np.array([h[0] for h in hits], dtype=float)
         viol = np.array([h[1] for h in hits], dtype=float)

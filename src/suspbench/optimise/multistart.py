@@ -43,7 +43,15 @@ from numpy.typing import NDArray
 
 from suspbench.errors import ConfigError
 from suspbench.optimise.polish import polish
-from suspbench.optimise.result import BatchFun, OptimiseResult, Seed, deb_better, history_record, sanitise
+from suspbench.optimise.result import (
+    BatchFun,
+    OptimiseResult,
+    Seed,
+    deb_argbest,
+    deb_better,
+    history_record,
+    sanitise,
+)
 from suspbench.optimise.space import SearchSpace
 
 __all__ = ["DESIGN_BATCH", "minimise_multistart", "pick_starts"]
@@ -166,9 +174,9 @@ def minimise_multistart(
         evaluations += len(chunk)
         n_invalid += int(invalid.sum())
         n_infeasible += int(np.sum(~invalid & (viol > 0.0)))
-        for j in range(len(chunk)):
-            if deb_better(obj[j], viol[j], *best):
-                best, best_u = (float(obj[j]), float(viol[j])), chunk[j].copy()
+        j = deb_argbest(obj, viol)  # the chunk's first best, if strictly better: a scan in order ends there
+        if len(chunk) and deb_better(obj[j], viol[j], *best):
+            best, best_u = (float(obj[j]), float(viol[j])), chunk[j].copy()
         history.append(history_record(len(history), best, obj, viol, invalid, evaluations, stage="sample"))
         if notify():
             stopped = True
