@@ -20,6 +20,39 @@ def test_speedup_summary_is_the_median_with_its_range():
     assert (s["sweep6_1_worker_s"], s["sweep6_2_workers_s"]) == (100.0, 50.0)
 
 
+def test_best_makespan_tries_every_split():
+    assert bench.best_makespan([3.0, 3.0, 2.0, 2.0, 2.0]) == 6.0  # longest first would give 7
+    # {2.51, 2.31, 1.96} and {2.77, 2.09, 1.77}: 6.78 against the even 6.705
+    assert bench.best_makespan([2.77, 1.96, 2.51, 2.31, 1.77, 2.09]) == pytest.approx(6.78)
+    assert bench.best_makespan([5.0]) == 5.0 and bench.best_makespan([]) == 0.0
+    with pytest.raises(ValueError, match="at most 20"):
+        bench.best_makespan([1.0] * 21)
+
+
+def test_the_speedup_factors_multiply_to_the_speedup():
+    """Known answer: four jobs of 3 s alone take 4, 5, 4.5 and 3 s side by side."""
+    import pandas as pd
+
+    t0 = pd.Timestamp("2026-01-01", tz="UTC")
+    sec = pd.Timedelta(seconds=1)
+    jobs1 = pd.DataFrame({"wall_s": [3.0, 3.0, 3.0, 3.0]})
+    starts = [t0 + 0.5 * sec, t0 + 0.5 * sec, t0 + 4.5 * sec, t0 + 5.5 * sec]
+    walls = [4.0, 5.0, 4.5, 3.0]
+    jobs2 = pd.DataFrame(
+        {"wall_s": walls, "started": starts, "finished": [s + w * sec for s, w in zip(starts, walls)]}
+    )
+    f = bench.speedup_factors(13.0, 10.0, jobs1, jobs2)
+    assert f["contention"] == pytest.approx(12.0 / 16.5)
+    assert f["packing"] == pytest.approx(8.25 / 8.5)  # first start 0.5 s, last finish 9.0 s
+    assert f["packing_best"] == pytest.approx(8.25 / 8.5)  # {4, 4.5} and {5, 3}
+    assert (f["pool"], f["serial"]) == pytest.approx((8.5 / 10.0, 13.0 / 12.0))
+    product = 2.0 * f["contention"] * f["packing"] * f["pool"] * f["serial"]
+    assert product == pytest.approx(13.0 / 10.0)
+    s = bench.speedup_summary([(13.0, 10.0), (13.0, 10.0)], [(jobs1, jobs2), (jobs1, jobs2)])
+    assert s["speedup_2_workers_packing"] == pytest.approx(8.25 / 8.5)
+    assert "speedup_2_workers_pool" not in bench.speedup_summary([(13.0, 10.0)], [None])
+
+
 def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypatch):
     """Three 1-/2-worker pairs (orders 2-1, 1-2, 2-1), the JSON keys kept, the median reported."""
     from suspbench.runner import run

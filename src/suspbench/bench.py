@@ -30,7 +30,9 @@ search_job    ``search_job_s``: wall time of one polish-heavy job of configs/sea
               c_r tuned: profiled c, 2 restarts, each polished) for bridge (a); ``search_job_objective``
 sweep         ``paper_sweep_s``; ``speedup_2_workers``: the median over ``speedup_2_workers_runs`` (3) runs
               of the 1- over the 2-worker wall time of a 6-job matrix, ``speedup_2_workers_min`` and
-              ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times
+              ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times;
+              ``speedup_2_workers_contention``, ``_packing``, ``_packing_best``, ``_pool`` and ``_serial``
+              the medians of the factors it is made of (:func:`speedup_factors`: where the rest goes)
 speedup       (``--only speedup``; not in the default run) the speed-up keys of ``sweep`` alone, without
               ``paper_sweep_s``: an untimed short run of the matrix on 2 workers first starts the fork
               server, as the paper sweep does in ``sweep``
@@ -183,13 +185,17 @@ def bench_optimum() -> dict[str, float]:
 SPEEDUP_RUNS = 3
 
 
-def speedup_summary(times: Sequence[tuple[float, float]]) -> dict[str, float]:
+def speedup_summary(
+    times: Sequence[tuple[float, float]], jobs: Sequence[tuple[Any, Any] | None] = ()
+) -> dict[str, float]:
     """The speed-up keys from ``(t_1_worker, t_2_workers)`` per run: the median ratio and its range.
 
-    ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` are the median wall times over the runs.
+    ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` are the median wall times over the runs. ``jobs``:
+    per run, the (1-worker, 2-worker) job tables (``wall_s``, ``started``, ``finished``), or None; where
+    every run has them, the medians of :func:`speedup_factors` are added as ``speedup_2_workers_<factor>``.
     """
     ratios = [t1 / t2 for t1, t2 in times]
-    return {
+    out = {
         "sweep6_1_worker_s": float(np.median([t1 for t1, _ in times])),
         "sweep6_2_workers_s": float(np.median([t2 for _, t2 in times])),
         "speedup_2_workers": float(np.median(ratios)),
@@ -197,6 +203,62 @@ def speedup_summary(times: Sequence[tuple[float, float]]) -> dict[str, float]:
         "speedup_2_workers_max": float(max(ratios)),
         "speedup_2_workers_runs": float(len(ratios)),
     }
+    if jobs and len(jobs) == len(times) and all(j is not None for j in jobs):
+        factors = [speedup_factors(t1, t2, *j) for (t1, t2), j in zip(times, jobs, strict=True)]
+        for key in factors[0]:
+            out[f"speedup_2_workers_{key}"] = float(np.median([f[key] for f in factors]))
+    return out
+
+
+def best_makespan(durations: Sequence[float]) -> float:
+    """The shortest wall time in which two processes run jobs of these ``durations`` (each job on one
+    process, start to end), by trying every split (jobs of a small matrix only: 2^(n - 1) splits).
+
+    >>> best_makespan([3.0, 3.0, 2.0, 2.0, 2.0])  # {3, 3} and {2, 2, 2}; longest-first gives 7
+    6.0
+    """
+    d = [float(x) for x in durations]
+    if len(d) > 20:
+        raise ValueError(f"{len(d)} jobs: the exhaustive split is for at most 20")
+    total, best = sum(d), sum(d)
+    for mask in range(1 << max(len(d) - 1, 0)):  # the last job always on the second process
+        side = sum(x for i, x in enumerate(d[:-1]) if mask >> i & 1)
+        best = min(best, max(side, total - side))
+    return best
+
+
+def speedup_factors(t1: float, t2: float, jobs1: Any, jobs2: Any) -> dict[str, float]:
+    """Where the 2-worker speed-up ``t1 / t2`` falls short of 2, from the two runs' job tables (pandas
+    frames with ``wall_s`` and, for the 2-worker run, ``started`` and ``finished``). With J1, J2 the summed
+    job times of the runs and ``span`` the 2-worker run's first start to last finish,
+
+        t1 / t2 = 2 * contention * packing * pool * serial
+
+    ``contention`` = J1 / J2 (a job is slower beside another: shared caches, memory, the machine's other
+    load); ``packing`` = (J2 / 2) / span (both processes busy while jobs remain; at most
+    ``packing_best`` = (J2 / 2) / :func:`best_makespan` of the 2-worker job times: the best any order of
+    these jobs allows); ``pool`` = span / t2 (starting and stopping the workers, assembling the tables);
+    ``serial`` = t1 / J1 (the same outside the jobs in the 1-worker run, >= 1).
+    """
+    j1, j2 = float(jobs1["wall_s"].sum()), float(jobs2["wall_s"].sum())
+    span = (jobs2["finished"].max() - jobs2["started"].min()).total_seconds()
+    return {
+        "contention": j1 / j2,
+        "packing": (j2 / 2.0) / span,
+        "packing_best": (j2 / 2.0) / best_makespan(list(jobs2["wall_s"])),
+        "pool": span / t2,
+        "serial": t1 / j1,
+    }
+
+
+def _run_job_times(out_dir: str) -> Any:
+    """The job table of a finished run (``wall_s``, ``started``, ``finished``: its provenance), or None."""
+    f = Path(out_dir) / "provenance.parquet"
+    if not f.is_file():
+        return None
+    import pandas as pd
+
+    return pd.read_parquet(f, columns=["job_id", "wall_s", "started", "finished"])
 
 
 def _speedup_jobs(cfg_path: str, *overrides: str) -> list[Any]:
@@ -213,8 +275,9 @@ SPEEDUP_SET = ("optimise.pso.iterations=1000", "optimise.restarts=1")
 
 def _speedup_runs(
     tmp: str, runs: int, say: Callable[[str], None], jobs: Sequence[Any]
-) -> list[tuple[float, float]]:
-    """``runs`` pairs of (1-worker, 2-worker) wall times of ``jobs``, the order alternating (2-1, 1-2, ...).
+) -> tuple[list[tuple[float, float]], list[tuple[Any, Any] | None]]:
+    """``runs`` pairs of (1-worker, 2-worker) wall times of ``jobs``, the order alternating (2-1, 1-2, ...),
+    and per pair the two runs' job tables (:func:`_run_job_times`; None where one is missing).
 
     Each timed run is a whole ``run_jobs`` call as ``suspbench optimise --workers N`` makes it: with 2
     workers its clock includes starting the pool's workers (forked from the fork server) and shutting
@@ -227,12 +290,14 @@ def _speedup_runs(
         run_jobs(jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False)
         return time.perf_counter() - t0
 
-    times = []
+    times, tables = [], []
     for run in range(runs):
         order = (2, 1) if run % 2 == 0 else (1, 2)
         t = {w: timed(w, run) for w in order}
         times.append((t[1], t[2]))
-    return times
+        j1, j2 = (_run_job_times(os.path.join(tmp, f"w{w}-{run}")) for w in (1, 2))
+        tables.append(None if j1 is None or j2 is None else (j1, j2))
+    return times, tables
 
 
 def _warm_in_process(jobs: Sequence[Any], tmp: str) -> None:
@@ -262,8 +327,8 @@ def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = N
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
         _warm_in_process(_speedup_jobs(cfg_path, "optimise.pso.iterations=5", "optimise.restarts=1"), tmp)
-        times = _speedup_runs(tmp, runs, say, long_jobs)
-    out.update(speedup_summary(times))
+        times, tables = _speedup_runs(tmp, runs, say, long_jobs)
+    out.update(speedup_summary(times, tables))
     return out
 
 
@@ -280,8 +345,8 @@ def bench_speedup(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None =
         say("starting the fork server: the matrix at 5 iterations on 2 workers (not timed)")
         run_jobs(warm, os.path.join(tmp, "warm"), workers=2, quiet=True, progress=False)
         _warm_in_process(warm, tmp)
-        times = _speedup_runs(tmp, runs, say, long_jobs)
-    return speedup_summary(times)
+        times, tables = _speedup_runs(tmp, runs, say, long_jobs)
+    return speedup_summary(times, tables)
 
 
 def bench_search() -> float:
