@@ -39,7 +39,11 @@ def test_the_speedup_factors_multiply_to_the_speedup():
     starts = [t0 + 0.5 * sec, t0 + 0.5 * sec, t0 + 4.5 * sec, t0 + 5.5 * sec]
     walls = [4.0, 5.0, 4.5, 3.0]
     jobs2 = pd.DataFrame(
-        {"wall_s": walls, "started": starts, "finished": [s + w * sec for s, w in zip(starts, walls)]}
+        {
+            "wall_s": walls,
+            "started": starts,
+            "finished": [s + w * sec for s, w in zip(starts, walls, strict=True)],
+        }
     )
     f = bench.speedup_factors(13.0, 10.0, jobs1, jobs2)
     assert f["contention"] == pytest.approx(12.0 / 16.5)

@@ -50,6 +50,10 @@ bound_job     (``--only bound_job``; not in the default run) ``bound_job_s``: on
               56a16ad's tree (the array code of the positive-real test and the dense grid), in turns;
               ``bound_job_speedup`` their ratio; ``bound_job_identical``: both trees give the same
               objective, to the last bit, and the same evaluation count
+exact_stages  (``--only exact_stages``; not in the default run) ``exact_stage_us``: per part of the
+              exact workload (keyed by its state dimension), microseconds per set of the kernel up to
+              each stage (balance, Hessenberg form, eigenvalues, the whole modal solve), batch 640;
+              ``exact_set_us`` the whole evaluation per set (:func:`bench_exact_stages`)
 ============  =========================================================================================
 """
 
@@ -760,6 +764,128 @@ def bench_exact(
     return out
 
 
+# ------------------------------------------------------------------------------ exact, by stage
+
+#: The stages of one part's solve, each timed with the ones before it (see :func:`bench_exact_stages`).
+EXACT_STAGES: tuple[str, ...] = ("balance", "hessenberg", "eigenvalues", "modal_variance")
+
+
+def _stage_loops() -> dict[str, Callable[..., float]]:
+    """Compiled loops over a batch of one part's matrices, each running the kernel up to one stage of
+    :data:`EXACT_STAGES` for every set (compiled on first use, not cached: a measurement tool)."""
+    import numba as nb
+
+    from suspbench.physics import exact, kernel
+
+    limits = (exact.AMPLIFICATION_LIMIT, exact.FAST_POLE_LIMIT, exact.STIFF_POLE_LIMIT, exact.MARGINAL)
+
+    @nb.njit
+    def balance(A, B, C, BF, BR, DF, DR, alpha, beta, tau):
+        s = 0.0
+        for i in range(A.shape[0]):
+            a = A[i].copy()
+            s += kernel.balance(a)[0]
+        return s
+
+    @nb.njit
+    def hessenberg(A, B, C, BF, BR, DF, DR, alpha, beta, tau):
+        s = 0.0
+        for i in range(A.shape[0]):
+            a = A[i].copy()
+            kernel.balance(a)
+            s += kernel.hessenberg(a, B[i].copy(), C[i].copy())[1, 1]
+        return s
+
+    @nb.njit
+    def eigenvalues(A, B, C, BF, BR, DF, DR, alpha, beta, tau):
+        s = 0.0
+        n = A.shape[1]
+        for i in range(A.shape[0]):
+            a = A[i].copy()
+            kernel.balance(a)
+            h = kernel.hessenberg(a, B[i].copy(), C[i].copy())
+            wr, wi = np.zeros(n), np.zeros(n)
+            kernel.hqr(h.copy(), n, wr, wi)
+            s += wr[0]
+        return s
+
+    amp, fast, stiff, marginal = limits
+
+    @nb.njit
+    def modal_variance(A, B, C, BF, BR, DF, DR, alpha, beta, tau):
+        s = 0.0
+        for i in range(A.shape[0]):
+            v, st = kernel.modal_variance(
+                A[i], BF[i], BR[i], C[i], DF[i], DR[i], alpha, beta, tau, amp, fast, stiff, marginal
+            )
+            s += v[0] + st
+        return s
+
+    return {
+        "balance": balance,
+        "hessenberg": hessenberg,
+        "eigenvalues": eigenvalues,
+        "modal_variance": modal_variance,
+    }
+
+
+def bench_exact_stages(
+    batch: int = 640, repeats: int = EXACT_REPEATS, min_time: float = EXACT_MIN_TIME
+) -> dict[str, Any]:
+    """Where an exact evaluation's time goes: microseconds per parameter set of each part's solve up to
+    each stage of :data:`EXACT_STAGES` (cumulative: ``hessenberg`` includes ``balance``, ...; the last
+    is the whole modal solve: eigenvectors by inverse iteration, residues and the modal double sum), on
+    the exact part's workload at ``batch`` sets, keyed by the part's state dimension
+    (``exact_stage_us``); ``exact_set_us``: the whole evaluation (``exact.rms``: realisation, assembly,
+    every part, the Python around them) per set. The minima over ``repeats`` measurements."""
+    from suspbench.paper import PAPER_VALUES
+    from suspbench.physics import exact
+    from suspbench.physics.road import ISO_CLASSES, RoadSpec, resolve_delay
+    from suspbench.physics.vehicle import PAPER_VEHICLE as V
+    from suspbench.physics.vehicle import build_car
+
+    table2 = PAPER_VALUES["bridge_a"]
+    u = 20.0 / 3.6
+    car = build_car(V, "series", "bridge_a", table2)
+    road = RoadSpec(
+        "filtered",
+        ISO_CLASSES["C"],
+        u,
+        coherence=0.0,
+        delay=resolve_delay("wheelbase", V.l1, V.l2, V.track, u),
+    )
+    rng = np.random.default_rng(EXACT_SEED)
+    params = {k: v * rng.uniform(0.5, 1.5, batch) for k, v in table2.items()}
+    alpha, beta = road.ou_parameters()
+    loops = _stage_loops()
+
+    def best_of(run: Callable[[], object]) -> float:
+        times = []
+        for _ in range(repeats):
+            calls, t0 = 0, time.perf_counter()
+            while True:
+                run()
+                calls += 1
+                if time.perf_counter() - t0 >= min_time:
+                    break
+            times.append((time.perf_counter() - t0) / calls / batch * 1e6)
+        return float(min(times))
+
+    stages: dict[str, dict[str, float]] = {}
+    for part in exact.symmetric_parts(car, params):
+        c = np.ascontiguousarray
+        args = (
+            part.A, c(np.concatenate([part.BF, part.BR], axis=2)), c(part.C), c(part.BF), c(part.BR),
+            c(part.DF), c(part.DR), float(alpha), float(beta), float(road.delay),
+        )  # fmt: skip
+        stages[str(part.A.shape[1])] = {}
+        for name in EXACT_STAGES:
+            loops[name](*args)  # compile
+            stages[str(part.A.shape[1])][name] = best_of(lambda f=loops[name], a=args: f(*a))
+    exact.rms(car, road, params)
+    return {"exact_stage_us": stages, "exact_set_us": best_of(lambda: exact.rms(car, road, params))}
+
+
 # ------------------------------------------------------------------------------------- end to end
 
 #: The end-to-end command's config (relative to each tree's root) and its runs per tree.
@@ -956,10 +1082,11 @@ BENCHMARKS: dict[str, Callable[..., dict[str, Any]]] = {
     "structures": lambda note: bench_structures(),
     "e2e": lambda note, **opts: bench_e2e(baseline=opts["baseline"], note=note),
     "bound_job": lambda note: bench_bound_job(note=note),
+    "exact_stages": lambda note: bench_exact_stages(),
 }
 PARTS: tuple[str, ...] = tuple(BENCHMARKS)
 #: Parts run only when named with ``--only`` (``speedup`` repeats what ``sweep`` measures).
-ON_REQUEST: frozenset[str] = frozenset({"speedup", "e2e", "bound_job"})
+ON_REQUEST: frozenset[str] = frozenset({"speedup", "e2e", "bound_job", "exact_stages"})
 
 
 def bench_eig_bound(batch: int = 40) -> float:
