@@ -115,3 +115,33 @@ def _one_job_grid_objective(res, job_id: str) -> tuple[float, float]:
     car = exp.car.with_values({str(r.element): float(r.value) for r in p.itertuples()})
     opt = cfg.optimise
     return dense_grid_objective(car, exp.passive, exp.road, dict(opt.objective.terms), opt.constraints)
+
+
+@pytest.mark.skipif(not (ROOT / "results" / "bound" / "jobs.parquet").exists(), reason="no results/bound")
+def test_a_repeated_grid_check_is_recalled_with_the_same_numbers_and_a_changed_value_is_not(monkeypatch):
+    """The second with_grid of the same runs evaluates nothing and gives the same frame, bit for bit;
+    the same runs with one value changed are evaluated again."""
+    import pandas as pd
+
+    from suspbench.optimise import objective
+    from suspbench.report import memo, results
+    from suspbench.report.bound_check import with_grid
+
+    memo.clear()
+    res = results.load_results(ROOT / "results" / "bound")
+    ids = list(res.done["job_id"][:3])
+    calls = []
+    real = objective.dense_grid_ratios
+    monkeypatch.setattr(objective, "dense_grid_ratios", lambda *a: calls.append(1) or real(*a))
+    first = with_grid(res, ids)
+    n = len(calls)
+    again = with_grid(res, ids)
+    assert n >= 1 and len(calls) == n
+    pd.testing.assert_frame_equal(first, again, check_exact=True)
+    params = res.parameters.copy()
+    row = params.index[(params["job_id"] == ids[0]) & (params["element"] == "g")][0]  # the family's gain
+    params.loc[row, "value"] *= 1.5
+    changed = with_grid(results.Results(res.path, res.jobs, res.metrics, params, res.history), ids)
+    assert len(calls) > n
+    assert changed["grid_objective"].iloc[0] != first["grid_objective"].iloc[0]
+    assert list(changed["grid_objective"].iloc[1:]) == list(first["grid_objective"].iloc[1:])

@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.report import ranking, results
+from suspbench.report.memo import memo
 from suspbench.report.tables import Column, Table
 
 #: The two evaluators agree when the objectives differ by at most this (the dense grid's own error on
@@ -47,22 +48,30 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
             {k: v for k, v in c.items() if k not in ("optimise", "name", "evaluate")}, sort_keys=True
         )
         groups.setdefault(key, []).append(j)
-    value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
-    f_of: dict[str, float] = {}
-    v_of: dict[str, float] = {}
-    for ids in groups.values():
-        exp = build_experiment(Config.model_validate(cfgs[ids[0]]))
-        family = exp.car.struts[exp.car.tuned[0]].family
-        names = family.names if family is not None else ()
-        for k in range(0, len(ids), GRID_BATCH):
-            chunk = ids[k : k + GRID_BATCH]
-            params = {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
-            ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
-            for i, j in enumerate(chunk):
-                opt = cfgs[j]["optimise"]
-                f_of[j], v_of[j] = objective_of_ratios(
-                    {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
-                )
+    value: dict[str, dict[str, float]] = {}
+    for r in res.parameters.itertuples():
+        value.setdefault(str(r.job_id), {})[str(r.element)] = float(r.value)
+
+    def grade() -> tuple[dict[str, float], dict[str, float]]:
+        f_of: dict[str, float] = {}
+        v_of: dict[str, float] = {}
+        for ids in groups.values():
+            exp = build_experiment(Config.model_validate(cfgs[ids[0]]))
+            family = exp.car.struts[exp.car.tuned[0]].family
+            names = family.names if family is not None else ()
+            for k in range(0, len(ids), GRID_BATCH):
+                chunk = ids[k : k + GRID_BATCH]
+                params = {nm: np.array([value[j][nm] for j in chunk]) for nm in names}
+                ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
+                for i, j in enumerate(chunk):
+                    opt = cfgs[j]["optimise"]
+                    f_of[j], v_of[j] = objective_of_ratios(
+                        {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
+                    )
+        return f_of, v_of
+
+    inputs = [[[j, cfgs[j], sorted(value.get(j, {}).items())] for j in ids] for ids in groups.values()]
+    f_of, v_of = memo("bound_check.with_grid", inputs, grade)
     jobs["grid_objective"] = [f_of[j] for j in jobs["job_id"]]
     jobs["grid_violation"] = [v_of[j] for j in jobs["job_id"]]
     return jobs

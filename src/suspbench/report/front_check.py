@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.report import results
+from suspbench.report.memo import memo
 
 __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
 
@@ -61,24 +62,37 @@ def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
     if fam.empty:
         return fam.assign(x_grid=[], y_grid=[], grid_ok=[])
     jobs = res.jobs.set_index("job_id")
-    value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
-    lo, hi, n = REFEREE_GRID_HZ
-    grid = spectral.log_grid(lo, hi, int(n))
-    xg: dict[str, float] = {}
-    yg: dict[str, float] = {}
-    for _, g in fam.groupby("base", sort=False):
-        ids = list(g["job_id"])
-        cfg = Config.model_validate(json.loads(jobs.loc[ids[0], "config_json"]))
-        exp = build_experiment(cfg)
-        names = exp.car.struts[exp.car.tuned[0]].family.names
-        xm, ym = str(g["x_metric"].iloc[0]), str(g["y_metric"].iloc[0])
-        extra = [m for m in (xm, ym) if m not in spectral_metrics()]
-        for k in range(0, len(ids), GRID_BATCH):
-            chunk = ids[k : k + GRID_BATCH]
-            params = {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
-            out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
-            for i, j in enumerate(chunk):
-                xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
+    value: dict[str, dict[str, float]] = {}
+    for r in res.parameters.itertuples():
+        value.setdefault(str(r.job_id), {})[str(r.element)] = float(r.value)
+    groups = [
+        (list(g["job_id"]), str(g["x_metric"].iloc[0]), str(g["y_metric"].iloc[0]))
+        for _, g in fam.groupby("base", sort=False)
+    ]
+
+    def check() -> tuple[dict[str, float], dict[str, float]]:
+        lo, hi, n = REFEREE_GRID_HZ
+        grid = spectral.log_grid(lo, hi, int(n))
+        xg: dict[str, float] = {}
+        yg: dict[str, float] = {}
+        for ids, xm, ym in groups:
+            cfg = Config.model_validate(json.loads(jobs.loc[ids[0], "config_json"]))
+            exp = build_experiment(cfg)
+            names = exp.car.struts[exp.car.tuned[0]].family.names
+            extra = [m for m in (xm, ym) if m not in spectral_metrics()]
+            for k in range(0, len(ids), GRID_BATCH):
+                chunk = ids[k : k + GRID_BATCH]
+                params = {nm: np.array([value[j][nm] for j in chunk]) for nm in names}
+                out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
+                for i, j in enumerate(chunk):
+                    xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
+        return xg, yg
+
+    inputs = [
+        [ids, xm, ym, str(jobs.loc[ids[0], "config_json"]), [sorted(value.get(j, {}).items()) for j in ids]]
+        for ids, xm, ym in groups
+    ]
+    xg, yg = memo("front_check.grid_check", inputs, check)
     fam["x_grid"] = fam["job_id"].map(xg)
     fam["y_grid"] = fam["job_id"].map(yg)
     fam["grid_ok"] = (
