@@ -20,6 +20,7 @@ the objective against both references.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import dataclass
@@ -288,6 +289,33 @@ def cell_rows(frame: pd.DataFrame, cell: Cell) -> pd.DataFrame:
     return sel
 
 
+def _ranking_row(
+    key: dict, f: float, feasible: bool, terms: dict, *, wsum: float, f_d: float, **fields
+) -> dict:
+    """One row of a ranking frame: the objective ``f`` with its improvements and verdicts against Table 1's
+    passive (``wsum``) and the best damper (``f_d``), the terms' improvements ``terms``, then ``fields``
+    over a reference row's defaults."""
+    row = {
+        **key,
+        **dict.fromkeys(("kind", "rank", "label", "network", "network_id", "class", "degree", "builtin")),
+        "objective": f,
+        "feasible": feasible,
+        "impr_passive_pct": 100.0 * (wsum - f) / wsum if np.isfinite(f) else math.nan,
+        "impr_damper_pct": 100.0 * (f_d - f) / f_d if np.isfinite(f) and np.isfinite(f_d) else math.nan,
+        **terms,
+        "beats_passive": bool(feasible and f < wsum - BEAT_TOL),
+        "beats_damper": bool(feasible and np.isfinite(f_d) and f < f_d - BEAT_TOL),
+        "degenerate": None,
+        "at_bounds": None,
+        "c_r": math.nan,
+        "gap_to_bound": math.nan,
+        "seeds": None,
+        "job_id": None,
+    }
+    row.update(fields)
+    return row
+
+
 def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFrame:
     """The ranking as a long frame: network rows (ranked per cell) and the cells' reference rows.
 
@@ -325,9 +353,7 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
 
     for cell in cells(jobs):
         key = dict(zip(CELL_KEYS, (cell.layout, cell.b, cell.constraints, cell.cr, cell.other), strict=True))
-        sel = best_nets
-        for k, v in key.items():
-            sel = sel[sel[k] == v]
+        sel = cell_rows(best_nets, cell)
         sel = sel.assign(_obj=sel["objective"].fillna(np.inf), _inf=~sel["feasible"])
         sel = sel.sort_values(["_inf", "_obj", "network"])
         wsum = float(sel["weight_sum"].iloc[0])
@@ -346,95 +372,31 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
             ok = bool(d["feasible"]) and float(d["objective"]) <= wsum
             damper = {
                 "objective": float(d["objective"]) if ok else wsum,
-                "feasible": True,
                 "job_id": d["job_id"],
                 "c_r": _tuned_c(res, d["job_id"]) if ok else TABLE1_CR,
                 "table1": not ok,
                 "seeds": int(d["seeds"]),
             }
         f_d = damper["objective"] if damper else math.nan
-
-        def improvements(f: float, wsum: float = wsum, f_d: float = f_d) -> dict:
-            return {
-                "impr_passive_pct": 100.0 * (wsum - f) / wsum if np.isfinite(f) else math.nan,
-                "impr_damper_pct": 100.0 * (f_d - f) / f_d
-                if np.isfinite(f) and np.isfinite(f_d)
-                else math.nan,
-            }
-
-        base = {**key, "network_id": None, "class": None, "degree": None, "builtin": None}
         best_f = math.nan
+        row = functools.partial(_ranking_row, key, wsum=wsum, f_d=f_d)
         for rank, r in enumerate(sel.to_dict("records"), start=1):
             f = float(r["objective"])
             if rank == 1 and r["feasible"]:
                 best_f = f
-            out.append(
-                {
-                    **key,
-                    "kind": "network",
-                    "rank": rank,
-                    "label": r["network"],
-                    **{k: r[k] for k in ("network", "network_id", "class", "degree", "builtin")},
-                    "objective": f,
-                    "feasible": bool(r["feasible"]),
-                    **improvements(f),
-                    **term_cols(r["job_id"]),
-                    "beats_passive": bool(r["feasible"] and f < wsum - BEAT_TOL),
-                    "beats_damper": bool(r["feasible"] and np.isfinite(f_d) and f < f_d - BEAT_TOL),
-                    "degenerate": r["degenerate"],
-                    "at_bounds": r["at_bounds"],
-                    "c_r": math.nan,
-                    "gap_to_bound": math.nan,
-                    "seeds": int(r["seeds"]),
-                    "job_id": r["job_id"],
-                }
-            )
-        out.append(
-            {
-                **base,
-                "kind": "passive",
-                "rank": None,
-                "label": "passive (Table 1)",
-                "network": None,
-                "objective": wsum,
-                "feasible": True,
-                **improvements(wsum),
-                **term_cols(None, zero=True),
-                "beats_passive": False,
-                "beats_damper": False,
-                "degenerate": None,
-                "at_bounds": None,
-                "c_r": TABLE1_CR,
-                "gap_to_bound": math.nan,
-                "seeds": None,
-                "job_id": None,
-            }
-        )
+            own = {k: r[k] for k in ("network", "network_id", "class", "degree", "builtin", "degenerate")}
+            own |= {"kind": "network", "rank": rank, "label": r["network"], "at_bounds": r["at_bounds"]}
+            own |= {"seeds": int(r["seeds"]), "job_id": r["job_id"]}
+            out.append(row(f, bool(r["feasible"]), term_cols(r["job_id"]), **own))
+        passive = {"kind": "passive", "label": "passive (Table 1)", "c_r": TABLE1_CR}
+        out.append(row(wsum, True, term_cols(None, zero=True), **passive))
         if damper is not None:
             label = f"best passive strut (c_r = {damper['c_r'] / 1e3:.4g} kN*s/m" + (
                 ", Table 1's: the tuned job found nothing better)" if damper["table1"] else ")"
             )
-            out.append(
-                {
-                    **base,
-                    "kind": "damper",
-                    "rank": None,
-                    "label": label,
-                    "network": None,
-                    "objective": damper["objective"],
-                    "feasible": True,
-                    **improvements(damper["objective"]),
-                    **term_cols(damper["job_id"], zero=damper["table1"]),
-                    "beats_passive": bool(damper["objective"] < wsum - BEAT_TOL),
-                    "beats_damper": False,
-                    "degenerate": None,
-                    "at_bounds": None,
-                    "c_r": damper["c_r"],
-                    "gap_to_bound": math.nan,
-                    "seeds": damper["seeds"],
-                    "job_id": damper["job_id"],
-                }
-            )
+            terms_d = term_cols(damper["job_id"], zero=damper["table1"])
+            own = {k: damper[k] for k in ("c_r", "seeds", "job_id")}
+            out.append(row(damper["objective"], True, terms_d, kind="damper", label=label, **own))
         # the bound over PR network admittances of this cell; a strut-level bound covers every layout
         # and c_r (it replaces the whole strut)
         same = (refs_pr["b"] == cell.b) & (refs_pr["constraints"] == cell.constraints)
@@ -445,29 +407,16 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
         for r in prs.sort_values(["pr_level", "pr_degree"]).itertuples(index=False):
             f = float(r.objective)
             deg = "?" if r.pr_degree is None or pd.isna(r.pr_degree) else str(int(r.pr_degree))
+            gap = best_f - f if (np.isfinite(best_f) and r.feasible) else math.nan
+            own = {
+                "network": r.network,
+                "degree": r.degree,
+                "degenerate": r.degenerate,
+                "at_bounds": r.at_bounds,
+            }
+            own |= {"gap_to_bound": gap, "seeds": int(r.seeds), "job_id": r.job_id}
             label = bound_label(r.pr_level, deg)
-            out.append(
-                {
-                    **base,
-                    "kind": "pr_bound",
-                    "rank": None,
-                    "label": label,
-                    "network": r.network,
-                    "degree": r.degree,
-                    "objective": f,
-                    "feasible": bool(r.feasible),
-                    **improvements(f),
-                    **term_cols(r.job_id),
-                    "beats_passive": bool(r.feasible and f < wsum - BEAT_TOL),
-                    "beats_damper": bool(r.feasible and np.isfinite(f_d) and f < f_d - BEAT_TOL),
-                    "degenerate": r.degenerate,
-                    "at_bounds": r.at_bounds,
-                    "c_r": math.nan,
-                    "gap_to_bound": best_f - f if (np.isfinite(best_f) and r.feasible) else math.nan,
-                    "seeds": int(r.seeds),
-                    "job_id": r.job_id,
-                }
-            )
+            out.append(row(f, bool(r.feasible), term_cols(r.job_id), kind="pr_bound", label=label, **own))
     return pd.DataFrame(out)
 
 
@@ -549,9 +498,7 @@ def ranking_table(
     rows = []
     order = frame[list(CELL_KEYS)].drop_duplicates()
     for key in order.itertuples(index=False):
-        sel = frame
-        for k, v in zip(CELL_KEYS, key, strict=True):
-            sel = sel[sel[k] == v]
+        sel = cell_rows(frame, Cell(*key))
         if top is not None:
             sel = sel[(sel["kind"] != "network") | (sel["rank"] <= top)]
         for r in _ordered(sel).to_dict("records"):
