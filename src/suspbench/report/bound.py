@@ -18,8 +18,8 @@ import pandas as pd
 from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
 from suspbench.report.bound_check import GRID_TOL, bound_key_columns, verdict, with_grid
-from suspbench.report.search import _md, bound_seed_table
-from suspbench.report.tables import Column, Table
+from suspbench.report.search import bound_seed_table
+from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
 
 __all__ = [
     "AT_BOUND",
@@ -170,14 +170,16 @@ def build_bound_report(results_dir: str | Path) -> str:
         "",
         "## The bound, row by row",
         "",
-        _md(table) if table is not None else "",
+        markdown_body(table) if table is not None else "",
         "## Every seed",
         "",
         "Each seed is the same PSO from another seed, a whole job at the study's budget; a row where two "
         "seeds differ by more than the study's tolerance is run again by every seed with three times the "
         "restarts (a row per budget below), and what still disagrees goes to the referee.",
         "",
-        _md(seeds) if seeds is not None else "No bound of these results ran from more than one seed.\n",
+        markdown_body(seeds)
+        if seeds is not None
+        else "No bound of these results ran from more than one seed.\n",
         "## Runs the dense grid rejects",
         "",
         (
@@ -205,12 +207,5 @@ def build_bound_report(results_dir: str | Path) -> str:
 
 def write_bound_report(results_dir: str | Path, out: str | Path) -> Path:
     """Write BOUND.md (``out``) for the folder ``results_dir``."""
-    out = Path(out)
-    if not out.parent.is_dir():
-        raise ResultsError("--out", str(out), "a file in an existing directory")
-    text = build_bound_report(results_dir)
-    try:
-        out.write_text(text, encoding="utf-8")
-    except OSError as err:
-        raise ResultsError("--out", str(out), f"a writable file ({err.strerror})") from None
-    return out
+    out = check_report_file(out)
+    return write_report(out, build_bound_report(results_dir))

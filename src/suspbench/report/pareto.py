@@ -28,7 +28,7 @@ from suspbench.errors import ResultsError
 from suspbench.optimise.front import hypervolume_2d, pareto_mask, split_front
 from suspbench.report import results
 from suspbench.report.front_check import GRID_RTOL, family_degree, is_family, verified_points
-from suspbench.report.tables import Column, Table, render_markdown
+from suspbench.report.tables import Column, Table, check_report_file, markdown_body
 
 __all__ = [
     "DOMINANCE_RTOL",
@@ -416,7 +416,7 @@ def _grid_lines(checked: pd.DataFrame) -> list[str]:
             for r in bad.sort_values(["structure", "road", "x_metric", "y_metric", "epsilon"]).itertuples()
         ]
         table = Table("Family points the dense grid rejects", cols, rows, [])
-        lines += ["", render_markdown(table).split("\n", 2)[2]]
+        lines += ["", markdown_body(table)]
     return lines
 
 
@@ -462,7 +462,7 @@ def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> s
             "largest improvement of the minimised RMS at equal limited RMS (percent of the tuned damper's "
             "value there; <= 0: never better than the damper).",
             "",
-            render_markdown(summary_table(sf)).split("\n", 2)[2],
+            markdown_body(summary_table(sf)),
             check,
             "",
             *fig,
@@ -470,10 +470,10 @@ def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> s
             "",
             "## Every structure",
             "",
-            render_markdown(pareto_table(df)).split("\n", 2)[2],
+            markdown_body(pareto_table(df)),
             "## The two routes",
             "",
-            render_markdown(agreement_table(agreement_frame(res, pts))).split("\n", 2)[2],
+            markdown_body(agreement_table(agreement_frame(res, pts))),
             "## The two evaluators",
             "",
             *_grid_lines(checked),
@@ -495,9 +495,7 @@ def write_pareto_report(results_dir: str | Path, out: str | Path, figure: bool =
 
     from suspbench.report.front_plots import plot_front
 
-    out, results_dir = Path(out), Path(results_dir)
-    if not out.parent.is_dir():
-        raise ResultsError("--out", str(out), "a file in an existing directory")
+    out, results_dir = check_report_file(out), Path(results_dir)
     link = None
     if figure:
         png = plot_front(results_dir, results_dir / FIGURE)

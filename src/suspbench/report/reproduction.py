@@ -39,7 +39,7 @@ from suspbench.report.claims import (
     load_claims,
     needs,
 )
-from suspbench.report.tables import Column, Table, fmt_value, render_markdown
+from suspbench.report.tables import Column, Table, fmt_value, markdown_body
 
 V20MPS = paper.SPEEDS["simulation"]  # Tables 3/4
 V20KMH = paper.SPEEDS["road_test"]  # Tables 6/7
@@ -391,7 +391,7 @@ def build_report(results_dir: str | Path) -> str:
         *_not_the_paper(ev, cl),
         "## Claims",
         "",
-        render_markdown(claims_table(cl)).split("\n", 2)[2],
+        markdown_body(claims_table(cl)),
         "## Interpretations",
         "",
         "Each choice the paper leaves open, what this run used (from its resolved config) and why.",
@@ -418,7 +418,7 @@ def build_report(results_dir: str | Path) -> str:
         _paper_vs_ours_metrics(ev, (7,), "p2p", "pulse", V20KMH),
     ):
         t.digits.setdefault("pct", PCT_DIGITS)
-        out += [f"### {t.title}", "", render_markdown(t).split("\n", 2)[2]]
+        out += [f"### {t.title}", "", markdown_body(t)]
     out += [
         "Tables 6 and 7 are the road test (Section 5); ours are simulations of the same speed, "
         "shown for trend.",
@@ -434,7 +434,7 @@ def build_report(results_dir: str | Path) -> str:
             "Each network's optimum found by two independent optimisers (PSO with polish and restarts; "
             "scipy's differential evolution with its own polish) on the same objective.",
             "",
-            render_markdown(agree).split("\n", 2)[2],
+            markdown_body(agree),
         ]
     out += [
         "## Metric names",

@@ -18,10 +18,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from suspbench.errors import ResultsError
 from suspbench.paper import PAPER_NETWORKS
 from suspbench.report import ranking, results
-from suspbench.report.tables import Column, Table, render_markdown
+from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
 
 __all__ = [
     "FIGURE",
@@ -37,11 +36,6 @@ __all__ = [
 
 #: Networks shown per cell in the top-rows tables.
 TOP = 5
-
-
-def _md(table: Table) -> str:
-    """A table's Markdown without its bold title line (the section heading carries it)."""
-    return render_markdown(table).split("\n", 2)[2]
 
 
 def _cons(c: str) -> str:
@@ -395,7 +389,9 @@ def _third_section(frame, other, third) -> list[str]:
         "each network keeps its best third-route run (the `routes` section of `configs/search.yaml`). "
         "The notes under the table give each cell's verdict with all three routes.",
         "",
-        _md(table) if table is not None else "The third route ran none of the disagreeing networks.\n",
+        markdown_body(table)
+        if table is not None
+        else "The third route ran none of the disagreeing networks.\n",
         "Command: `make search` (`suspbench optimise configs/search.yaml`, then `suspbench report search "
         "results/search --out SEARCH.md`).",
         "",
@@ -417,7 +413,7 @@ def _sibling_section(folder: Path) -> list[str]:
         "the other inertance's first-pass optimum; a problem lower there by more than 1e-3 is rerun as a "
         "disagreement (`routes.siblings` in `configs/search.yaml`). These are the problems it reran so:",
         "",
-        _md(table),
+        markdown_body(table),
         "",
     ]
 
@@ -480,7 +476,9 @@ def _search_text(
             "rounds as the config's `routes` section names; the study decides which networks from its own "
             "results, and each network keeps the best run of each route." + _rounds_text(src),
             "",
-            _md(table) if table is not None else "No network of these results is in the second route's.\n",
+            markdown_body(table)
+            if table is not None
+            else "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search.yaml`, then `suspbench report search {label}"
             " --out SEARCH.md`.",
             "",
@@ -508,7 +506,7 @@ def _search_text(
         "",
         "## How many networks beat passive",
         "",
-        _md(counts),
+        markdown_body(counts),
         "Command: `suspbench compare " + label + " --table ranking` (all rows), "
         "`--format markdown|csv|json` for files.",
         "",
@@ -534,7 +532,7 @@ def _search_text(
             out += [f"### {layout} layout, b = {b:g} kg", ""]
             for c in (c for c in cells if c.layout == layout and c.b == b):
                 t = ranking.ranking_table(ranking.cell_rows(frame, c), c.title, top=top, short=True)
-                out += [f"#### {c.title}", "", _md(t)]
+                out += [f"#### {c.title}", "", markdown_body(t)]
     out += second
     seeds_t = bound_seed_table(res) if bound is not None else None
     if seeds_t is not None:
@@ -550,7 +548,7 @@ def _search_text(
             "multistart local search, a route with no swarm (the study's `routes` section). The "
             "ranking's reference rows above are the best run of each row.",
             "",
-            _md(seeds_t),
+            markdown_body(seeds_t),
             "Command: `make bound` (the bound's study, `configs/bound.yaml`), then `make search`; "
             "the folders read: " + ", ".join(f"`{p}`" for p in results.as_paths(bound)) + ".",
             "",
@@ -570,7 +568,7 @@ def _search_text(
                 "would be left out, and the ranking would publish the best of the other runs (the notes "
                 "name any run left out). Each published bound, both ways:",
                 "",
-                _md(grid_t),
+                markdown_body(grid_t),
                 f"Command: `suspbench report search {label} --out SEARCH.md` (this table); "
                 "`tests/test_bound_check.py` and `tests/test_bound_seeds.py` check every bound run "
                 "against the grid.",
@@ -578,7 +576,7 @@ def _search_text(
             ]
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
-        out += ["## Where the paper's six networks rank", "", _md(paper_t)]
+        out += ["## Where the paper's six networks rank", "", markdown_body(paper_t)]
     out += [
         "## Notes",
         "",
@@ -676,17 +674,10 @@ def write_search_report(
     results_dir: str | Path, out: str | Path, top: int = TOP, figure: bool = True
 ) -> Path:
     """Write SEARCH.md (``out``) and, with ``figure``, ``<results_dir>/ranking.png`` linked from it."""
-    results_dir, out = Path(results_dir), Path(out)
-    if not out.parent.is_dir():
-        raise ResultsError("--out", str(out), "a file in an existing directory")
+    results_dir, out = Path(results_dir), check_report_file(out)
     link = None
     if figure:
         frame = ranking.ranking_frame(results.load_results(results.study_sources(results_dir).primary))
         png = plot_ranking(frame, results_dir / FIGURE)
         link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    text = build_search_report(results_dir, top, link)
-    try:
-        out.write_text(text, encoding="utf-8")
-    except OSError as err:
-        raise ResultsError("--out", str(out), f"a writable file ({err.strerror})") from None
-    return out
+    return write_report(out, build_search_report(results_dir, top, link))

@@ -12,6 +12,7 @@ import io
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 FORMATS: tuple[str, ...] = ("table", "markdown", "csv", "latex", "json")
@@ -148,6 +149,33 @@ def render_markdown(table: Table) -> str:
         out.append("")
         out += [f"- {_md_escape(n)}" for n in table.notes]
     return "\n".join(out) + "\n"
+
+
+def markdown_body(table: Table) -> str:
+    """A table's Markdown without its bold title line (a report's section heading carries it)."""
+    return render_markdown(table).split("\n", 2)[2]
+
+
+def check_report_file(out: str | Path) -> Path:
+    """A report's output file, in a directory that exists."""
+    from suspbench.errors import ResultsError
+
+    out = Path(out)
+    if not out.parent.is_dir():
+        raise ResultsError("--out", str(out), "a file in an existing directory")
+    return out
+
+
+def write_report(out: str | Path, text: str) -> Path:
+    """Write a report's text to ``out`` (:func:`check_report_file`)."""
+    from suspbench.errors import ResultsError
+
+    out = check_report_file(out)
+    try:
+        out.write_text(text, encoding="utf-8")
+    except OSError as err:
+        raise ResultsError("--out", str(out), f"a writable file ({err.strerror})") from None
+    return out
 
 
 _LATEX_SPECIAL = {
