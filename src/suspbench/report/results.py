@@ -192,16 +192,12 @@ class StudySources:
 
     folder: Path
     primary: str
-    checks: tuple[str, ...] = ()
+    check: str | None = None  #: the first check route
     referee: str | None = None
-
-    @property
-    def check(self) -> str | None:
-        return self.checks[0] if self.checks else None
 
 
 def study_sources(folder: str | Path) -> StudySources:
-    """The primary route, check routes and referee of a study's folder, as :func:`load_results` paths;
+    """The primary route, first check route and referee of a study's folder, as :func:`load_results` paths;
     a folder of plain runs is its own primary."""
     folder = Path(folder)
     roles = study_roles(folder)
@@ -210,7 +206,7 @@ def study_sources(folder: str | Path) -> StudySources:
     return StudySources(
         folder,
         route_path(folder, str(roles["primary"])),
-        tuple(route_path(folder, str(c)) for c in roles.get("checks") or ()),  # type: ignore[union-attr]
+        next((route_path(folder, str(c)) for c in roles.get("checks") or ()), None),  # type: ignore[union-attr]
         route_path(folder, str(roles["referee"])) if roles.get("referee") else None,
     )
 
@@ -248,23 +244,6 @@ def bound_folders(root: str | Path) -> list[Path]:
         if fam.isin(["positive_real", "positive_real_strut"]).any():
             out.append(d)
     return out
-
-
-def load_merged(paths: str | Path | Sequence[str | Path]) -> Results:
-    """One :class:`Results` from several directories (or routes) of the same study, e.g. two routes of
-    a study's folder: their rows one after another, the first one's path. A single path is
-    :func:`load_results`."""
-    if isinstance(paths, str | Path):
-        return load_results(paths)
-    parts = [load_results(p) for p in as_paths(paths)]
-    if not parts:
-        raise ResultsError("results", "[]", "at least one results directory")
-
-    def cat(name: str) -> pd.DataFrame:
-        frames = [getattr(r, name) for r in parts if len(getattr(r, name))]
-        return pd.concat(frames, ignore_index=True) if frames else getattr(parts[0], name)
-
-    return Results(parts[0].path, cat("jobs"), cat("metrics"), cat("parameters"), cat("history"))
 
 
 #: The folder under the results root that is read when ``optimise`` has recorded none.

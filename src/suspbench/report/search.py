@@ -375,7 +375,7 @@ def _third_section(frame, other, third) -> list[str]:
     """SEARCH.md's third-route section (:func:`suspbench.report.search_crosscheck.third_route_table`)."""
     from suspbench.report.search_crosscheck import third_route_table
 
-    table = third_route_table(frame, other, ranking.ranking_frame(results.load_merged(third)))
+    table = third_route_table(frame, other, ranking.ranking_frame(results.load_results(third)))
     return [
         "## Third route: multistart local search where the two disagree",
         "",
@@ -463,7 +463,7 @@ def _search_text(
     if crosscheck is not None:
         from suspbench.report.search_crosscheck import crosscheck_table
 
-        other = ranking.ranking_frame(results.load_merged(crosscheck))
+        other = ranking.ranking_frame(results.load_results(crosscheck))
         table = crosscheck_table(frame, other)
         second = [
             "## Second route: the same networks by differential evolution",

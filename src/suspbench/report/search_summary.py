@@ -173,7 +173,7 @@ def reproduction_section(
     if bound:
         res = with_bound(res, bound, verify=True)
     frame = ranking.ranking_frame(res)
-    other = ranking.ranking_frame(results.load_merged(crosscheck)) if crosscheck else None
+    other = ranking.ranking_frame(results.load_results(crosscheck)) if crosscheck else None
     ranked = ranked_networks()
     clause = ""
     if paper_run is not None:
