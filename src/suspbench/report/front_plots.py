@@ -44,6 +44,12 @@ def _split(g) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarr
     return (front[:, 0], front[:, 1]), (rest[:, 0], rest[:, 1])
 
 
+def _hollow(ax, x, y, marker: str, colour, size: float | None, **style) -> None:
+    """Unjoined hollow markers: the points that another point of the same front dominates."""
+    size_kw = {} if size is None else {"markersize": size}
+    ax.plot(x, y, linestyle="none", marker=marker, color=colour, markerfacecolor="none", **size_kw, **style)
+
+
 def _label(metric: str, unit: str) -> str:
     name = LABELS.get(metric, metric.replace("_", " "))
     return f"RMS {name} ({unit.replace('^2', '²')})"
@@ -107,18 +113,7 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
                 colour = FAMILY_COLOUR
             (gx, gy), (hx, hy) = _split(g)
             if hx.size:  # points another of the structure's points dominates: shown, not joined
-                ax.plot(
-                    hx,
-                    hy,
-                    linestyle="none",
-                    marker=marker,
-                    color=colour,
-                    markerfacecolor="none",
-                    markersize=4.5,
-                    markeredgewidth=0.9,
-                    alpha=0.8,
-                    zorder=3,
-                )
+                _hollow(ax, hx, hy, marker, colour, 4.5, markeredgewidth=0.9, alpha=0.8, zorder=3)
                 dominated = True
             if pr:  # no chord across a gap wider than a fifth of the window: sparse limits, not a front
                 gap = np.flatnonzero(np.diff(gx) > 0.2 * width) + 1
@@ -140,16 +135,7 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
         if len(ref):
             (rx, ry), (hx, hy) = _split(ref)
             if hx.size:
-                ax.plot(
-                    hx,
-                    hy,
-                    linestyle="none",
-                    marker="o",
-                    color="k",
-                    markerfacecolor="none",
-                    markersize=3.5,
-                    zorder=9,
-                )
+                _hollow(ax, hx, hy, "o", "k", 3.5, zorder=9)
                 dominated = True
             ax.plot(
                 rx,
@@ -181,15 +167,7 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
             where = np.isfinite(gy)
             ax.fill_between(gx, gy, top, where=where, color=colour, alpha=0.12, linewidth=0, zorder=2)
         if dominated:
-            ax.plot(
-                [],
-                [],
-                linestyle="none",
-                marker="o",
-                color="0.4",
-                markerfacecolor="none",
-                label=DOMINATED_LABEL,
-            )
+            _hollow(ax, [], [], "o", "0.4", None, label=DOMINATED_LABEL)
         unit_x, unit_y = sub["x_unit"].iloc[0], sub["y_unit"].iloc[0]
         ax.set_xlabel(_label(xm, unit_x))
         ax.set_ylabel(_label(ym, unit_y))

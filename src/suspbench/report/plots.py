@@ -1,29 +1,17 @@
 """Plots from a results directory (matplotlib, Agg backend; the ``plot`` extra).
 
-* ``frequency``: |H(f)| of body acceleration, rear-left working space and rear-left dynamic tyre load per
-  metre of road displacement, for an in-phase (symmetric) track input with the rear delayed as in the
-  job's optimisation road; passive against each network at its optimised values (best seed), log axes.
-* ``pulse``: time histories of the same outputs over the job's pulse condition (the paper gives no pulse
-  shape; ours is the config's).
-* ``convergence``: the best feasible objective so far minus the passive one, per iteration, one line per
-  job (``history.parquet``), on a symlog axis with limits at powers of ten. Differences within
-  ``CONVERGENCE_CLIP_REL`` of the passive objective (round-off: the plateau optima 5 - 1e-12) are
-  drawn as 0, and the axis label says so; the curve is a running minimum, so it never rises.
-* ``impedance``: a Bode plot of the electrical network's Z(j 2 pi f) at the optimised values. A shorted
-  port (Z = 0 at every frequency) has no point on the logarithmic |Z| axis: beside other curves it is
-  drawn as a row of downward triangles at the floor of that axis (and has no phase); alone, it is said
-  in words.
+* ``frequency``: |H(f)| of body acceleration, rear-left working space and dynamic tyre load per metre of
+  in-phase road input (the rear delayed as on the job's road), passive against each network's best seed;
+* ``pulse``: time histories of the same outputs over the job's pulse condition (the config's shape);
+* ``convergence``: the best feasible objective so far minus the passive one per iteration, one line per
+  job, on a symlog axis; differences within ``CONVERGENCE_CLIP_REL`` of passive (round-off) are drawn as 0;
+* ``impedance``: a Bode plot of the network's Z(j 2 pi f); a shorted port (Z = 0) is a row of triangles at
+  the floor of the |Z| axis beside other curves, and said in words alone.
 
-Every plot draws the passive car last, dashed black on top, so that a network at the passive plateau cannot
-hide it; curves cycle line styles. The legend is a compact block of several columns between the title and
-the top axes, outside the data. Titles name what is plotted and the road or pulse in physical terms.
-``case`` selects the network values: optimised, the config's own (``configured``, e.g. the paper's
-Table 2) or both; with both, each network keeps one colour and the two value sets differ in line style
-(solid optimised, dashed configured). A run without optimised values is a one-line error naming ``--case``.
-
-``frequency``, ``pulse`` and ``impedance`` rebuild each job's physics from its resolved config
-(``jobs.parquet:config_json``) with :func:`suspbench.config.build.build_experiment`, and set the optimised
-element values from ``parameters.parquet``.
+The passive car is drawn last, dashed black on top, so that a network at the passive plateau cannot hide
+it; the legend sits between the title and the axes. ``case``: the optimised values, the config's own
+(``configured``, e.g. Table 2) or both (one colour per network, one line style per value set). Each job's
+physics is rebuilt from its resolved config (``jobs.parquet:config_json``) and ``parameters.parquet``.
 """
 
 from __future__ import annotations
@@ -68,6 +56,8 @@ CASE_LABELS = {"optimised": "optimised values", "configured": "config values"}
 SHORTED_STYLE = {"linestyle": "none", "marker": "v", "markersize": 5}
 SHORTED_FLOOR = 0.03
 SHORTED_LABEL = "Z = 0 (shorted)"
+#: The box of a message drawn in place of curves.
+TEXT_BOX = {"facecolor": "white", "alpha": 0.9, "edgecolor": "0.7"}
 
 
 @dataclass(frozen=True)
@@ -414,8 +404,7 @@ def best_so_far(best: np.ndarray) -> np.ndarray:
 
     A best-so-far curve never rises: the history's ``best_objective`` is the best *feasible* objective
     of the whole job so far (restarts and polishes continue one count), and the running minimum keeps
-    that true for any history (the first release recorded the Deb-best point, infeasible and lower
-    until the first feasible one, so its curve rose from 4.9998 to 5.0).
+    that true for any history, also one whose points before the first feasible one lie lower.
     """
     b = np.asarray(best, dtype=float)
     return np.fmin.accumulate(b) if b.size else b
@@ -426,11 +415,6 @@ def plateau_clipped(delta: np.ndarray, ref: float, rel: float | None = None) -> 
     rel = CONVERGENCE_CLIP_REL if rel is None else rel
     d = np.asarray(delta, dtype=float)
     return np.where(np.abs(d) <= rel * abs(ref), 0.0, d)
-
-
-def _round_limit(x: float) -> float:
-    """The next power of ten at or above ``x`` (> 0)."""
-    return float(10.0 ** np.ceil(np.log10(x)))
 
 
 def plot_convergence(res: results.Results, networks: list[str] | None, out: Path, opts: PlotOptions) -> Path:
@@ -457,7 +441,7 @@ def plot_convergence(res: results.Results, networks: list[str] | None, out: Path
     span = max(-lowest, highest)
     linthresh = SYMLOG_LINTHRESH
     ax.set_yscale("symlog", linthresh=linthresh, linscale=1.0)
-    top = _round_limit(max(span, linthresh) * 1.5)
+    top = float(10.0 ** np.ceil(np.log10(max(span, linthresh) * 1.5)))  # a power of ten
     ax.set_ylim(
         -top if lowest < 0 or span == 0 else -linthresh, top if highest > 0 or span == 0 else linthresh
     )
@@ -471,15 +455,8 @@ def plot_convergence(res: results.Results, networks: list[str] | None, out: Path
         fontsize=9,
     )
     if span == 0:
-        ax.text(
-            0.5,
-            0.62,
-            f"every job stays on the passive plateau: |f - {ref:g}| < {clip:.0e} throughout",
-            transform=ax.transAxes,
-            ha="center",
-            fontsize=9,
-            bbox={"facecolor": "white", "alpha": 0.9, "edgecolor": "0.7"},
-        )
+        msg = f"every job stays on the passive plateau: |f - {ref:g}| < {clip:.0e} throughout"
+        ax.text(0.5, 0.62, msg, transform=ax.transAxes, ha="center", fontsize=9, bbox=TEXT_BOX)
     fig.suptitle("Convergence of the objective (Eq. 13): below 0 beats the passive car", fontsize=10)
     ax.grid(True, which="both", alpha=0.3)
     _legend(fig, [ax])
@@ -555,37 +532,19 @@ def plot_impedance(res: results.Results, networks: list[str] | None, out: Path, 
         names = ", ".join(
             lab.replace(" (optimised)", "").replace(" (config values)", "") for lab, _, _ in shorted
         )
-        ax_m.text(
-            0.5,
-            0.5,
-            f"{names}:\n{why}\n(nothing to draw)",
-            transform=ax_m.transAxes,
-            ha="center",
-            va="center",
-            fontsize=9,
-            wrap=True,
-            bbox={"facecolor": "white", "alpha": 0.9, "edgecolor": "0.7"},
-        )
+        centre = {"ha": "center", "va": "center"}
+        msg = f"{names}:\n{why}\n(nothing to draw)"
+        ax_m.text(0.5, 0.5, msg, transform=ax_m.transAxes, **centre, fontsize=9, wrap=True, bbox=TEXT_BOX)
         ax_m.set_yticks([])
         ax_p.set_yticks([])
         hint = ": --case configured (or both) draws the config's values" if opts.case == "optimised" else ""
-        ax_p.text(
-            0.5,
-            0.5,
-            f"no impedance to draw{hint}",
-            transform=ax_p.transAxes,
-            ha="center",
-            va="center",
-            fontsize=8,
-        )
+        ax_p.text(0.5, 0.5, f"no impedance to draw{hint}", transform=ax_p.transAxes, **centre, fontsize=8)
     ax_m.set_ylabel("|Z| [Ω]")
     ax_p.set_ylabel("phase of Z [deg]")
     ax_p.set_xlabel("frequency [Hz]")
     for ax in (ax_m, ax_p):
         ax.grid(True, which="both", alpha=0.3)
-    which = {"optimised": "optimised values", "configured": "config values"}.get(
-        opts.case, "optimised and config values"
-    )
+    which = CASE_LABELS.get(opts.case, "optimised and config values")
     fig.suptitle(f"Impedance of the electrical network, {which}", fontsize=10)
     if n:
         _legend(fig, [ax_m], entries, why if shorted else None)
@@ -633,10 +592,5 @@ def plot(
 
         return plot_front(results_dir, path, dpi=dpi)
     res, _ = results.load_view(results_dir)  # a study: its primary route
-    fn = {
-        "frequency": plot_frequency,
-        "pulse": plot_pulse,
-        "convergence": plot_convergence,
-        "impedance": plot_impedance,
-    }[kind]
-    return fn(res, networks, path, PlotOptions(metrics, condition, case, dpi))
+    fn = {"frequency": plot_frequency, "pulse": plot_pulse, "convergence": plot_convergence}
+    return fn.get(kind, plot_impedance)(res, networks, path, PlotOptions(metrics, condition, case, dpi))
