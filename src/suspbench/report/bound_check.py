@@ -31,13 +31,37 @@ GRID_TOL = ranking.GRID_TOL
 GRID_BATCH = 16
 
 
+def grid_batches(res: results.Results, groups: list[list[str]], config_of):
+    """Per group of jobs of one car, strut family and road: ``(exp, ids, chunk, params)`` for each batch
+    ``chunk`` of :data:`GRID_BATCH` of its jobs ``ids``, ``exp`` built from ``config_of(ids[0])`` (a
+    resolved config) and ``params`` the chunk's tuned values, one array per parameter."""
+    from suspbench.config.build import build_experiment
+    from suspbench.config.schema import Config
+
+    value = {(str(r.job_id), str(r.element)): float(r.value) for r in res.parameters.itertuples()}
+    for ids in groups:
+        exp = build_experiment(Config.model_validate(config_of(ids[0])))
+        family = exp.car.struts[exp.car.tuned[0]].family
+        names = family.names if family is not None else ()
+        for k in range(0, len(ids), GRID_BATCH):
+            chunk = ids[k : k + GRID_BATCH]
+            yield exp, ids, chunk, {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
+
+
+def batch_inputs(res: results.Results, groups: list[list[str]], config_of) -> list:
+    """What :func:`grid_batches` of these arguments reads, as plain data: per group, per job, its id,
+    config and tuned values (the key under which a check of them is recalled, :mod:`.memo`)."""
+    value: dict[str, list] = {}
+    for r in res.parameters.itertuples():
+        value.setdefault(str(r.job_id), []).append((str(r.element), float(r.value)))
+    return [[[j, config_of(j), sorted(value.get(j, []))] for j in ids] for ids in groups]
+
+
 def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
     """``res.jobs`` rows of ``job_ids`` with ``grid_objective`` and ``grid_violation`` (1): each job's
     optimum on the dense grid, as :func:`suspbench.optimise.objective.dense_grid_objective` gives it, but
     batched: jobs of one car, strut family and road (their configs differ only in ``optimise``) are
     evaluated together (:func:`suspbench.optimise.objective.dense_grid_ratios`)."""
-    from suspbench.config.build import build_experiment
-    from suspbench.config.schema import Config
     from suspbench.optimise.objective import dense_grid_ratios, objective_of_ratios
 
     jobs = res.jobs[res.jobs["job_id"].isin(list(job_ids))].copy()
@@ -48,30 +72,20 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
             {k: v for k, v in c.items() if k not in ("optimise", "name", "evaluate")}, sort_keys=True
         )
         groups.setdefault(key, []).append(j)
-    value: dict[str, dict[str, float]] = {}
-    for r in res.parameters.itertuples():
-        value.setdefault(str(r.job_id), {})[str(r.element)] = float(r.value)
 
     def grade() -> tuple[dict[str, float], dict[str, float]]:
         f_of: dict[str, float] = {}
         v_of: dict[str, float] = {}
-        for ids in groups.values():
-            exp = build_experiment(Config.model_validate(cfgs[ids[0]]))
-            family = exp.car.struts[exp.car.tuned[0]].family
-            names = family.names if family is not None else ()
-            for k in range(0, len(ids), GRID_BATCH):
-                chunk = ids[k : k + GRID_BATCH]
-                params = {nm: np.array([value[j][nm] for j in chunk]) for nm in names}
-                ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
-                for i, j in enumerate(chunk):
-                    opt = cfgs[j]["optimise"]
-                    f_of[j], v_of[j] = objective_of_ratios(
-                        {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
-                    )
+        for exp, _, chunk, params in grid_batches(res, list(groups.values()), cfgs.get):
+            ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
+            for i, j in enumerate(chunk):
+                opt = cfgs[j]["optimise"]
+                f_of[j], v_of[j] = objective_of_ratios(
+                    {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
+                )
         return f_of, v_of
 
-    inputs = [[[j, cfgs[j], sorted(value.get(j, {}).items())] for j in ids] for ids in groups.values()]
-    f_of, v_of = memo("bound_check.with_grid", inputs, grade)
+    f_of, v_of = memo("bound_check.with_grid", batch_inputs(res, list(groups.values()), cfgs.get), grade)
     jobs["grid_objective"] = [f_of[j] for j in jobs["job_id"]]
     jobs["grid_violation"] = [v_of[j] for j in jobs["job_id"]]
     return jobs

@@ -14,7 +14,6 @@ from here.
 
 from __future__ import annotations
 
-import numpy as np
 import pandas as pd
 
 from suspbench.report import results
@@ -27,8 +26,6 @@ __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_po
 #: relative tolerance: a family can reach coefficients (a pole near 1e8 rad/s) where the exact route's
 #: modal sum is off, and an optimiser seeks such points out.
 GRID_RTOL = 1e-4
-#: Family points evaluated on the dense grid in one batch.
-GRID_BATCH = 16
 
 
 def family_degree(structure: str) -> int:
@@ -53,45 +50,37 @@ def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
     (:data:`suspbench.optimise.objective.REFEREE_GRID_HZ`), and ``grid_ok``: both within :data:`GRID_RTOL`."""
     import json
 
-    from suspbench.config.build import build_experiment
-    from suspbench.config.schema import Config
     from suspbench.optimise.objective import REFEREE_GRID_HZ
     from suspbench.physics import spectral
+    from suspbench.report.bound_check import batch_inputs, grid_batches
 
     fam = eps[eps["family"].map(is_family)].copy()
     if fam.empty:
         return fam.assign(x_grid=[], y_grid=[], grid_ok=[])
     jobs = res.jobs.set_index("job_id")
-    value: dict[str, dict[str, float]] = {}
-    for r in res.parameters.itertuples():
-        value.setdefault(str(r.job_id), {})[str(r.element)] = float(r.value)
-    groups = [
-        (list(g["job_id"]), str(g["x_metric"].iloc[0]), str(g["y_metric"].iloc[0]))
-        for _, g in fam.groupby("base", sort=False)
-    ]
+    lo, hi, n = REFEREE_GRID_HZ
+    grid = spectral.log_grid(lo, hi, int(n))
+    axes = {
+        j: (str(x), str(y)) for j, x, y in zip(fam["job_id"], fam["x_metric"], fam["y_metric"], strict=True)
+    }
+    groups = [list(g["job_id"]) for _, g in fam.groupby("base", sort=False)]
+    configs = {j: jobs.loc[j, "config_json"] for j in fam["job_id"]}
+
+    def config_of(j: str) -> dict:
+        return json.loads(configs[j])
 
     def check() -> tuple[dict[str, float], dict[str, float]]:
-        lo, hi, n = REFEREE_GRID_HZ
-        grid = spectral.log_grid(lo, hi, int(n))
         xg: dict[str, float] = {}
         yg: dict[str, float] = {}
-        for ids, xm, ym in groups:
-            cfg = Config.model_validate(json.loads(jobs.loc[ids[0], "config_json"]))
-            exp = build_experiment(cfg)
-            names = exp.car.struts[exp.car.tuned[0]].family.names
+        for exp, ids, chunk, params in grid_batches(res, groups, config_of):
+            xm, ym = axes[ids[0]]
             extra = [m for m in (xm, ym) if m not in spectral_metrics()]
-            for k in range(0, len(ids), GRID_BATCH):
-                chunk = ids[k : k + GRID_BATCH]
-                params = {nm: np.array([value[j][nm] for j in chunk]) for nm in names}
-                out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
-                for i, j in enumerate(chunk):
-                    xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
+            out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
+            for i, j in enumerate(chunk):
+                xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
         return xg, yg
 
-    inputs = [
-        [ids, xm, ym, str(jobs.loc[ids[0], "config_json"]), [sorted(value.get(j, {}).items()) for j in ids]]
-        for ids, xm, ym in groups
-    ]
+    inputs = [list(axes[g[0]]) for g in groups], batch_inputs(res, groups, config_of)
     xg, yg = memo("front_check.grid_check", inputs, check)
     fam["x_grid"] = fam["job_id"].map(xg)
     fam["y_grid"] = fam["job_id"].map(yg)
