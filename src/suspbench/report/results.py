@@ -471,22 +471,22 @@ def _group_order(groups: pd.DataFrame) -> list[str]:
     return [g for g, _ in keyed]
 
 
-def _agg(values: pd.Series, best_job: str, how: str) -> float:
-    """Aggregate per-job values (indexed by job_id)."""
-    v = values.dropna()
-    if v.empty:
-        return math.nan
-    if how == "best":
-        return float(values.get(best_job, math.nan))
-    return float(v.mean() if how == "mean" else v.median())
-
-
-def _spread(values: pd.Series) -> tuple[float, float, float]:
+def _over_seeds(values: pd.Series, best_job: str, how: str) -> dict[str, float]:
+    """Per-job values (indexed by job_id) over the seeds: ``value`` (the best job's, the mean or the
+    median), their count ``n`` and spread (``std`` with ddof=1, ``min``, ``max``)."""
     v = values.dropna().astype(float)
-    if v.empty:
-        return math.nan, math.nan, math.nan
-    std = float(v.std(ddof=1)) if len(v) > 1 else math.nan
-    return std, float(v.min()), float(v.max())
+    value = (
+        float(values.get(best_job, math.nan))
+        if how == "best"
+        else float(v.mean() if how == "mean" else v.median())
+    )
+    return {
+        "value": value if len(v) else math.nan,
+        "n": len(v),
+        "std": float(v.std(ddof=1)) if len(v) > 1 else math.nan,
+        "min": float(v.min()) if len(v) else math.nan,
+        "max": float(v.max()) if len(v) else math.nan,
+    }
 
 
 # ----------------------------------------------------------------------------------------------- conditions
@@ -618,9 +618,8 @@ def metric_long(
         for metric in metrics:
             ov = opt[metric] if metric in opt else pd.Series(dtype=float)
             pv = pas[metric] if metric in pas else pd.Series(dtype=float)
-            value = _agg(ov, best, aggregate)
             passive = float(pv.median()) if len(pv.dropna()) else math.nan
-            std, lo, hi = _spread(ov)
+            stats = _over_seeds(ov, best, aggregate)
             rows.append(
                 {
                     "group": group,
@@ -628,12 +627,8 @@ def metric_long(
                     "metric": metric,
                     "unit": UNITS.get(metric, ""),
                     "passive": passive,
-                    "value": value,
-                    "n": int(ov.notna().sum()),
-                    "std": std,
-                    "min": lo,
-                    "max": hi,
-                    "improvement_pct": float(-change_pct(value, passive)),
+                    **stats,
+                    "improvement_pct": float(-change_pct(stats["value"], passive)),
                     "best_job": best,
                 }
             )
@@ -665,7 +660,6 @@ def parameter_long(res: Results, aggregate: str = "best", networks: list[str] | 
             e = sub[sub["element"] == el].set_index("job_id")
             unit, f = display_unit(str(e["unit"].iloc[0]))
             vals = e["value"].astype(float) * f
-            std, lo, hi = _spread(vals)
             best_row = e.loc[best] if best in e.index else e.iloc[0]
             rows.append(
                 {
@@ -673,11 +667,7 @@ def parameter_long(res: Results, aggregate: str = "best", networks: list[str] | 
                     "network": g["network"].iloc[0],
                     "element": el,
                     "unit": unit,
-                    "value": _agg(vals, best, aggregate),
-                    "n": int(vals.notna().sum()),
-                    "std": std,
-                    "min": lo,
-                    "max": hi,
+                    **_over_seeds(vals, best, aggregate),
                     "lower": float(best_row["lower"]) * f if "lower" in e else math.nan,
                     "upper": float(best_row["upper"]) * f if "upper" in e else math.nan,
                     "at_bound": best_row["at_bound"]
@@ -696,32 +686,23 @@ def objective_long(res: Results, aggregate: str = "best", networks: list[str] | 
     for group, g in groups.groupby("group", sort=False):
         ids = list(g["job_id"])
         best = jobs.loc[ids[0]]
-        obj = g.set_index("job_id")["objective"]
-        std, lo, hi = _spread(obj)
+        stats = _over_seeds(g.set_index("job_id")["objective"], ids[0], aggregate)
+        text = {k: v if isinstance(v := best.get(k), str) else None for k in ("optimality", "degenerate")}
         rows.append(
             {
                 "group": group,
                 "network": g["network"].iloc[0],
                 "jobs": len(ids),
                 "best_job": ids[0],
-                "seed": best.get("seed", None),
-                "objective": _agg(obj, ids[0], aggregate),
-                "std": std,
-                "min": lo,
-                "max": hi,
-                "feasible": bool(best["feasible"])
-                if "feasible" in best and pd.notna(best["feasible"])
-                else None,
-                "evaluations": best.get("evaluations", None),
-                "restarts": best.get("restarts", None),
-                "agreement": best.get("agreement", None),
-                "objective_spread": best.get("objective_spread", None),
-                "optimality": best["optimality"] if isinstance(best.get("optimality"), str) else None,
-                "wall_s": best.get("wall_s", None),
-                "degenerate": best["degenerate"] if isinstance(best.get("degenerate"), str) else None,
-                "at_bounds": best["at_bounds"]
-                if isinstance(best.get("at_bounds"), str) and best["at_bounds"]
-                else None,
+                "seed": best.get("seed"),
+                "objective": stats["value"],
+                **{k: stats[k] for k in ("std", "min", "max")},
+                "feasible": bool(best["feasible"]) if pd.notna(best.get("feasible")) else None,
+                **{k: best.get(k) for k in ("evaluations", "restarts", "agreement", "objective_spread")},
+                "optimality": text["optimality"],
+                "wall_s": best.get("wall_s"),
+                "degenerate": text["degenerate"],
+                "at_bounds": v if isinstance(v := best.get("at_bounds"), str) and v else None,
             }
         )
     return pd.DataFrame(rows)
