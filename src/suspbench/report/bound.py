@@ -17,7 +17,7 @@ import pandas as pd
 
 from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
-from suspbench.report.bound_check import GRID_TOL, bound_key_columns, verdict, with_grid
+from suspbench.report.bound_check import GRID_TOL, bound_key_cells, bound_key_columns, verdict, with_grid
 from suspbench.report.search import bound_seed_table
 from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
 
@@ -91,10 +91,7 @@ def bound_table(jobs: pd.DataFrame, referee: str | None = None) -> Table | None:
         g_f = float(best["grid_objective"])
         rows.append(
             [
-                ranking.bound_label(level, int(deg)),
-                layout if level == "network" else "whole strut",
-                float(b),
-                "Eq. 15" if cons == "paper" else str(cons),
+                *bound_key_cells(level, layout, b, cons, deg),
                 f if feas.any() else math.nan,
                 "yes" if feas.any() else f"no (least violation at f = {f:.7g})",
                 f"{best['route'] or '-'}, round {int(best['round'])}",

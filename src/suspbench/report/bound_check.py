@@ -189,6 +189,17 @@ def bound_key_columns() -> list[Column]:
     return [Column("bound", "text"), Column("layout", "text"), Column("b kg"), Column("constraints", "text")]
 
 
+def bound_key_cells(level: str, layout: str, b: float, constraints: str, degree) -> list:
+    """The leading cells of a row of bound runs (:func:`bound_key_columns`)."""
+    label = ranking.bound_label(level, int(degree))
+    return [
+        label,
+        layout if level == "network" else "whole strut",
+        float(b),
+        ranking.constraints_label(constraints),
+    ]
+
+
 def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
     """:func:`bound_grid_frame` as a table (None when the ranking has no bound rows)."""
     df = bound_grid_frame(res, frame)
@@ -208,7 +219,7 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
             r.label,
             r.layout,
             r.b,
-            "Eq. 15" if r.constraints == "paper" else str(r.constraints),
+            ranking.constraints_label(r.constraints),
             r.exact,
             r.grid,
             r.difference,

@@ -105,6 +105,11 @@ PR_LEVEL_LABELS = {
 }
 
 
+def constraints_label(constraints: str) -> str:
+    """A cell's constraints as the tables print them: ``Eq. 15`` for the paper's."""
+    return "Eq. 15" if constraints == "paper" else constraints
+
+
 def bound_label(level: str, degree: int | str) -> str:
     """The reference-row label of a positive-real bound: ``PR bound, degree <= 2`` ..."""
     return f"{PR_LEVEL_LABELS[level]}, degree <= {degree}"
@@ -504,12 +509,7 @@ def ranking_table(
         for r in _ordered(sel).to_dict("records"):
             row: list = []
             if multi:
-                row += [
-                    r["layout"],
-                    r["b"],
-                    "Eq. 15" if r["constraints"] == "paper" else r["constraints"],
-                    r["cr"],
-                ]
+                row += [r["layout"], r["b"], constraints_label(r["constraints"]), r["cr"]]
                 if (frame["other"] != "").any():
                     row.append(r["other"])
             row += [

@@ -20,6 +20,7 @@ import pandas as pd
 
 from suspbench.paper import PAPER_NETWORKS
 from suspbench.report import ranking, results
+from suspbench.report.bound_check import bound_grid_table, bound_key_cells, bound_key_columns, with_grid
 from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
 
 __all__ = [
@@ -36,10 +37,6 @@ __all__ = [
 
 #: Networks shown per cell in the top-rows tables.
 TOP = 5
-
-
-def _cons(c: str) -> str:
-    return "Eq. 15" if c == "paper" else c
 
 
 @dataclass(frozen=True)
@@ -110,7 +107,7 @@ def counts_table(frame: pd.DataFrame) -> Table:
                 cell.layout,
                 cell.b,
                 cell.cr,
-                _cons(cell.constraints),
+                ranking.constraints_label(cell.constraints),
                 c.n_networks,
                 c.n_feasible,
                 c.beat_passive,
@@ -150,7 +147,7 @@ def paper_networks_table(frame: pd.DataFrame) -> Table | None:
     rows = []
     for c in ranking.cells(frame):
         cell = ranking.cell_rows(nets, c)
-        row: list = [c.layout, c.b, _cons(c.constraints), c.cr, len(cell)]
+        row: list = [c.layout, c.b, ranking.constraints_label(c.constraints), c.cr, len(cell)]
         for n in have:
             s = cell[cell["builtin"] == n]
             row.append(f"{int(s['rank'].iloc[0])} ({float(s['objective'].iloc[0]):.5g})" if len(s) else None)
@@ -210,8 +207,6 @@ def with_bound(
     jobs = other.done
     jobs = jobs[jobs["family"].isin(list(ranking.PR_FAMILIES))] if "family" in jobs else jobs.iloc[0:0]
     if verify:
-        from suspbench.report.bound_check import with_grid
-
         jobs = with_grid(other, jobs["job_id"])
         for c in ("grid_objective", "grid_violation"):
             if c not in res.jobs:
@@ -324,10 +319,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
             reached = "yes"
         rows.append(
             [
-                ranking.bound_label(level, int(deg)),
-                layout if level == "network" else "whole strut",
-                float(b),
-                _cons(cons),
+                *bound_key_cells(level, layout, b, cons, deg),
                 budget,
                 ", ".join(
                     f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
@@ -343,8 +335,6 @@ def bound_seed_table(res: results.Results) -> Table | None:
         )
     if not rows:
         return None
-    from suspbench.report.bound_check import bound_key_columns
-
     cols = [
         *bound_key_columns(),
         Column("optimiser: budget per job", "text"),
@@ -554,8 +544,6 @@ def _search_text(
             "",
         ]
     if bound is not None:
-        from suspbench.report.bound_check import bound_grid_table
-
         grid_t = bound_grid_table(res, frame)
         if grid_t is not None:
             out += [
@@ -632,7 +620,9 @@ def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
             sel = ranking.cell_rows(frame, c)
             nets = sel[sel["kind"] == "network"].sort_values("rank")
             color = styles.get((c.constraints, c.cr), None)
-            lab = f"{_cons(c.constraints)}, c_r {c.cr}" + (f", {c.other}" if c.other else "")
+            lab = f"{ranking.constraints_label(c.constraints)}, c_r {c.cr}" + (
+                f", {c.other}" if c.other else ""
+            )
             feas = nets["feasible"].astype(bool).to_numpy()
             f = nets["objective"].astype(float).to_numpy()
             rank = nets["rank"].astype(int).to_numpy()
