@@ -50,9 +50,8 @@ PCT_DIGITS = 1
 NOT_RECORDED = "(not recorded)"
 
 
-def claims(ev: Evidence) -> list[Claim]:
-    """The verdict of every claim of ``data/claims.yaml`` on this evidence."""
-    return evaluate(ev)
+#: The verdict of every claim of ``data/claims.yaml`` on an :class:`Evidence`.
+claims = evaluate
 
 
 # ------------------------------------------------------------------------------- physics evidence
@@ -156,17 +155,12 @@ def _table2(ev: Evidence) -> Table:
     ours = ev.parameters()
     rows = []
     for r in pub.itertuples():
-        v = None
-        if ours is not None:
-            hit = ours[(ours["group"] == r.network) & (ours["element"] == r.metric)]
-            v = None if hit.empty else float(hit["value"].iloc[0])
+        v = at = None
+        hit = None if ours is None else ours[(ours["group"] == r.network) & (ours["element"] == r.metric)]
+        if hit is not None and len(hit):
+            v = float(hit["value"].iloc[0])
+            at = hit["at_bound"].iloc[0] if isinstance(hit["at_bound"].iloc[0], str) else None
         delta = None if v is None else 100.0 * (v - r.value) / r.value
-        at = None
-        if ours is not None:
-            hit = ours[(ours["group"] == r.network) & (ours["element"] == r.metric)]
-            at = (
-                None if hit.empty or not isinstance(hit["at_bound"].iloc[0], str) else hit["at_bound"].iloc[0]
-            )
         rows.append([r.network, r.metric, r.unit, r.value, v, delta, at])
     cols = [
         Column("network", "text"),

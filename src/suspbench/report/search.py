@@ -50,21 +50,9 @@ class CellCounts:
     damper_f: float  #: the best damper's objective (nan without one)
     passive_f: float  #: Table 1's passive strut's objective
 
-    @property
-    def n_networks(self) -> int:
-        return len(self.networks)
-
-    @property
-    def n_feasible(self) -> int:
-        return int(self.networks["feasible"].sum())
-
-    @property
-    def beat_passive(self) -> int:
-        return int(self.networks["beats_passive"].sum())
-
-    @property
-    def beat_damper(self) -> int:
-        return int(self.networks["beats_damper"].sum())
+    def count(self, column: str) -> int:
+        """How many of the cell's networks have ``column`` (``feasible``, ``beats_passive`` ...) true."""
+        return int(self.networks[column].sum())
 
 
 def cell_counts(frame: pd.DataFrame, cell: ranking.Cell) -> CellCounts:
@@ -108,10 +96,10 @@ def counts_table(frame: pd.DataFrame) -> Table:
                 cell.b,
                 cell.cr,
                 ranking.constraints_label(cell.constraints),
-                c.n_networks,
-                c.n_feasible,
-                c.beat_passive,
-                c.beat_damper if c.has_damper else None,
+                len(c.networks),
+                c.count("feasible"),
+                c.count("beats_passive"),
+                c.count("beats_damper") if c.has_damper else None,
                 _name(c.best) if c.best is not None else "none feasible",
                 float(c.best["objective"]) if c.best is not None else math.nan,
                 c.damper_f,

@@ -85,7 +85,7 @@ def _line(frame: pd.DataFrame, other: pd.DataFrame | None, layout: str, b: float
     nets, best, f_d = c.networks, c.best, c.damper_f
     if nets.empty:
         return ""
-    n_p, n_d = c.beat_passive, c.beat_damper
+    n_p, n_d = c.count("beats_passive"), c.count("beats_damper")
     what = (
         f"best f = {float(best['objective']):.5g} ({best['network']}"
         + (f", = {best['builtin']}" if isinstance(best.get("builtin"), str) else "")
