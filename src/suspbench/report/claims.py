@@ -178,17 +178,10 @@ class Evidence:
             if not calibrated:
                 return results.select_condition(self.res, statistic, excitation, speed)
             c = results.conditions(self.res)
-            names = [
-                n
-                for n, st, ex, sp in zip(
-                    c["condition"], c["statistic"], c["excitation"], c["speed_mps"], strict=True
-                )
-                if n.startswith(results.CALIBRATION_PREFIX)
-                and st == statistic
-                and ex == excitation
-                and np.isclose(float(sp), speed, rtol=1e-6)
-            ]
-            return names[0] if names else None
+            hit = c[c["condition"].str.startswith(results.CALIBRATION_PREFIX)]
+            hit = hit[(hit["statistic"] == statistic) & (hit["excitation"] == excitation)]
+            hit = hit[np.isclose(hit["speed_mps"].astype(float), speed, rtol=1e-6)]
+            return str(hit["condition"].iloc[0]) if len(hit) else None
         except SuspbenchError:
             return None
 
@@ -335,12 +328,7 @@ def eq9_check(network: str = "bridge_a") -> dict[str, float]:
 
 
 # ---------------------------------------------------------------------------------------------- evaluators
-Verdict = tuple[str, str]  # (verdict, evidence)
 Evaluator = Callable[[Evidence, Mapping[str, Any]], tuple[str, str, str]]  # -> verdict, evidence, command
-
-
-def _cond(table: int) -> tuple[str, str, float]:
-    return paper.table_condition(table)
 
 
 def eval_ranking(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
@@ -407,7 +395,7 @@ def paper_eq13(table: int, network: str) -> float:
 
 def eval_improvement(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
     network, metric, table = c["network"], c["metric"], int(c["table"])
-    statistic, excitation, speed = _cond(table)
+    statistic, excitation, speed = paper.table_condition(table)
     published = paper.paper_improvement(table, network, metric)
     cmd = ev.cmd(f"compare {{dir}} --table {statistic} --speed {speed:.6g} --paper")
     ours = ev.improvement(network, metric, statistic, excitation, speed)
@@ -427,7 +415,7 @@ def eval_improvement(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]
 
 def eval_sign(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
     networks, metrics, worse = tuple(c["networks"]), tuple(c["metrics"]), bool(c["worse"])
-    statistic, excitation, speed = _cond(int(c["table"]))
+    statistic, excitation, speed = paper.table_condition(int(c["table"]))
     cmd = ev.cmd(f"compare {{dir}} --table {statistic} --speed {speed:.6g}")
     present = [n for n in networks if ev.has(n)]
     vals = {(n, m): ev.improvement(n, m, statistic, excitation, speed) for n in present for m in metrics}
@@ -445,7 +433,7 @@ def eval_sign(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
 
 def eval_rear_vs_front(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
     table = int(c["table"])
-    statistic, excitation, speed = _cond(table)
+    statistic, excitation, speed = paper.table_condition(table)
     cmd = ev.cmd(f"compare {{dir}} --table {statistic} --speed {speed:.6g} --networks bridge_a")
     imp = {
         m: ev.improvement("bridge_a", m, statistic, excitation, speed)
@@ -473,7 +461,7 @@ def _virtual_test(c: Mapping[str, Any]) -> str:
 
 def eval_road_test(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
     table = int(c["table"])
-    statistic, excitation, speed = _cond(table)
+    statistic, excitation, speed = paper.table_condition(table)
     parts = []
     for m in PAPER_METRICS:
         o = ev.improvement("bridge_a", m, statistic, excitation, speed)
@@ -506,7 +494,7 @@ def eval_dominates(ev: Evidence, c: Mapping[str, Any]) -> tuple[str, str, str]:
         return PENDING, needs(f"{winner} and {loser}", ev), cmd
     wins = []
     for table in c["tables"]:
-        stat, exc, sp_ = _cond(int(table))
+        stat, exc, sp_ = paper.table_condition(int(table))
         if ev.long(stat, exc, sp_) is None:
             return PENDING, needs("random 20 m/s and pulse 20 km/h conditions", ev), cmd
         n = k = 0
