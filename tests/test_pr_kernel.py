@@ -1,9 +1,15 @@
 """The compiled loops of the positive-real test and the constant repair give the same numbers, to the
 last bit, as the array formulation they replace (written out here as the reference: numpy operations on
 whole batches), on random polynomials with exact zeros, leading and trailing zeros, mixed signs and
-coefficients spanning many decades, alone and inside batches."""
+coefficients spanning many decades, alone and inside batches.
+
+Powers with a non-trivial exponent are taken elementwise by the C library's ``pow`` (:func:`_pow`), as
+the compiled loops take them: numpy's own ``**`` on arrays runs SIMD routines on some CPUs (AVX-512),
+which differ from ``pow`` in the last bit."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -12,6 +18,22 @@ from suspbench.physics import positive_real as pr
 from suspbench.physics.netlist import polymul
 
 # --------------------------------------------------------------------------- the array reference
+
+
+def _pow(x, e):
+    """``x ** e`` elementwise (broadcast) with numpy's exact cases (exponents 0, 1, 2, -1 and 0.5) and the C
+    library's ``pow`` (``math.pow``) for every other exponent; inf where it overflows."""
+
+    def one(a: float, b: float) -> float:
+        if b in (0.0, 1.0, 2.0, -1.0, 0.5):
+            return float(np.float64(a) ** b)
+        try:
+            return math.pow(a, b)
+        except OverflowError:
+            return math.inf
+
+    x, e = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(e, dtype=float))
+    return np.array([one(a, b) for a, b in zip(x.ravel(), e.ravel(), strict=True)]).reshape(x.shape)
 
 
 def _polymul_ref(a, b):
@@ -48,8 +70,8 @@ def _roots(c):
             p = c[rows, lead : tail + 1]
             deg = p.shape[1] - 1
             if deg >= 1:
-                w = (np.abs(p[:, -1]) / np.abs(p[:, 0])) ** (1.0 / deg)
-                scaled = p * w[:, None] ** np.arange(deg, -1, -1)[None, :]
+                w = _pow(np.abs(p[:, -1]) / np.abs(p[:, 0]), 1.0 / deg)
+                scaled = p * _pow(w[:, None], np.arange(deg, -1, -1)[None, :])
                 comp = np.zeros((len(rows), deg, deg))
                 comp[:, 0, :] = -scaled[:, 1:] / scaled[:, :1]
                 if deg > 1:
