@@ -1,4 +1,4 @@
-"""What a new user hits (issue 14): bad output places, lost work, cost, progress, labels, help, warnings."""
+"""What a new user hits: bad output places, lost work, cost, progress, labels, help, warnings."""
 
 from __future__ import annotations
 
@@ -404,3 +404,25 @@ def test_a_run_on_a_terminal_shows_progress_with_an_eta(argv, tmp_path):
     drawn = _on_a_terminal(["optimise", str(cfg), "--out", str(tmp_path / "r"), *argv], tmp_path)
     frames = [f for f in drawn.replace("\r\n", "\n").split("\r") if re.search(r"\[\d\d:\d\d<\d\d:\d\d", f)]
     assert len(frames) >= 3, drawn[-2000:]  # elapsed<remaining: the bar's ETA
+
+
+def test_the_command_line_keeps_numpy_at_its_avx2_level(tmp_path):
+    """The console script pins numpy's SIMD level (``NPY_DISABLE_CPU_FEATURES``) before numpy loads: its
+    AVX-512 math differs from AVX2's in the last bit, which an optimiser's path turns into other tables.
+    In a fresh process that imports the CLI first, no AVX-512 dispatch target is active, and the
+    environment the workers inherit carries the setting; an explicit setting of the user's wins."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import os, suspbench.cli\n"
+        "from numpy._core._multiarray_umath import __cpu_features__ as f\n"
+        "avx512 = any(f.get(k) for k in ('X86_V4', 'AVX512_ICL', 'AVX512_SPR'))\n"
+        "print(os.environ['NPY_DISABLE_CPU_FEATURES'], '|', avx512)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["X86_V4", "AVX512_ICL", "AVX512_SPR", "|", "False"]
+    env["NPY_DISABLE_CPU_FEATURES"] = "AVX512_SPR"
+    out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split()[:2] == ["AVX512_SPR", "|"]

@@ -12,6 +12,12 @@ import os
 # setting in the environment wins).
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
+# numpy's math routines (exp, log, power, ...) take AVX-512 code on CPUs that have it, which differs from
+# their AVX2 code in the last bit; an optimiser's path (a DE run's convergence test, its evaluation
+# count) turns such bits into different tables. Keep numpy at its AVX2 level, so that the same seed gives
+# the same tables on either kind of x86-64 CPU, as the committed results were made (no effect on other
+# CPUs; an explicit setting wins; measured: no change in the end-to-end time of an optimisation).
+os.environ.setdefault("NPY_DISABLE_CPU_FEATURES", "X86_V4 AVX512_ICL AVX512_SPR")
 
 from suspbench.cli.common import app, main  # noqa: E402, F401
 
