@@ -78,16 +78,32 @@ def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypa
 
     monkeypatch.setattr(run, "run_jobs", fake_run_jobs)
     monkeypatch.setattr(bench.time, "perf_counter", lambda: clock[0])
+    refs = iter([(2.0, 1.0), (2.0, 1.25), (2.0, 1.6)])
+    monkeypatch.setattr(bench, "reference_speedup", lambda: next(refs))
     monkeypatch.chdir(ROOT)
     notes = []
     out = bench.bench_sweep(note=notes.append)
-    assert len(notes) == 7 and notes[1] == "speed-up run 1/3: 6 long jobs on 2 workers"
+    assert len(notes) == 10 and notes[1] == "speed-up run 1/3: 6 long jobs on 2 workers"
+    assert notes[3] == "speed-up run 1/3: the reference workload on 1 and 2 processes"
+    # reference ratios 2.0, 1.6, 1.25; the matrix's 2.0, 100/60, 2.5 over them: 1.0, 1.04, 2.0
+    assert out["speedup_2_workers_reference"] == pytest.approx(1.6)
+    assert (out["speedup_2_workers_reference_min"], out["speedup_2_workers_reference_max"]) == (1.25, 2.0)
+    assert out["speedup_2_workers_of_reference"] == pytest.approx((100 / 60) / 1.6)
     assert calls == [2, 1, 1, 2, 2, 1] and warm == [(1, 5)]
     assert out["paper_sweep_s"] == 10.0
     assert out["speedup_2_workers"] == pytest.approx(2.0)
     assert (out["speedup_2_workers_min"], out["speedup_2_workers_max"]) == pytest.approx((100 / 60, 2.5))
     assert out["speedup_2_workers_runs"] == bench.SPEEDUP_RUNS == 3
     assert {"sweep6_1_worker_s", "sweep6_2_workers_s"} <= set(out)
+
+
+def test_the_reference_workload_is_two_equal_shares_and_each_share_scales_with_its_count():
+    """Two shares in turn take twice one share, and two processes at once take no less than one share:
+    the measured ratio lies in (0, 2.2] (a little above 2 from the machine's noise at these sizes)."""
+    one = bench.reference_work(eigs=2000, loop=200_000)
+    t1, t2 = bench.reference_speedup(eigs=2000, loop=200_000)
+    assert 1.0 * one < t1 < 4.0 * one
+    assert 0 < t1 / t2 <= 2.2
 
 
 def test_bench_command_shows_progress_within_a_part(monkeypatch):

@@ -32,7 +32,10 @@ sweep         ``paper_sweep_s``; ``speedup_2_workers``: the median over ``speedu
               of the 1- over the 2-worker wall time of a 6-job matrix, ``speedup_2_workers_min`` and
               ``_max`` its range, ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` the median times;
               ``speedup_2_workers_contention``, ``_packing``, ``_packing_best``, ``_pool`` and ``_serial``
-              the medians of the factors it is made of (:func:`speedup_factors`: where the rest goes)
+              the medians of the factors it is made of (:func:`speedup_factors`: where the rest goes);
+              ``speedup_2_workers_reference`` (``_min``, ``_max``) the same ratio for a fixed plain
+              CPU-bound workload measured after each run (what the machine gave at that moment) and
+              ``speedup_2_workers_of_reference`` the matrix's share of it (:func:`speedup_summary`)
 speedup       (``--only speedup``; not in the default run) the speed-up keys of ``sweep`` alone, without
               ``paper_sweep_s``: an untimed short run of the matrix on 2 workers first starts the fork
               server, as the paper sweep does in ``sweep``
@@ -190,13 +193,24 @@ SPEEDUP_RUNS = 3
 
 
 def speedup_summary(
-    times: Sequence[tuple[float, float]], jobs: Sequence[tuple[Any, Any] | None] = ()
+    times: Sequence[tuple[float, float]],
+    jobs: Sequence[tuple[Any, Any] | None] = (),
+    reference: Sequence[tuple[float, float]] = (),
 ) -> dict[str, float]:
     """The speed-up keys from ``(t_1_worker, t_2_workers)`` per run: the median ratio and its range.
 
     ``sweep6_1_worker_s`` and ``sweep6_2_workers_s`` are the median wall times over the runs. ``jobs``:
     per run, the (1-worker, 2-worker) job tables (``wall_s``, ``started``, ``finished``), or None; where
     every run has them, the medians of :func:`speedup_factors` are added as ``speedup_2_workers_<factor>``.
+    ``reference``: per run, the reference workload's (1-process, 2-process) times
+    (:func:`reference_speedup`); where given, ``speedup_2_workers_reference`` (the median of their
+    ratios, with ``_min`` / ``_max``) and ``speedup_2_workers_of_reference`` (the median over the runs of
+    the matrix's speed-up over the reference's: the share of what the machine gave plain work that
+    the pool turned into speed-up).
+
+    >>> s = speedup_summary([(10.0, 5.5)], reference=[(2.0, 1.1)])
+    >>> round(s["speedup_2_workers"], 3), round(s["speedup_2_workers_of_reference"], 3)
+    (1.818, 1.0)
     """
     ratios = [t1 / t2 for t1, t2 in times]
     out = {
@@ -211,6 +225,14 @@ def speedup_summary(
         factors = [speedup_factors(t1, t2, *j) for (t1, t2), j in zip(times, jobs, strict=True)]
         for key in factors[0]:
             out[f"speedup_2_workers_{key}"] = float(np.median([f[key] for f in factors]))
+    if reference:
+        ref = [r1 / r2 for r1, r2 in reference]
+        out["speedup_2_workers_reference"] = float(np.median(ref))
+        out["speedup_2_workers_reference_min"] = float(min(ref))
+        out["speedup_2_workers_reference_max"] = float(max(ref))
+        out["speedup_2_workers_of_reference"] = float(
+            np.median([r / q for r, q in zip(ratios, ref, strict=True)])
+        )
     return out
 
 
@@ -277,11 +299,53 @@ def _speedup_jobs(cfg_path: str, *overrides: str) -> list[Any]:
 SPEEDUP_SET = ("optimise.pso.iterations=1000", "optimise.restarts=1")
 
 
+#: The fixed reference workload of the speed-up: per process, this many 11 x 11 real eigenvalue problems
+#: (``numpy.linalg.eigvals`` on one BLAS thread) and pure-Python multiply-adds, about 1 s each on the
+#: reference machine: plain CPU-bound work with no pool, no files and no imbalance.
+REFERENCE_EIGS, REFERENCE_LOOP = 40_000, 6_000_000
+
+
+def reference_work(eigs: int = REFERENCE_EIGS, loop: int = REFERENCE_LOOP) -> float:
+    """Wall time of one process's share of the speed-up's reference workload (:data:`REFERENCE_EIGS`)."""
+    from threadpoolctl import threadpool_limits
+
+    t0 = time.perf_counter()
+    a = np.random.default_rng(0).standard_normal((11, 11))
+    with threadpool_limits(limits=1):
+        for _ in range(eigs):
+            np.linalg.eigvals(a)
+    s = 0
+    for i in range(loop):
+        s += i * i
+    return time.perf_counter() - t0
+
+
+def reference_speedup(eigs: int = REFERENCE_EIGS, loop: int = REFERENCE_LOOP) -> tuple[float, float]:
+    """(one process, two processes) wall times of two shares of the reference workload
+    (:func:`reference_work`): in turn in this process, then at once in two forked processes. Their
+    ratio is what the machine gives plain CPU-bound work at that moment (2 on an idle 2-core machine)."""
+    import multiprocessing as mp
+
+    t0 = time.perf_counter()
+    for _ in range(2):
+        reference_work(eigs, loop)
+    t1 = time.perf_counter() - t0
+    procs = [mp.get_context("fork").Process(target=reference_work, args=(eigs, loop)) for _ in range(2)]
+    t0 = time.perf_counter()
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join()
+    return t1, time.perf_counter() - t0
+
+
 def _speedup_runs(
     tmp: str, runs: int, say: Callable[[str], None], jobs: Sequence[Any]
-) -> tuple[list[tuple[float, float]], list[tuple[Any, Any] | None]]:
+) -> tuple[list[tuple[float, float]], list[tuple[Any, Any] | None], list[tuple[float, float]]]:
     """``runs`` pairs of (1-worker, 2-worker) wall times of ``jobs``, the order alternating (2-1, 1-2, ...),
-    and per pair the two runs' job tables (:func:`_run_job_times`; None where one is missing).
+    per pair the two runs' job tables (:func:`_run_job_times`; None where one is missing), and per pair
+    the reference workload's (1-process, 2-process) times (:func:`reference_speedup`), measured
+    right after it.
 
     Each timed run is a whole ``run_jobs`` call as ``suspbench optimise --workers N`` makes it: with 2
     workers its clock includes starting the pool's workers (forked from the fork server) and shutting
@@ -294,14 +358,16 @@ def _speedup_runs(
         run_jobs(jobs, os.path.join(tmp, f"w{workers}-{run}"), workers=workers, quiet=True, progress=False)
         return time.perf_counter() - t0
 
-    times, tables = [], []
+    times, tables, refs = [], [], []
     for run in range(runs):
         order = (2, 1) if run % 2 == 0 else (1, 2)
         t = {w: timed(w, run) for w in order}
         times.append((t[1], t[2]))
         j1, j2 = (_run_job_times(os.path.join(tmp, f"w{w}-{run}")) for w in (1, 2))
         tables.append(None if j1 is None or j2 is None else (j1, j2))
-    return times, tables
+        say(f"speed-up run {run + 1}/{runs}: the reference workload on 1 and 2 processes")
+        refs.append(reference_speedup())
+    return times, tables, refs
 
 
 def _warm_in_process(jobs: Sequence[Any], tmp: str) -> None:
@@ -331,8 +397,8 @@ def bench_sweep(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None = N
         run_jobs(jobs, os.path.join(tmp, "paper"), workers=2, quiet=True, progress=False)
         out["paper_sweep_s"] = time.perf_counter() - t0
         _warm_in_process(_speedup_jobs(cfg_path, "optimise.pso.iterations=5", "optimise.restarts=1"), tmp)
-        times, tables = _speedup_runs(tmp, runs, say, long_jobs)
-    out.update(speedup_summary(times, tables))
+        times, tables, refs = _speedup_runs(tmp, runs, say, long_jobs)
+    out.update(speedup_summary(times, tables, refs))
     return out
 
 
@@ -349,8 +415,8 @@ def bench_speedup(runs: int = SPEEDUP_RUNS, note: Callable[[str], None] | None =
         say("starting the fork server: the matrix at 5 iterations on 2 workers (not timed)")
         run_jobs(warm, os.path.join(tmp, "warm"), workers=2, quiet=True, progress=False)
         _warm_in_process(warm, tmp)
-        times, tables = _speedup_runs(tmp, runs, say, long_jobs)
-    return speedup_summary(times, tables)
+        times, tables, refs = _speedup_runs(tmp, runs, say, long_jobs)
+    return speedup_summary(times, tables, refs)
 
 
 def bench_search() -> float:
