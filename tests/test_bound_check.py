@@ -1,4 +1,4 @@
-"""The published positive-real bound on a second evaluator (issue 10: SEARCH.md's "Is the bound's value
+"""The published positive-real bound on a second evaluator (SEARCH.md's "Is the bound's value
 right?" and REPRODUCTION.md's line about it).
 
 Known answers: the dense grid reproduces the exact objective of a smooth car (the paper's bridge (a) with

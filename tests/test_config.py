@@ -229,7 +229,7 @@ def test_bad_overrides(override, path, fragment):
     assert fragment in str(exc.value)
 
 
-# --------------------------------------------------------------------------- bad input (issue 2 section 8)
+# --------------------------------------------------------------------------- bad input: one-line errors
 
 BAD = [
     # negative values

@@ -1,4 +1,4 @@
-"""Cross-check optimiser: scipy differential evolution on the same unit cube and Deb rules (issue 3)."""
+"""Cross-check optimiser: scipy differential evolution on the same unit cube and Deb rules."""
 
 from __future__ import annotations
 

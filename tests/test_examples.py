@@ -1,4 +1,4 @@
-"""The worked example of examples/ runs (issue 14): a small study, its tables and a figure."""
+"""The worked example of examples/ runs: a small study, its tables and a figure."""
 
 from __future__ import annotations
 

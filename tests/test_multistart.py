@@ -1,8 +1,8 @@
-"""The third route: multistart local search (``optimise.method: multistart``, issue 13's disagreements).
+"""The third route: multistart local search (``optimise.method: multistart``, the routes' referee).
 
 Known answers: Rastrigin in 2-D and 3-D (global 0 among a lattice of local minima), a constrained
 optimum on the boundary, an optimum at an exact zero (the zero band of a log coordinate), and the
-committed long-DE reference optima of issue 9 on the real objective (an independent optimiser's value).
+committed long-DE reference optima on the real objective (an independent optimiser's value).
 Also: the same seed gives the same result, the starts are spaced and Deb-ordered, the callback stops a
 run, the default settings leave job ids unchanged, bad settings are one-line errors, the plan counts it,
 and the third-route verdicts of SEARCH.md on a made-up cell with every kind of verdict.
@@ -191,7 +191,7 @@ def test_plan_counts_the_design_and_the_local_searches():
 
 @pytest.mark.parametrize("case", ["bridge_a/series/none", "bridge_a/parallel/none", "bridge_a/series/paper"])
 def test_reaches_the_long_de_reference_on_the_real_objective(case):
-    """A second optimiser's committed value (3 restarts of a 30 x d x 300 DE with polish, issue 9) is
+    """A second optimiser's committed value (3 restarts of a 30 x d x 300 DE with polish) is
     reached by a small multistart run: 256 design points and 4 local searches (seed 0, measured: within
     2.2e-10, 800-3,100 evaluations; over seeds 0-9, 28 of 30 runs within 1e-4, README)."""
     from suspbench.optimise.reference import load_reference, run_case

@@ -154,7 +154,9 @@ def test_run_job_contract_and_determinism(tmp_path):
                 continue
             assert r["change_pct"] == pytest.approx(100 * (r["value"] - pas) / pas, rel=1e-9, abs=1e-9)
     roll = [r for r in a["metrics"] if r["condition"] == "pulse_20kmh" and r["metric"] == "roll_acc"]
-    assert roll and all(r["value"] < ZERO_TOL and r["change_pct"] is None for r in roll)  # issue 14 item 6
+    assert roll and all(
+        r["value"] < ZERO_TOL and r["change_pct"] is None for r in roll
+    )  # a value at 0 has no percent change
 
 
 def test_optimise_cli_json(tmp_path):

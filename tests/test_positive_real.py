@@ -1,4 +1,4 @@
-"""The positive-real test, the PR family and its plumbing (issue 10).
+"""The positive-real test, the PR family and its plumbing.
 
 Independent checks: known PR / non-PR functions (textbook answers), the biquadratic closed form, a dense
 frequency sweep of Re Y plus numpy's polynomial roots, exact rational arithmetic (fractions) for a case

@@ -1,4 +1,4 @@
-"""The positive-real bound as an optimisation job (issue 10): second routes for its numbers.
+"""The positive-real bound as an optimisation job: second routes for its numbers.
 
 * every built-in network (any element values) is PR: the family contains them all;
 * degree 0 equals the best one-resistor network found by an independent 1-D optimisation;

@@ -1,4 +1,4 @@
-"""The nested positive-real search and the strut family with the car's static spring (issue 10).
+"""The nested positive-real search and the strut family with the car's static spring.
 
 * the embedding of a degree-(n-1) member into the degree-n family is the same admittance (random
   PR members, every degree 1..5, both levels, with and without the static spring);

@@ -1,4 +1,4 @@
-"""Profiling a coordinate out of the swarm's search (``optimise.profile``, issue 13's Eq. 15 cells).
+"""Profiling a coordinate out of the swarm's search (``optimise.profile``: the Eq. 15 cells of the search).
 
 * the inner 1-D search agrees with a dense scan of the same line (a second route), on the real
   objective of a search job whose feasible set is a thin slab across c;

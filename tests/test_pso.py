@@ -1,4 +1,4 @@
-"""Search-space scaling and the particle swarm optimiser (issue 3; paper Eqs. 11-12)."""
+"""Search-space scaling and the particle swarm optimiser (paper Eqs. 11-12)."""
 
 from __future__ import annotations
 

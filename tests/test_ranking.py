@@ -17,7 +17,7 @@ try:
     import suspbench.physics.structures  # noqa: F401
 
     HAVE_ENUMERATOR = True
-except ImportError:  # until the enumerator lands (issue 13 part 1)
+except ImportError:  # an install without the structure enumerator
     HAVE_ENUMERATOR = False
 
 SMALL = """

@@ -78,7 +78,7 @@ SMALL = [a for k, v in SMALL_SET.items() for a in ("-s", f"{k}={v}")]
 COPIED_RESULTS = ("paper", "search", "pareto", *BOUND_RESULTS)
 #: studies checked by `suspbench plan` instead of run (see the module docstring)
 PLANNED_ONLY = {"configs/search.yaml", "configs/bound.yaml", "configs/pareto.yaml"}
-_PLANNED_OK: set[str] = set()  # PLANNED_ONLY configs whose `plan` has passed in this session
+_PLANNED_OK: set[str] = set()  # PLANNED_ONLY configs whose `plan` has passed in this test process
 
 
 def doc_commands(paths=SOURCES, langs=("sh", "bash")) -> list[str]:

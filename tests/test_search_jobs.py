@@ -114,7 +114,7 @@ def test_search_config_expands_65_networks_per_cell():
     jobs = expand(load_config("configs/search.yaml"))
     nets = [j for j in jobs if j.config.suspension.layout_name != "passive"]
     ids = {j.swept["suspension.network"] for j in nets}
-    assert len(ids) == 65  # one L, one C, at most three R (issue 13)
+    assert len(ids) == 65  # one L, one C, at most three R: the searched class
     cells = {
         (j.config.suspension.layout_name, j.config.vehicle.b, j.config.optimise.constraints) for j in nets
     }

@@ -1,4 +1,4 @@
-"""Local polish, restarts and the shared result type (issue 9): known answers on test problems."""
+"""Local polish, restarts and the shared result type: known answers on test problems."""
 
 from __future__ import annotations
 
