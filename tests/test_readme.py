@@ -138,6 +138,14 @@ def test_the_user_documentation_speaks_of_the_tool_not_its_development():
         assert not hits, (path.name, hits)
 
 
+def test_the_code_and_its_tests_speak_of_the_code_not_its_development():
+    """Docstrings, comments and test reasons of src/ and tests/ name no issue of the tracker."""
+    pattern = re.compile(r"\bissues? #?\d+", re.I)
+    for path in sorted([*(ROOT / "src").rglob("*.py"), *(ROOT / "tests").rglob("*.py")]):
+        hits = pattern.findall(path.read_text(encoding="utf-8"))
+        assert not hits, (str(path.relative_to(ROOT)), hits)
+
+
 def test_the_config_examples_are_valid_configs():
     """Each ``yaml`` block of the pages is a valid config: alone when it has a ``name``, else as the
     top-level sections it shows put into configs/bridge_a.yaml."""

@@ -159,11 +159,11 @@ def test_same_seed_same_result_and_polish_off():
 
 
 def test_history_best_never_rises_when_the_first_feasible_point_is_worse():
-    """Issue 14 item 13: the first feasible point has a higher objective than the infeasible incumbent.
+    """The first feasible point has a higher objective than the infeasible incumbent.
 
     f = x0 is minimised; only a 0.02 x 0.02 square around (4, 4) is feasible, so the initial swarm is all
     infeasible and its least-violating point has x0 < 4. Reporting the objective of the Deb-best point
-    (the first release) made the curve jump up when the swarm became feasible.
+    made the curve jump up when the swarm became feasible.
     """
 
     def fun(X):
