@@ -410,7 +410,8 @@ def test_the_command_line_keeps_numpy_at_its_avx2_level(tmp_path):
     """The console script pins numpy's SIMD level (``NPY_DISABLE_CPU_FEATURES``) before numpy loads: its
     AVX-512 math differs from AVX2's in the last bit, which an optimiser's path turns into other tables.
     In a fresh process that imports the CLI first, no AVX-512 dispatch target is active, and the
-    environment the workers inherit carries the setting; an explicit setting of the user's wins."""
+    environment the workers inherit carries the setting; a process that loaded numpy first is left as
+    it is (its workers then match it); an explicit setting of the user's wins."""
     import subprocess
     import sys
 
@@ -423,6 +424,9 @@ def test_the_command_line_keeps_numpy_at_its_avx2_level(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
     out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["X86_V4", "AVX512_ICL", "AVX512_SPR", "|", "False"]
+    late = "import numpy, os, suspbench.cli\nprint(os.environ.get('NPY_DISABLE_CPU_FEATURES'))\n"
+    out = subprocess.run([sys.executable, "-c", late], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["None"]  # numpy came first: its workers keep its level too
     env["NPY_DISABLE_CPU_FEATURES"] = "AVX512_SPR"
     out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.split()[:2] == ["AVX512_SPR", "|"]
