@@ -262,19 +262,27 @@ def test_bench_e2e_alternates_the_trees_and_reports_the_ratio_of_medians(monkeyp
     """One untimed run per tree, then the trees in turns (current first, then baseline first); the
     speed-up is the ratio of the medians, its range the per-turn ratios."""
     runs = []
-    cost = {"current": iter([9.0, 2.0, 3.0, 4.0]), "baseline": iter([99.0, 12.0, 6.0, 8.0])}
+    cost = {
+        "current": iter([9.0, 2.0, 3.0, 4.0]),
+        "fixed": iter([9.0, 1.0, 2.5, 2.0]),
+        "baseline": iter([99.0, 12.0, 6.0, 8.0]),
+    }
     base_root = tmp_path / "base"
 
-    def fake_once(root, out):
-        name = "baseline" if root == base_root else "current"
+    def fake_once(root, out, overrides=()):
+        name = "baseline" if root == base_root else "fixed" if overrides else "current"
+        assert not overrides or tuple(overrides) == bench.E2E_FIXED_SET
         runs.append(name)
         return next(cost[name])
 
     monkeypatch.setattr(bench, "_e2e_once", fake_once)
     monkeypatch.setattr(bench, "baseline_tree", lambda commit: ("f" * 40, base_root))
     out = bench.bench_e2e(baseline="8c858e1", repeats=3)
-    turns = ["current", "baseline", "current", "baseline", "baseline", "current", "current", "baseline"]
+    warm = ["current", "fixed", "baseline"]
+    turns = [*warm, *warm, *reversed(warm), *warm]
     assert runs == turns
+    assert out["e2e_fixed_s"] == 2.0 and out["e2e_fixed_s_range"] == [1.0, 2.5]
+    assert out["e2e_speedup_ceiling"] == pytest.approx(8.0 / 2.0)
     assert out["e2e_bridge_a_s"] == 3.0 and out["e2e_bridge_a_s_range"] == [2.0, 4.0]
     assert out["baseline_e2e_bridge_a_s"] == 8.0
     assert out["e2e_speedup"] == pytest.approx(8.0 / 3.0)
@@ -283,9 +291,10 @@ def test_bench_e2e_alternates_the_trees_and_reports_the_ratio_of_medians(monkeyp
 
 
 def test_bench_e2e_without_a_baseline_times_this_tree_alone(monkeypatch):
-    monkeypatch.setattr(bench, "_e2e_once", lambda root, out: 5.0)
+    monkeypatch.setattr(bench, "_e2e_once", lambda root, out, overrides=(): 3.0 if overrides else 5.0)
     out = bench.bench_e2e(baseline=None, repeats=2)
     assert out["e2e_bridge_a_s"] == 5.0 and "e2e_speedup" not in out and out["e2e_repeats"] == 2
+    assert out["e2e_fixed_s"] == 3.0 and "e2e_speedup_ceiling" not in out
 
 
 def test_a_failed_end_to_end_run_is_one_line_naming_the_tree(tmp_path):

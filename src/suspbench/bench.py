@@ -44,7 +44,9 @@ e2e           (``--only e2e``; not in the default run) ``e2e_bridge_a_s``: ``sus
               configs/bridge_a.yaml`` (the default optimiser, its evaluations included) as a fresh
               process on 1 worker into an empty folder, the median of ``e2e_repeats`` (3) runs with
               ``_range``; ``baseline_e2e_bridge_a_s`` the same command on ``baseline_commit``'s tree (its
-              own config file and CLI), timed in turns with this tree's; ``e2e_speedup`` their ratio
+              own config file and CLI), timed in turns with this tree's; ``e2e_speedup`` their ratio;
+              ``e2e_fixed_s`` the same command at the smallest budget (what no optimiser removes) and
+              ``e2e_speedup_ceiling`` the baseline's time over it
 structures    ``structures_148_s``: cold enumeration of the 148 networks of <= 5 elements, <= 2 reactive
 bound_job     (``--only bound_job``; not in the default run) ``bound_job_s``: one job of
               configs/bound.yaml (degree 2, series, Eq. 15, seed 0, one restart: the ladder, its nested
@@ -957,13 +959,20 @@ def bench_exact_stages(
 #: The end-to-end command's config (relative to each tree's root) and its runs per tree.
 E2E_CONFIG = "configs/bridge_a.yaml"
 E2E_REPEATS = 3
+#: The same command at the smallest budget (one restart of a 2-particle swarm for one iteration, and its
+#: polish): what a run costs before, around and after the optimisation (interpreter, imports, config,
+#: the kernel's load, the conditions, the tables), which no faster optimiser removes.
+E2E_FIXED_SET = ("optimise.pso.iterations=1", "optimise.pso.particles=2", "optimise.restarts=1")
 #: The CLI of the tree on ``PYTHONPATH``, run as ``python -c`` with the command's arguments.
 _E2E_PROGRAM = "from suspbench.cli import app; app()"
 
 
-def _e2e_once(root: Path, out: Path) -> float:
-    """Wall time of ``suspbench optimise E2E_CONFIG`` in a fresh process on the tree at ``root``."""
+def _e2e_once(root: Path, out: Path, overrides: Sequence[str] = ()) -> float:
+    """Wall time of ``suspbench optimise E2E_CONFIG`` (with ``--set`` ``overrides``) in a fresh process on
+    the tree at ``root``."""
     args = ["optimise", E2E_CONFIG, "--out", str(out), "--workers", "1", "--quiet"]
+    for o in overrides:
+        args += ["--set", o]
     env = _tree_env(root / "src", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     t0 = time.perf_counter()
     res = subprocess.run(
@@ -977,8 +986,8 @@ def _e2e_once(root: Path, out: Path) -> float:
 
 
 def _in_turns(
-    trees: Mapping[str, Path],
-    once: Callable[[Path, str], Any],
+    trees: Mapping[str, Any],
+    once: Callable[[Any, str], Any],
     repeats: int,
     say: Callable[[str], None],
     what: str,
@@ -1026,17 +1035,30 @@ def bench_e2e(
 ) -> dict[str, Any]:
     """``suspbench optimise configs/bridge_a.yaml`` end to end on this tree and on ``baseline``'s
     worktree, each run a fresh process (interpreter start, imports and the compiled kernel's load
-    counted) into a new folder, single-threaded BLAS as the runner's workers. An untimed run per tree
-    first fills the caches; then the trees take turns, alternating which goes first."""
+    counted) into a new folder, single-threaded BLAS as the runner's workers; and on this tree the same
+    command at the smallest budget (:data:`E2E_FIXED_SET`), ``e2e_fixed_s`` (and ``_range``). An untimed
+    run of each first fills the caches; then they take turns, alternating which goes first. With a
+    baseline, ``e2e_speedup_ceiling`` is the baseline's median over ``e2e_fixed_s``: the end-to-end
+    speed-up an optimisation of no cost would reach."""
     say = note or (lambda text: None)
     trees, sha = _trees(baseline)
+    runs: dict[str, Any] = {"current": (trees["current"], ())}
+    runs["fixed cost"] = (trees["current"], E2E_FIXED_SET)
+    if "baseline" in trees:
+        runs["baseline"] = (trees["baseline"], ())
     with tempfile.TemporaryDirectory(prefix="suspbench-e2e-") as tmp:
         times = _in_turns(
-            trees, lambda root, tag: _e2e_once(root, Path(tmp) / tag), repeats, say, "end to end"
+            runs,
+            lambda run, tag: _e2e_once(run[0], Path(tmp) / tag.replace(" ", "-"), *run[1:]),
+            repeats,
+            say,
+            "end to end",
         )
     out = _time_keys(times, "e2e_bridge_a_s", "e2e_speedup")
+    out["e2e_fixed_s"], out["e2e_fixed_s_range"] = median_range(times["fixed cost"])
     if sha is not None:
         out["e2e_baseline_commit"] = sha
+        out["e2e_speedup_ceiling"] = out["baseline_e2e_bridge_a_s"] / out["e2e_fixed_s"]
     out["e2e_repeats"] = repeats
     return out
 
