@@ -10,8 +10,12 @@ layouts (volatile columns in ``jobs.parquet`` or in ``provenance.parquet``) and 
 from __future__ import annotations
 
 import io
+import json
+import os
+import platform
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -144,3 +148,41 @@ def test_readers_without_provenance(old_layout):
     jobs = expand(load_config(str(CONFIGS / "paper.yaml"), TINY))
     cost = plan_cost(jobs, old_layout, workers=2, measure=False)
     assert cost.rate_per_s is None and "time: unknown" in cost.lines()[1]
+
+
+# ------------------------------------------------------------------ a committed job, run again
+_RERUN = r"""
+import json, sys
+import suspbench.cli  # the command line's settings, as `make reproduce` runs with them
+from suspbench.config.loader import load_config
+from suspbench.optimise.job import run_job
+from suspbench.study import first_pass
+job_id, path = sys.argv[1:]
+job = next(j for j in first_pass(load_config(path)) if j["job_id"] == job_id)
+res = run_job(job)
+hist = [[h["evaluations"], h["mean_objective"]] for h in res["history"]]
+head = res["job"]
+print(json.dumps({"objective": head["objective"], "evaluations": head["evaluations"], "history": hist}))
+"""
+
+
+@pytest.mark.skipif(platform.machine().lower() not in ("x86_64", "amd64"), reason="tables made on x86-64")
+def test_a_committed_de_job_runs_again_to_the_same_numbers():
+    """The cheapest DE job of results/paper, expanded again from configs/paper.yaml and run in a fresh
+    process as the command line runs it, gives the committed objective, evaluation count and history,
+    to the last bit. The DE route's convergence test stops on the population's spread, so a last-bit
+    difference anywhere in the evaluator (numpy's AVX-512 math on a CPU that has it, say) shows as
+    another evaluation count."""
+    jobs = pd.read_parquet(ROOT / "results" / "paper" / "jobs.parquet")
+    row = jobs[jobs["method"] == "de"].sort_values(["evaluations", "job_id"]).iloc[0]
+    env = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}
+    args = [sys.executable, "-c", _RERUN, str(row["job_id"]), str(CONFIGS / "paper.yaml")]
+    out = subprocess.run(args, env=env, capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr[-2000:]
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    hist = pd.read_parquet(ROOT / "results" / "paper" / "history.parquet")
+    hist = hist[hist["job_id"] == row["job_id"]].sort_values(["restart", "iteration"])
+    assert got["objective"] == float(row["objective"])
+    assert got["evaluations"] == int(row["evaluations"])
+    assert [h[0] for h in got["history"]] == [int(e) for e in hist["evaluations"]]
+    assert [h[1] for h in got["history"]] == [float(m) for m in hist["mean_objective"]]
