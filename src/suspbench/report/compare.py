@@ -23,9 +23,9 @@ from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import STATISTICS, UNITS, ZERO_TOL
 from suspbench.report.results import (
-    AGGREGATES,
     CASE_LABELS,
     Results,
+    check_aggregate,
     check_case,
     describe_condition,
     job_groups,
@@ -42,6 +42,9 @@ from suspbench.report.tables import Column, Table
 TABLE_KINDS: tuple[str, ...] = ("parameters", "rms", "p2p", "objective", "ranking", "front")
 #: Eq. 13 objectives differ from the passive 5 in the fourth decimal: show 7 significant digits.
 OBJECTIVE_DIGITS = 7
+#: The excitation of each statistic (random road: RMS; pulse: peak-to-peak) and its word in titles.
+EXCITATION_OF: dict[str, str] = {v: k for k, v in STATISTICS.items()}
+STAT_TITLES: dict[str, str] = {"rms": "RMS", "p2p": "Peak-to-peak"}
 IMPROVEMENT_NOTE = (
     "impr. % = (passive - value) / passive x 100 = -change_pct: positive = better, as the paper prints its "
     "improvement"
@@ -71,6 +74,11 @@ def _failed_note(res: Results) -> str | None:
     return f"{len(f)} failed job(s) not shown: {shown}{more}"
 
 
+def _run_notes(res: Results, networks: list[str] | None, aggregate: str) -> list[str]:
+    """The notes every table of one directory ends with: the seeds aggregated, the jobs that failed."""
+    return [n for n in (_seed_note(job_groups(res, networks), aggregate), _failed_note(res)) if n]
+
+
 @dataclass(frozen=True)
 class Selection:
     """What a metric table shows (``suspbench compare``'s options).
@@ -95,7 +103,7 @@ def metric_table(res: Results, statistic: str = "rms", **selection) -> Table:
     """
     sel = Selection(**selection)
     case, aggregate, networks = sel.case, sel.aggregate, sel.networks
-    excitation = sel.excitation or {v: k for k, v in STATISTICS.items()}[statistic]
+    excitation = sel.excitation or EXCITATION_OF[statistic]
     check_case(res, case)
     cond = select_condition(res, statistic, excitation, sel.speed, sel.condition)
     long = metric_long(res, statistic, cond, sel.metrics, aggregate, networks, case)
@@ -131,8 +139,8 @@ def metric_table(res: Results, statistic: str = "rms", **selection) -> Table:
         rows.append(row)
     first = res.metrics[res.metrics["condition"] == cond].iloc[0]
     ref = paper_reference(statistic, str(first["excitation"]), float(first["speed_mps"]))
-    stat = {"rms": "RMS", "p2p": "Peak-to-peak"}[statistic]
-    title = f"{stat} on {describe_condition(res, cond)}; improvement % vs passive (positive = better)"
+    title = f"{STAT_TITLES[statistic]} on {describe_condition(res, cond)}; improvement % vs passive "
+    title += "(positive = better)"
     notes = [IMPROVEMENT_NOTE, f"results: {res.path}", f"network values: {CASE_LABELS[case]} (case '{case}')"]
     if ref and _has_paper_network(res, networks):
         notes.append(f"paper counterpart: {ref}")
@@ -145,9 +153,7 @@ def metric_table(res: Results, statistic: str = "rms", **selection) -> Table:
         )
     if not shared:
         notes.append("passive values differ between groups (different roads), so each group shows its own")
-    for n in (_seed_note(job_groups(res, networks), aggregate), _failed_note(res)):
-        if n:
-            notes.append(n)
+    notes += _run_notes(res, networks, aggregate)
     return Table(title, cols, rows, notes)
 
 
@@ -195,9 +201,7 @@ def parameter_table(res: Results, aggregate: str = "best", networks: list[str] |
     for r in obj.itertuples():
         if r.degenerate:
             notes.append(f"{r.group}: degenerate optimum: {r.degenerate}")
-    for n in (_seed_note(job_groups(res, networks), aggregate), _failed_note(res)):
-        if n:
-            notes.append(n)
+    notes += _run_notes(res, networks, aggregate)
     return Table("Optimised element values per network (cf. paper Table 2)", cols, rows, notes)
 
 
@@ -239,9 +243,7 @@ def objective_table(res: Results, aggregate: str = "best", networks: list[str] |
     ]
     notes += [f"{r.group}: {r.optimality}" for r in long.itertuples() if r.optimality]
     notes += _feasibility_notes(res, networks)
-    for n in (_seed_note(job_groups(res, networks), aggregate), _failed_note(res)):
-        if n:
-            notes.append(n)
+    notes += _run_notes(res, networks, aggregate)
     return Table("Optimisation objective per network", cols, rows, notes)
 
 
@@ -355,14 +357,12 @@ def compare_tables(
     ``selection``: the keywords of :class:`Selection`.
     """
     sel = Selection(**selection)
-    excitation, speed, condition, metrics = sel.excitation, sel.speed, sel.condition, sel.metrics
     aggregate, networks, case = sel.aggregate, sel.networks, sel.case
     if kind not in TABLE_KINDS:
         raise ResultsError("--table", kind, f"one of {', '.join(TABLE_KINDS)}")
-    if aggregate not in AGGREGATES:
-        raise ResultsError("--aggregate", aggregate, f"one of {', '.join(AGGREGATES)}")
-    if excitation is not None and excitation not in STATISTICS:
-        raise ResultsError("--excitation", excitation, f"one of {', '.join(STATISTICS)}")
+    check_aggregate(aggregate)
+    if sel.excitation is not None and sel.excitation not in STATISTICS:
+        raise ResultsError("--excitation", sel.excitation, f"one of {', '.join(STATISTICS)}")
     if kind == "ranking":  # the structure search (report/ranking.py)
         from suspbench.report.ranking import ranking_tables
 
@@ -391,7 +391,6 @@ def compare_tables(
             ours = set().union(*(set(df["network"]) for _, df in sources))
             plong = paper_parameter_long()
             sources.insert(0, ("paper", plong[plong["network"].isin(ours)]))
-        if with_paper:
             notes.append("paper: Table 2 as printed (mF and mH read literally)")
         return [
             side_by_side(sources, ["group", "element"], "Element values side by side (cf. Table 2)", notes)
@@ -409,16 +408,18 @@ def compare_tables(
         return [side_by_side(sources, ["group"], title, notes, digits=OBJECTIVE_DIGITS)]
 
     statistic = kind
-    exc = excitation or {v: k for k, v in STATISTICS.items()}[statistic]
-    conds = [select_condition(r, statistic, exc, speed, condition) for r in results]
+    exc = sel.excitation or EXCITATION_OF[statistic]
+    conds = [select_condition(r, statistic, exc, sel.speed, sel.condition) for r in results]
     for lab, r, c in zip(labels, results, conds, strict=True):
         check_case(r, case)
-        sources.append((lab, _with_passive(metric_long(r, statistic, c, metrics, aggregate, networks, case))))
+        sources.append(
+            (lab, _with_passive(metric_long(r, statistic, c, sel.metrics, aggregate, networks, case)))
+        )
         notes.append(f"{lab}: condition {describe_condition(r, c)}")
     if with_paper:
         first = results[0].metrics[results[0].metrics["condition"] == conds[0]].iloc[0]
         sp = float(first["speed_mps"])
-        plong = paper_metric_long(statistic, exc, sp, metrics)
+        plong = paper_metric_long(statistic, exc, sp, sel.metrics)
         ours = set().union(*(set(df["group"]) for _, df in sources))
         plong = plong[plong["network"].isin(ours)]
         ref = paper_reference(statistic, exc, sp)
@@ -428,8 +429,7 @@ def compare_tables(
             sources.insert(0, ("paper", _with_passive(plong)))
             notes.append(f"paper: {ref}, in SI units")
     notes.append(f"network values: {CASE_LABELS[case]} (case '{case}')")
-    stat = {"rms": "RMS", "p2p": "Peak-to-peak"}[statistic]
-    return [side_by_side(sources, ["group", "metric"], f"{stat} side by side", notes)]
+    return [side_by_side(sources, ["group", "metric"], f"{STAT_TITLES[statistic]} side by side", notes)]
 
 
 # ------------------------------------------------------------------------------------ two-objective fronts

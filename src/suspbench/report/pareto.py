@@ -28,7 +28,14 @@ from suspbench.errors import ResultsError
 from suspbench.optimise.front import hypervolume_2d, pareto_mask, split_front
 from suspbench.report import results
 from suspbench.report.front_check import GRID_RTOL, family_degree, is_family, verified_points
-from suspbench.report.tables import Column, Table, check_report_file, markdown_body
+from suspbench.report.tables import (
+    Column,
+    Table,
+    check_report_file,
+    markdown_body,
+    relative_link,
+    write_report,
+)
 
 __all__ = [
     "DOMINANCE_RTOL",
@@ -491,14 +498,8 @@ def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> s
 def write_pareto_report(results_dir: str | Path, out: str | Path, figure: bool = True) -> Path:
     """Write PARETO.md (``out``) for the folder ``results_dir`` and, with ``figure``,
     ``<results_dir>/fronts.png`` linked from it."""
-    import os
-
     from suspbench.report.front_plots import plot_front
 
     out, results_dir = check_report_file(out), Path(results_dir)
-    link = None
-    if figure:
-        png = plot_front(results_dir, results_dir / FIGURE)
-        link = os.path.relpath(png, out.parent).replace(os.sep, "/")
-    out.write_text(build_pareto_report(results_dir, link), encoding="utf-8")
-    return out
+    link = relative_link(plot_front(results_dir, results_dir / FIGURE), out) if figure else None
+    return write_report(out, build_pareto_report(results_dir, link))

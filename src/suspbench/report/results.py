@@ -39,7 +39,6 @@ from suspbench.errors import ResultsError
 from suspbench.physics.metrics import PAPER_METRICS, UNITS, change_pct
 from suspbench.runner.store import LAST_POINTER, PROVENANCE_TABLE, SCHEMA, TABLES, read_provenance
 from suspbench.runner.store import record_last as record_last  # the pointer optimise writes
-from suspbench.study import STUDY_FILE as STUDY_FILE  # the routes of a study folder
 from suspbench.study import study_roles as study_roles
 
 RESULT_FILES: tuple[str, ...] = TABLES
@@ -581,6 +580,11 @@ LONG_METRIC_COLUMNS = (
 )
 
 
+def check_aggregate(aggregate: str) -> None:
+    if aggregate not in AGGREGATES:
+        raise ResultsError("--aggregate", aggregate, f"one of {', '.join(AGGREGATES)}")
+
+
 def check_case(res: Results, case: str) -> str:
     if case not in CASES:
         raise ResultsError("--case", case, f"one of {', '.join(CASES)}")
@@ -602,8 +606,7 @@ def metric_long(
 
     The improvement is NaN where the passive value is numerically zero (``physics.metrics.ZERO_TOL``).
     """
-    if aggregate not in AGGREGATES:
-        raise ResultsError("--aggregate", aggregate, f"one of {', '.join(AGGREGATES)}")
+    check_aggregate(aggregate)
     metrics = list(metrics or PAPER_METRICS)
     groups = job_groups(res, networks)
     m = res.metrics
@@ -641,8 +644,7 @@ def display_unit(unit: str) -> tuple[str, float]:
 
 def parameter_long(res: Results, aggregate: str = "best", networks: list[str] | None = None) -> pd.DataFrame:
     """One row per (group, element): value in the paper's display unit, spread, bounds and at-bound flags."""
-    if aggregate not in AGGREGATES:
-        raise ResultsError("--aggregate", aggregate, f"one of {', '.join(AGGREGATES)}")
+    check_aggregate(aggregate)
     groups = job_groups(res, networks)
     p = res.parameters[res.parameters["job_id"].isin(groups["job_id"])]
     if p.empty:

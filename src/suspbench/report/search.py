@@ -10,7 +10,6 @@ results only (the provenance lines name the run).
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,14 @@ import pandas as pd
 from suspbench.paper import PAPER_NETWORKS
 from suspbench.report import ranking, results
 from suspbench.report.bound_check import bound_grid_table, bound_key_cells, bound_key_columns, with_grid
-from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
+from suspbench.report.tables import (
+    Column,
+    Table,
+    check_report_file,
+    markdown_body,
+    relative_link,
+    write_report,
+)
 
 __all__ = [
     "FIGURE",
@@ -421,18 +427,9 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
     """
     src = results.study_sources(results_dir)
     bound = results.bound_folders(Path(results_dir).parent) or None
-    return _search_text(src, top, figure, bound)
-
-
-def _search_text(
-    src: results.StudySources,
-    top: int,
-    figure: str | None,
-    bound: Sequence[str | Path] | None,
-) -> str:
-    results_dir, crosscheck, third = src.primary, src.check, src.referee
+    crosscheck, third = src.check, src.referee
     label = str(src.folder)
-    res = results.load_results(results_dir)
+    res = results.load_results(src.primary)
     if bound is not None:
         res = with_bound(res, bound, verify=True)
     frame = ranking.ranking_frame(res)
@@ -656,6 +653,5 @@ def write_search_report(
     link = None
     if figure:
         frame = ranking.ranking_frame(results.load_results(results.study_sources(results_dir).primary))
-        png = plot_ranking(frame, results_dir / FIGURE)
-        link = os.path.relpath(png, out.parent).replace(os.sep, "/")
+        link = relative_link(plot_ranking(frame, results_dir / FIGURE), out)
     return write_report(out, build_search_report(results_dir, top, link))

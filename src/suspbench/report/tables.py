@@ -65,11 +65,6 @@ class Table:
             "notes": list(self.notes),
         }
 
-    def to_frame(self):  # pandas imported lazily
-        import pandas as pd
-
-        return pd.DataFrame(self.rows, columns=self.names)
-
 
 def _plain(v: Any) -> Any:
     """JSON-able scalar: numpy scalars to Python, NaN to None."""
@@ -164,6 +159,13 @@ def check_report_file(out: str | Path) -> Path:
     if not out.parent.is_dir():
         raise ResultsError("--out", str(out), "a file in an existing directory")
     return out
+
+
+def relative_link(target: Path, out: Path) -> str:
+    """``target`` as the report ``out`` links it: relative to its folder, with forward slashes."""
+    import os
+
+    return os.path.relpath(target, out.parent).replace(os.sep, "/")
 
 
 def write_report(out: str | Path, text: str) -> Path:
