@@ -11,6 +11,7 @@ of the swarm (the study's referee, multistart local search) confirmed it.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import pandas as pd
@@ -46,8 +47,7 @@ def bound_frame(res: results.Results) -> pd.DataFrame:
     if not ids:
         return pd.DataFrame()
     graded = with_grid(res, ids)
-    jobs = ranking.job_frame(results.Results(res.path, graded, res.metrics, res.parameters, res.history))
-    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    jobs = ranking.bound_jobs(replace(res, jobs=graded))
     extra = [c for c in ("route", "round") if c in graded]
     jobs = jobs.drop(columns=[c for c in extra if c in jobs]).merge(
         graded[["job_id", *extra]], on="job_id", how="left"

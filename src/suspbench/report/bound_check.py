@@ -94,8 +94,7 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
 def rejected_runs(res: results.Results) -> pd.DataFrame:
     """The bound runs that :func:`suspbench.report.ranking.grid_rejected` keeps out of the ranking:
     ``label``, ``layout``, ``constraints``, ``seed``, ``config`` (its config's name), ``exact``, ``grid``."""
-    jobs = ranking.job_frame(res)
-    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    jobs = ranking.bound_jobs(res)
     bad = jobs[ranking.grid_rejected(jobs)]
     ids = set(bad["job_id"])
     names = {

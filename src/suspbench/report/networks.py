@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
+from suspbench.config.quantities import parse_spice_value as value_parser  # 2.9k, 8m or 8 mF
 from suspbench.errors import NetlistError, UsageError
 from suspbench.paper import PAPER_VALUES
 from suspbench.physics import library
@@ -23,13 +24,6 @@ MECHANICAL_ROLES: dict[str, tuple[str, str]] = {
     "L": ("spring", "N/m"),
     "C": ("inerter", "kg"),
 }
-
-
-def value_parser(text: str, kind: str, path: str) -> float:
-    """Element values: a SPICE number (``2.9k``, ``8m``) or a quantity with units (``8 mF``)."""
-    from suspbench.config.quantities import parse_spice_value
-
-    return parse_spice_value(text, kind, path)
 
 
 def load_network(name_or_file: str, port: tuple[str, str] = ("a", "b")) -> tuple[Netlist, dict[str, float]]:

@@ -7,16 +7,18 @@ one row per network group:
 * each optimiser's best objective over its seeds, the spread over seeds (worst minus best seed) and
   the restart agreement of its best job (``jobs.agreement`` of ``jobs.restarts``);
 * ``PSO - DE`` (best against best) and ``worst seed - DE`` (the worst PSO seed against DE's best);
-* a verdict: ``agree`` when every PSO seed is within ``tol`` (default 1e-4, the accuracy target of
-  the optimiser's accuracy target) of DE's best, else by how much they differ and which is lower.
+* a verdict: ``agree`` when every PSO seed is within ``tol`` (default 1e-4, the optimiser's accuracy
+  target) of DE's best, else by how much they differ and which is lower.
 
-It is meant for REPRODUCTION.md's optimiser section (the lead or ``ux`` wires it in).
+REPRODUCTION.md's optimiser section is this table.
 """
 
 from __future__ import annotations
 
 import math
 from pathlib import Path
+
+import pandas as pd
 
 from suspbench.optimise.result import AGREEMENT_TOL
 from suspbench.report.tables import Column, Table
@@ -27,25 +29,19 @@ __all__ = ["agreement_long", "optimiser_agreement"]
 def _per_group(path: str | Path):
     from suspbench.report.results import load_results, objective_long
 
-    res = load_results(path)
-    return res, objective_long(res).set_index("group")
+    return objective_long(load_results(path)).set_index("group")
 
 
 def _restart_agreement(row) -> str | None:
     restarts, agree = row.get("restarts"), row.get("agreement")
-    if restarts is None or agree is None or _nan(restarts) or _nan(agree):
+    if pd.isna(restarts) or pd.isna(agree):
         return None
     return f"{int(agree)}/{int(restarts)}"
 
 
-def _nan(v) -> bool:
-    return isinstance(v, float) and math.isnan(v)
-
-
 def agreement_long(pso: str | Path, de: str | Path, tol: float = AGREEMENT_TOL) -> list[dict]:
     """The rows of :func:`optimiser_agreement` as plain dicts (objectives dimensionless, Eq. 13)."""
-    _, a = _per_group(pso)
-    _, b = _per_group(de)
+    a, b = _per_group(pso), _per_group(de)
     rows = []
     for group in [*a.index, *(g for g in b.index if g not in a.index)]:
         ra = a.loc[group] if group in a.index else None

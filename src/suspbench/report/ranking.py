@@ -30,7 +30,7 @@ import pandas as pd
 
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import METRICS
-from suspbench.report.results import Results, swept_path
+from suspbench.report.results import Results, done_jobs, swept_path
 from suspbench.report.tables import Column, Table
 
 __all__ = [
@@ -38,6 +38,7 @@ __all__ = [
     "GRID_TOL",
     "CELL_KEYS",
     "align_networks",
+    "bound_jobs",
     "cells",
     "grid_rejected",
     "job_frame",
@@ -141,11 +142,7 @@ def _pr_level(row: pd.Series, cfg: dict) -> tuple[str | None, int | None]:
 
 def job_frame(res: Results) -> pd.DataFrame:
     """One row per done job with its cell and kind: ``network``, ``damper`` (baseline) or ``pr_bound``."""
-    done = res.done.copy()
-    if done.empty:
-        raise ResultsError(
-            str(res.path / "jobs.parquet"), "no done jobs", "at least one job with status 'done'"
-        )
+    done = done_jobs(res)
     if "config_json" not in done:
         raise ResultsError(
             str(res.path / "jobs.parquet"), "no config_json column", "the resolved config per job"
@@ -199,6 +196,12 @@ def job_frame(res: Results) -> pd.DataFrame:
             }
         )
     return pd.DataFrame(rows)
+
+
+def bound_jobs(res: Results) -> pd.DataFrame:
+    """The positive-real bound runs of :func:`job_frame`, once each."""
+    jobs = job_frame(res)
+    return jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
 
 
 def _builtin(row) -> str | None:

@@ -417,13 +417,18 @@ def _variant_columns(done: pd.DataFrame) -> list[str]:
     return cols
 
 
-def job_groups(res: Results, networks: list[str] | None = None) -> pd.DataFrame:
-    """One row per done job: job_id, group (label), network, seed, objective, feasible, rank (0 = best)."""
-    done = res.done.copy()
-    if done.empty:
+def done_jobs(res: Results) -> pd.DataFrame:
+    """A copy of the done jobs of ``res``; an error when there are none."""
+    if res.done.empty:
         raise ResultsError(
             str(res.path / "jobs.parquet"), "no done jobs", "at least one job with status 'done'"
         )
+    return res.done.copy()
+
+
+def job_groups(res: Results, networks: list[str] | None = None) -> pd.DataFrame:
+    """One row per done job: job_id, group (label), network, seed, objective, feasible, rank (0 = best)."""
+    done = done_jobs(res)
     if networks:
         unknown = [n for n in networks if n not in set(done["network"])]
         if unknown:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -202,11 +202,8 @@ def with_bound(
     jobs = jobs[jobs["family"].isin(list(ranking.PR_FAMILIES))] if "family" in jobs else jobs.iloc[0:0]
     if verify:
         jobs = with_grid(other, jobs["job_id"])
-        for c in ("grid_objective", "grid_violation"):
-            if c not in res.jobs:
-                res = results.Results(
-                    res.path, res.jobs.assign(**{c: np.nan}), res.metrics, res.parameters, res.history
-                )
+        grid = {c: np.nan for c in ("grid_objective", "grid_violation") if c not in res.jobs}
+        res = replace(res, jobs=res.jobs.assign(**grid))
     jobs = jobs[[c for c in jobs.columns if c in res.jobs.columns]]
     ids = set(jobs["job_id"])
 
@@ -272,8 +269,7 @@ def bound_seed_table(res: results.Results) -> Table | None:
     every seed infeasible) and, where a run is feasible, the row's best within :data:`SEED_TOL` of the
     bound. None when no bound has more than one seed.
     """
-    jobs = ranking.job_frame(res)
-    jobs = jobs[jobs["kind"] == "pr_bound"].drop_duplicates("job_id")
+    jobs = ranking.bound_jobs(res)
     if jobs.empty:
         return None
     order = {"pso": 0, "de": 1, "multistart": 2}  # rows: PSO by restarts, then the other routes
