@@ -20,7 +20,7 @@ from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
 from suspbench.report.bound_check import GRID_TOL, bound_key_cells, bound_key_columns, verdict, with_grid
 from suspbench.report.search import bound_seed_table
-from suspbench.report.tables import Column, Table, check_report_file, markdown_body, write_report
+from suspbench.report.tables import Column, Table, check_report_file, section, write_report
 
 __all__ = [
     "AT_BOUND",
@@ -165,18 +165,14 @@ def build_bound_report(results_dir: str | Path) -> str:
         *results.provenance_lines(res, label),
         f"- routes and rounds: {_rounds(jobs)}",
         "",
-        "## The bound, row by row",
-        "",
-        markdown_body(table) if table is not None else "",
-        "## Every seed",
-        "",
-        "Each seed is the same PSO from another seed, a whole job at the study's budget; a row where two "
-        "seeds differ by more than the study's tolerance is run again by every seed with three times the "
-        "restarts (a row per budget below), and what still disagrees goes to the referee.",
-        "",
-        markdown_body(seeds)
-        if seeds is not None
-        else "No bound of these results ran from more than one seed.\n",
+        *section("The bound, row by row", "", table or ""),
+        *section(
+            "Every seed",
+            "Each seed is the same PSO from another seed, a whole job at the study's budget; a row where two "
+            "seeds differ by more than the study's tolerance is run again by every seed with three times the "
+            "restarts (a row per budget below), and what still disagrees goes to the referee.",
+            seeds or "No bound of these results ran from more than one seed.\n",
+        ),
         "## Runs the dense grid rejects",
         "",
         (

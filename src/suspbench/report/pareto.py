@@ -34,6 +34,7 @@ from suspbench.report.tables import (
     check_report_file,
     markdown_body,
     relative_link,
+    section,
     write_report,
 )
 
@@ -475,12 +476,8 @@ def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> s
             *fig,
             *results.provenance_lines(res, label),
             "",
-            "## Every structure",
-            "",
-            markdown_body(pareto_table(df)),
-            "## The two routes",
-            "",
-            markdown_body(agreement_table(agreement_frame(res, pts))),
+            *section("Every structure", "", pareto_table(df)),
+            *section("The two routes", "", agreement_table(agreement_frame(res, pts))),
             "## The two evaluators",
             "",
             *_grid_lines(checked),

@@ -39,7 +39,7 @@ from suspbench.report.claims import (
     load_claims,
     needs,
 )
-from suspbench.report.tables import Column, Table, fmt_value, markdown_body
+from suspbench.report.tables import Column, Table, fmt_value, markdown_body, section
 
 V20MPS = paper.SPEEDS["simulation"]  # Tables 3/4
 V20KMH = paper.SPEEDS["road_test"]  # Tables 6/7
@@ -373,9 +373,7 @@ def build_report(results_dir: str | Path) -> str:
         f"within max({TOL_PP:g} point, {TOL_REL * 100:.0f} % of the paper's value) of it.",
         "",
         *_not_the_paper(ev, cl),
-        "## Claims",
-        "",
-        markdown_body(claims_table(cl)),
+        *section("Claims", "", claims_table(cl)),
         "## Interpretations",
         "",
         "Each choice the paper leaves open, what this run used (from its resolved config) and why.",
@@ -411,15 +409,12 @@ def build_report(results_dir: str | Path) -> str:
     if crosscheck:
         from suspbench.report.optimality import optimiser_agreement
 
-        agree = optimiser_agreement(src.primary, crosscheck)
-        out += [
-            "## Optimiser: PSO against DE",
-            "",
+        out += section(
+            "Optimiser: PSO against DE",
             "Each network's optimum found by two independent optimisers (PSO with polish and restarts; "
             "scipy's differential evolution with its own polish) on the same objective.",
-            "",
-            markdown_body(agree),
-        ]
+            optimiser_agreement(src.primary, crosscheck),
+        )
     out += [
         "## Metric names",
         "",

@@ -26,6 +26,7 @@ from suspbench.report.tables import (
     check_report_file,
     markdown_body,
     relative_link,
+    section,
     write_report,
 )
 
@@ -356,9 +357,8 @@ def _third_section(frame, other, third) -> list[str]:
     from suspbench.report.search_crosscheck import third_route_table
 
     table = third_route_table(frame, other, ranking.ranking_frame(results.load_results(third)))
-    return [
-        "## Third route: multistart local search where the two disagree",
-        "",
+    return section(
+        "Third route: multistart local search where the two disagree",
         "Where PSO and DE still disagree after the rechecks, the two optimisers settled on different local "
         "optima (the optima sit at element bounds, and each route picks a corner). A third optimiser with "
         "neither a swarm nor a population, the study's referee (a scrambled Sobol design of "
@@ -368,14 +368,11 @@ def _third_section(frame, other, third) -> list[str]:
         "a second round from a new seed at a larger budget (4096 points, 32 searches) runs it again; "
         "each network keeps its best third-route run (the `routes` section of `configs/search.yaml`). "
         "The notes under the table give each cell's verdict with all three routes.",
-        "",
-        markdown_body(table)
-        if table is not None
-        else "The third route ran none of the disagreeing networks.\n",
+        table or "The third route ran none of the disagreeing networks.\n",
         "Command: `make search` (`suspbench optimise configs/search.yaml`, then `suspbench report search "
         "results/search --out SEARCH.md`).",
         "",
-    ]
+    )
 
 
 def _sibling_section(folder: Path) -> list[str]:
@@ -385,17 +382,15 @@ def _sibling_section(folder: Path) -> list[str]:
     table = sibling_table(folder)
     if table is None:
         return []
-    return [
-        "## Sibling evidence: two routes on one plateau",
-        "",
+    return section(
+        "Sibling evidence: two routes on one plateau",
         "Two routes that agree can both be wrong, stopped on the same plateau. Each network's problem at "
         "one inertance tunes the same parameters as at the other, so the study evaluates each problem at "
         "the other inertance's first-pass optimum; a problem lower there by more than 1e-3 is rerun as a "
         "disagreement (`routes.siblings` in `configs/search.yaml`). These are the problems it reran so:",
+        table,
         "",
-        markdown_body(table),
-        "",
-    ]
+    )
 
 
 def _rounds_text(src: results.StudySources) -> str:
@@ -429,16 +424,14 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
     if bound is not None:
         res = with_bound(res, bound, verify=True)
     frame = ranking.ranking_frame(res)
-    counts = counts_table(frame)
     second: list[str] = []
     if crosscheck is not None:
         from suspbench.report.search_crosscheck import crosscheck_table
 
         other = ranking.ranking_frame(results.load_results(crosscheck))
         table = crosscheck_table(frame, other)
-        second = [
-            "## Second route: the same networks by differential evolution",
-            "",
+        second = section(
+            "Second route: the same networks by differential evolution",
             "The counts above are PSO's. A count or a ranking is published only where a second optimiser "
             "agrees: the study's second route re-optimises the cells below (those where networks beat the "
             "best passive strut, and those where PSO found no feasible network) by scipy's differential "
@@ -446,14 +439,11 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
             "disagree, both run again on those networks from new seeds at larger budgets, for as many "
             "rounds as the config's `routes` section names; the study decides which networks from its own "
             "results, and each network keeps the best run of each route." + _rounds_text(src),
-            "",
-            markdown_body(table)
-            if table is not None
-            else "No network of these results is in the second route's.\n",
+            table or "No network of these results is in the second route's.\n",
             f"Command: `suspbench optimise configs/search.yaml`, then `suspbench report search {label}"
             " --out SEARCH.md`.",
             "",
-        ]
+        )
         if third is not None:
             second += _third_section(frame, other, third)
         second += _sibling_section(src.folder)
@@ -475,9 +465,7 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
         *_what(frame, res),
         *results.provenance_lines(res, label),
         "",
-        "## How many networks beat passive",
-        "",
-        markdown_body(counts),
+        *section("How many networks beat passive", "", counts_table(frame)),
         "Command: `suspbench compare " + label + " --table ranking` (all rows), "
         "`--format markdown|csv|json` for files.",
         "",
@@ -507,9 +495,8 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
     out += second
     seeds_t = bound_seed_table(res) if bound is not None else None
     if seeds_t is not None:
-        out += [
-            "## Is the positive-real bound reached from any seed?",
-            "",
+        out += section(
+            "Is the positive-real bound reached from any seed?",
             "A bound is a bound only as far as the optimiser reaches it. Every row of the bound's study "
             "(`configs/bound.yaml`) is solved from three seeds, each a whole job at the bound's budget: "
             "PSO with 8 restarts, its polish, the nested ladder from the degree below and the local "
@@ -518,34 +505,31 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
             "run again from every seed at three times the restarts, and what still differs goes to "
             "multistart local search, a route with no swarm (the study's `routes` section). The "
             "ranking's reference rows above are the best run of each row.",
-            "",
-            markdown_body(seeds_t),
+            seeds_t,
             "Command: `make bound` (the bound's study, `configs/bound.yaml`), then `make search`; "
             "the folders read: " + ", ".join(f"`{p}`" for p in results.as_paths(bound)) + ".",
             "",
-        ]
+        )
     if bound is not None:
         grid_t = bound_grid_table(res, frame)
         if grid_t is not None:
-            out += [
-                "## Is the bound's value right? A second evaluator",
-                "",
+            out += section(
+                "Is the bound's value right? A second evaluator",
                 "Every bound value above comes from the exact evaluator that its optimiser used. Every "
                 "bound run is rebuilt from its committed config and values and its optimum evaluated again "
                 "on the dense frequency grid, which shares no realisation, modal sum or Lyapunov solve with "
                 "the exact route. A run that the grid puts above its exact value by more than the tolerance "
                 "would be left out, and the ranking would publish the best of the other runs (the notes "
                 "name any run left out). Each published bound, both ways:",
-                "",
-                markdown_body(grid_t),
+                grid_t,
                 f"Command: `suspbench report search {label} --out SEARCH.md` (this table); "
                 "`tests/test_bound_check.py` and `tests/test_bound_seeds.py` check every bound run "
                 "against the grid.",
                 "",
-            ]
+            )
     paper_t = paper_networks_table(frame)
     if paper_t is not None:
-        out += ["## Where the paper's six networks rank", "", markdown_body(paper_t)]
+        out += section("Where the paper's six networks rank", "", paper_t)
     out += [
         "## Notes",
         "",

@@ -151,6 +151,13 @@ def markdown_body(table: Table) -> str:
     return render_markdown(table).split("\n", 2)[2]
 
 
+def section(title: str, intro: str, table: Table | str, *after: str) -> list[str]:
+    """The lines of a report's section: ``## title``, the ``intro`` paragraph (none when empty), the
+    table without its title (a string stands as it is) and the lines ``after`` it."""
+    body = markdown_body(table) if isinstance(table, Table) else table
+    return [f"## {title}", "", *([intro, ""] if intro else []), body, *after]
+
+
 def check_report_file(out: str | Path) -> Path:
     """A report's output file, in a directory that exists."""
     from suspbench.errors import ResultsError
