@@ -226,13 +226,16 @@ class Evidence:
             return None
         return float(hit["objective"].iloc[0])
 
-    def degenerate(self, network: str) -> str | None:
-        """The optimiser's degeneracy flag of the network's best job ("network port shorted ...")."""
-        hit = self.best[self.best["network"] == network]
-        if hit.empty or "degenerate" not in self.res.jobs.columns:
+    def _best_job(self, best: pd.DataFrame, column: str) -> Any:
+        """``column`` of jobs.parquet for the first job of ``best``; None without either."""
+        if best.empty or column not in self.res.jobs.columns:
             return None
         jobs = self.res.jobs.set_index(self.res.jobs["job_id"].astype(str))
-        v = jobs.loc[hit["job_id"].iloc[0], "degenerate"]
+        return jobs.loc[best["job_id"].iloc[0], column]
+
+    def degenerate(self, network: str) -> str | None:
+        """The optimiser's degeneracy flag of the network's best job ("network port shorted ...")."""
+        v = self._best_job(self.best[self.best["network"] == network], "degenerate")
         return v if isinstance(v, str) and v else None
 
     def parameters(self) -> pd.DataFrame | None:
@@ -244,10 +247,7 @@ class Evidence:
     @functools.cached_property
     def config(self) -> dict | None:
         """The resolved config of the first best job (configs differ between jobs only in swept fields)."""
-        if self.best.empty or "config_json" not in self.res.jobs.columns:
-            return None
-        jobs = self.res.jobs.set_index(self.res.jobs["job_id"].astype(str))
-        text = jobs.loc[self.best["job_id"].iloc[0], "config_json"]
+        text = self._best_job(self.best, "config_json")
         try:
             cfg = json.loads(text) if isinstance(text, str) else None
         except ValueError:

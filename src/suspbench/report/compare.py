@@ -574,11 +574,9 @@ def nsga_points(res: Results) -> pd.DataFrame:
     cols = ["structure", "road", "x_metric", "x", "y_metric", "y", "base", "job_id"]
     if not jobs:
         return pd.DataFrame(columns=cols)
-    labels = _job_labels(res, jobs)
+    labels = _job_labels(res, every)
     # an NSGA-II job keeps no tuned values: its structure is named as its base's epsilon points are
-    others = [j for j in every if j["front"]["point"]["role"] != "nsga2"]
-    other_labels = _job_labels(res, others) if others else {}
-    named = {j["base"]: other_labels[j["row"]["job_id"]] for j in others}
+    named = {j["base"]: labels[j["row"]["job_id"]] for j in every if j["front"]["point"]["role"] != "nsga2"}
     labels = {j["row"]["job_id"]: named.get(j["base"], labels[j["row"]["job_id"]]) for j in jobs}
     m = res.metrics[res.metrics["condition"] == NSGA_CONDITION]
     by_job = dict(tuple(m.groupby("job_id", sort=False)))

@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import json
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -227,13 +228,20 @@ def grid_rejected(jobs: pd.DataFrame) -> pd.Series:
     return (jobs["grid_objective"] - jobs["objective"]).gt(GRID_TOL).fillna(False)
 
 
+def _best_first(
+    df: pd.DataFrame, within: Sequence[str] = (), then: Sequence[str] = ("job_id",)
+) -> pd.DataFrame:
+    """``df`` sorted within the groups of ``within``: feasible first, lowest objective (NaN last), then
+    by ``then``."""
+    d = df.assign(_inf=~df["feasible"].astype(bool), _obj=df["objective"].fillna(np.inf))
+    return d.sort_values([*within, "_inf", "_obj", *then], kind="stable").drop(columns=["_inf", "_obj"])
+
+
 def _best_per(df: pd.DataFrame, keys: list[str]) -> pd.DataFrame:
     """The best job (feasible first, lowest objective, then job id) of each group of ``keys``."""
-    d = df.assign(_obj=df["objective"].fillna(np.inf), _inf=~df["feasible"])
-    d = d.sort_values([*keys, "_inf", "_obj", "job_id"])
+    d = _best_first(df, keys)
     n = d.groupby(keys, sort=False, dropna=False).size().rename("seeds")
-    best = d.drop_duplicates(keys).drop(columns=["_obj", "_inf"])
-    return best.merge(n.reset_index(), on=keys, how="left")
+    return d.drop_duplicates(keys).merge(n.reset_index(), on=keys, how="left")
 
 
 def _term_improvements(res: Results, job_ids: list[str], terms: list[str]) -> pd.DataFrame:
@@ -361,9 +369,7 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
 
     for cell in cells(jobs):
         key = dict(zip(CELL_KEYS, (cell.layout, cell.b, cell.constraints, cell.cr, cell.other), strict=True))
-        sel = cell_rows(best_nets, cell)
-        sel = sel.assign(_obj=sel["objective"].fillna(np.inf), _inf=~sel["feasible"])
-        sel = sel.sort_values(["_inf", "_obj", "network"])
+        sel = _best_first(cell_rows(best_nets, cell), then=["network"])
         wsum = float(sel["weight_sum"].iloc[0])
         cell_terms = str(sel["terms"].iloc[0])
         # the best passive strut: the baseline job of this cell's b (else any b: the passive car has no b)
@@ -430,15 +436,8 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
 
 def _ordered(cell_rows: pd.DataFrame) -> pd.DataFrame:
     """Networks by rank, reference rows placed where their objective falls (feasible first)."""
-    d = cell_rows.assign(
-        _inf=~cell_rows["feasible"].astype(bool),
-        _obj=cell_rows["objective"].fillna(np.inf),
-        _k=cell_rows["kind"].map(KIND_ORDER),
-        _r=cell_rows["rank"].fillna(0),
-    )
-    return d.sort_values(["_inf", "_obj", "_k", "_r"], kind="stable").drop(
-        columns=["_inf", "_obj", "_k", "_r"]
-    )
+    d = cell_rows.assign(_k=cell_rows["kind"].map(KIND_ORDER), _r=cell_rows["rank"].fillna(0))
+    return _best_first(d, then=["_k", "_r"]).drop(columns=["_k", "_r"])
 
 
 #: Short forms of the degeneracy reasons of optimise.objective.degeneracy (for compact tables).
