@@ -46,8 +46,8 @@ TOL_PP = 1.0  # percentage points
 TOL_REL = 0.25  # of the paper's improvement
 PARAM_TOL_PCT = 10.0  # Table 2 element values
 EPS_PP = 0.05  # an improvement (or a difference of two) counts only from half the printed 0.1 %
-#: Eq. 13 objectives closer than this are a tie: the PSO-vs-DE cross-check tolerance of the optimisation
-#: issue, and the order of the evaluator's worst-case error on sharp networks (ratios to 2.4e-4 each).
+#: Eq. 13 objectives closer than this are a tie: the PSO-vs-DE cross-check's tolerance, and the order of
+#: the evaluator's worst-case error on sharp networks (ratios to 2.4e-4 each).
 OBJ_EPS = 1e-3
 RANDOM_SEED = 20240101  # for the random element values of the degree claims
 #: The element bounds of the random value sets of the degree claims (SI).
@@ -113,20 +113,26 @@ def load_claims() -> tuple[dict[str, Any], ...]:
     return tuple(entries)
 
 
-class _PaperNumbers(string.Formatter):
-    """Placeholders of claim texts: ``{imp[T NET METRIC]}``, ``{val[T NET METRIC]}``, ``{label[NET]}``."""
+class PaperNumbers(string.Formatter):
+    """Placeholders of the paper's numbers: ``{imp[T NET METRIC]}`` (improvement %), ``{val[T NET
+    METRIC]}`` (SI), ``{printed[T NET METRIC]}`` (as printed, with its unit), ``{label[NET]}``; any other
+    field is looked up in the keywords."""
 
     def get_field(self, field_name: str, args: Any, kwargs: Any) -> tuple[Any, str]:
         head, _, rest = field_name.partition("[")
         key = rest.rstrip("]").split()
         if head == "label":
             return paper.NETWORK_LABELS[key[0]], field_name
+        if head not in ("val", "imp", "printed"):
+            return super().get_field(field_name, args, kwargs)
         table, network, metric = int(key[0]), key[1], key[2]
         if head == "val":
             return paper.paper_value(table, network, metric), field_name
         if head == "imp":
             return paper_improvement(table, network, metric), field_name
-        raise KeyError(field_name)
+        t = paper.paper_table(table)
+        r = t[(t["network"] == network) & (t["metric"] == metric)].iloc[0]
+        return f"{r['value_printed']} {r['unit']}", field_name
 
 
 def paper_improvement(table: int, network: str, metric: str) -> float:
@@ -145,7 +151,7 @@ def claim_text(entry: Mapping[str, Any]) -> str:
     >>> claim_text({"text": "{label[bridge_a]} reduces rear SWS by {imp[6 bridge_a sws_lr]:.1f} %"})
     'bridge (a) reduces rear SWS by 21.1 %'
     """
-    return _PaperNumbers().format(entry["text"])
+    return PaperNumbers().format(entry["text"])
 
 
 # ---------------------------------------------------------------------------------------------- evidence

@@ -97,12 +97,11 @@ def reference_point(panel: pd.DataFrame) -> tuple[float, float]:
     )
 
 
-def _points(res: results.Results, checked: pd.DataFrame | None = None) -> pd.DataFrame:
+def _points(res: results.Results) -> pd.DataFrame:
     """The feasible epsilon points and NSGA-II sets of every front, with ``source``, as
     :func:`suspbench.report.front_check.verified_points` keeps them (a positive-real family's points
     the dense grid rejects are left out)."""
-    eps, nsga, _ = verified_points(res, checked)
-    return _merged(eps, nsga)
+    return _merged(*verified_points(res)[:2])
 
 
 def _merged(eps: pd.DataFrame, nsga: pd.DataFrame) -> pd.DataFrame:

@@ -97,7 +97,7 @@ def _other_columns(jobs: pd.DataFrame) -> list[str]:
     return out
 
 
-#: jobs.parquet ``family`` values of the positive-real bound (helper `prbound`): network or whole strut.
+#: jobs.parquet ``family`` values of the positive-real bound: network level or whole strut.
 PR_FAMILIES = {"positive_real": "network", "positive_real_strut": "strut"}
 #: reference-row label per bound level (``strut_spring``: the strut family with ``static: spring``)
 PR_LEVEL_LABELS = {

@@ -11,13 +11,11 @@ from __future__ import annotations
 
 import functools
 import math
-import string
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
 from suspbench import paper
 from suspbench.physics.metrics import DESCRIPTIONS, PAPER_METRICS, UNITS
@@ -33,11 +31,13 @@ from suspbench.report.claims import (
     VERDICTS,
     Claim,
     Evidence,
+    PaperNumbers,
     claim_text,
     evaluate,
     improvement_ok,
     load_claims,
     needs,
+    paper_improvement,
 )
 from suspbench.report.tables import Column, Table, fmt_value, markdown_body, section
 
@@ -96,13 +96,7 @@ def _paper_vs_ours_metrics(
     label = {"optimised": "ours", "configured": "ours @T2"}
     rows = []
     for r in pub.itertuples():
-        p_imp = None
-        if r.network != "passive":
-            p_imp = (
-                float(r.improvement_pct)
-                if not pd.isna(r.improvement_pct)
-                else paper.paper_improvement(int(r.table), r.network, r.metric)
-            )
+        p_imp = None if r.network == "passive" else paper_improvement(int(r.table), r.network, r.metric)
         row: list = [r.network, r.metric, r.unit_si, r.value_si, p_imp]
         for case in cases:
             if r.network == "passive":
@@ -200,20 +194,9 @@ class _Recorded(dict):
         return NOT_RECORDED
 
 
-class _Interpretations(string.Formatter):
-    """The template's fields: config sections, ``val[T NET METRIC]``, ``printed[T NET METRIC]``; ``!g``
-    formats a number as the report's tables do."""
-
-    def get_field(self, field_name: str, args: Any, kwargs: Any) -> tuple[Any, str]:
-        head, _, rest = field_name.partition("[")
-        if head in ("val", "printed"):
-            table, network, metric = rest.rstrip("]").split()
-            if head == "val":
-                return paper.paper_value(int(table), network, metric), field_name
-            t = paper.paper_table(int(table))
-            r = t[(t["network"] == network) & (t["metric"] == metric)].iloc[0]
-            return f"{r['value_printed']} {r['unit']}", field_name
-        return super().get_field(field_name, args, kwargs)
+class _Interpretations(PaperNumbers):
+    """The template's fields: config sections and the paper's numbers; ``!g`` formats a number as the
+    report's tables do."""
 
     def convert_field(self, value: Any, conversion: str | None) -> Any:
         if conversion == "g":

@@ -164,13 +164,6 @@ def with_provenance(jobs: pd.DataFrame, path: str | Path) -> pd.DataFrame:
     return jobs
 
 
-def as_paths(value: str | Path | Sequence[str | Path] | None) -> list[str | Path]:
-    """One results directory or several as a list (``None`` or empty: ``[]``)."""
-    if not value:
-        return []
-    return [value] if isinstance(value, str | Path) else list(value)
-
-
 def filter_jobs(res: Results, job_ids: set[str] | Sequence[str]) -> Results:
     """``res`` with only the jobs ``job_ids`` (and their rows of the other tables)."""
     ids = set(job_ids)

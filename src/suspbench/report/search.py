@@ -195,7 +195,7 @@ def with_bound(
     that the grid rejects (:func:`suspbench.report.ranking.grid_rejected`), and the reports show both.
     """
     if not isinstance(bound_dir, str | Path):
-        for d in results.as_paths(bound_dir):
+        for d in bound_dir:
             res = with_bound(res, d, verify)
         return res
     other = results.load_results(bound_dir)
@@ -507,7 +507,7 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
             "ranking's reference rows above are the best run of each row.",
             seeds_t,
             "Command: `make bound` (the bound's study, `configs/bound.yaml`), then `make search`; "
-            "the folders read: " + ", ".join(f"`{p}`" for p in results.as_paths(bound)) + ".",
+            "the folders read: " + ", ".join(f"`{p}`" for p in bound) + ".",
             "",
         )
     if bound is not None:
