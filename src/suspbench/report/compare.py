@@ -397,11 +397,8 @@ def compare_tables(
         ]
     if kind == "objective":
         for lab, r in zip(labels, results, strict=True):
-            o = objective_long(r, aggregate, networks)[["group", "objective"]].rename(
-                columns={"objective": "value"}
-            )
-            o["unit"] = ""
-            sources.append((lab, o))
+            o = objective_long(r, aggregate, networks)[["group", "objective"]]
+            sources.append((lab, o.rename(columns={"objective": "value"}).assign(unit="")))
         if with_paper:
             notes.append("the paper prints no objective values")
         title = "Objective (Eq. 13) side by side"

@@ -24,6 +24,7 @@ from suspbench.errors import ResultsError
 from suspbench.optimise.front import split_front
 from suspbench.physics.metrics import LABELS
 from suspbench.report import results
+from suspbench.report.figures import DPI
 from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
 
@@ -55,7 +56,7 @@ def _label(metric: str, unit: str) -> str:
     return f"RMS {name} ({unit.replace('^2', '²')})"
 
 
-def plot_front(results_dir: str | Path, out: Path, dpi: int = 150) -> Path:
+def plot_front(results_dir: str | Path, out: Path, dpi: int = DPI) -> Path:
     """Write the front figure of ``results_dir`` to ``out``; returns ``out``."""
     from suspbench.report.front_check import family_degree, is_family, verified_points
 

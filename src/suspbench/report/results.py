@@ -151,15 +151,10 @@ def with_provenance(jobs: pd.DataFrame, path: str | Path) -> pd.DataFrame:
     for c in SCHEMA[PROVENANCE_TABLE]:
         if c.name == "job_id":
             continue
-        joined = None
         if prov is not None and c.name in prov.columns:
             joined = jobs["job_id"].map(prov[c.name])
-        if c.name in jobs.columns:
-            if joined is not None:
-                jobs[c.name] = joined.combine_first(jobs[c.name])
-        elif joined is not None:
-            jobs[c.name] = joined
-        else:  # the dtype a column of nulls of this type is read with
+            jobs[c.name] = joined.combine_first(jobs[c.name]) if c.name in jobs.columns else joined
+        elif c.name not in jobs.columns:  # the dtype a column of nulls of this type is read with
             jobs[c.name] = pa.nulls(len(jobs), c.field().type).to_pandas().set_axis(jobs.index)
     return jobs
 

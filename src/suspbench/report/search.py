@@ -262,13 +262,10 @@ def _grid_feasible(jobs: pd.DataFrame) -> pd.Series:
 def bound_seed_table(res: results.Results) -> Table | None:
     """Per positive-real bound run from more than one seed: each seed's objective and the spread.
 
-    One row per (level, layout, b, constraints, degree, restarts per job: the budget); ``seeds at
-    best`` counts the seeds that ended within :data:`SEED_TOL` of the best (feasible ones, when any is:
-    an estimate of how often one seed reaches the bound at this budget); ``best - bound`` is the row's
-    best minus the best feasible run of that bound by every route (runs the dense grid rejects left out);
-    ``reached`` says whether every seed did: the spread within :data:`SEED_TOL` (every seed feasible, or
-    every seed infeasible) and, where a run is feasible, the row's best within :data:`SEED_TOL` of the
-    bound. None when no bound has more than one seed.
+    One row per (level, layout, b, constraints, degree, optimiser and budget), its columns explained by
+    the table's notes; ``reached``: the seeds within :data:`SEED_TOL` of each other and their best within
+    it of the bound (the best feasible run by every route that the dense grid does not reject). None when
+    no bound has more than one seed.
     """
     jobs = ranking.bound_jobs(res)
     if jobs.empty:
