@@ -31,7 +31,7 @@ import pandas as pd
 
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import METRICS
-from suspbench.report.results import Results, done_jobs, swept_path
+from suspbench.report.results import Results, done_jobs, is_seed, swept_path
 from suspbench.report.tables import Column, Table
 
 __all__ = [
@@ -66,10 +66,6 @@ _OWN_PATHS = {"suspension.network", "suspension.layout", "vehicle.b", "optimise.
 KIND_ORDER = {"network": 0, "damper": 1, "passive": 2, "pr_bound": 3}
 
 
-def _is_seed(path: str) -> bool:
-    return path.split(".")[-1].endswith("seed")
-
-
 #: optimiser budget settings: how hard a cell was searched, not what was searched (not a cell key)
 BUDGET_PATHS = (
     "optimise.pso.",
@@ -83,15 +79,13 @@ BUDGET_PATHS = (
 )
 
 
-def _is_budget(path: str) -> bool:
-    return path.startswith(BUDGET_PATHS)
-
-
 def _other_columns(jobs: pd.DataFrame) -> list[str]:
+    """The swept columns that make cells of their own ("other"): not the network, the cell's own keys
+    (c_r tuned or not: ``optimise.bounds.c``), a seed or a budget."""
     out = []
     for c in jobs.columns:
         p = swept_path(c)
-        if p is None or p in _OWN_PATHS or _is_seed(p) or _is_budget(p) or p.startswith("optimise.bounds.c"):
+        if p is None or p in _OWN_PATHS or is_seed(p) or p.startswith(("optimise.bounds.c", *BUDGET_PATHS)):
             continue
         out.append(c)
     return out
@@ -458,10 +452,6 @@ def _int(v) -> int | None:
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else int(v)
 
 
-def _term_label(t: str) -> str:
-    return f"{t} impr. %"
-
-
 def ranking_table(
     frame: pd.DataFrame,
     title: str,
@@ -497,7 +487,7 @@ def ranking_table(
         Column("feasible", "bool"),
         Column("impr. % vs passive", "pct"),
         Column("impr. % vs best damper", "pct"),
-        *[Column(_term_label(t), "pct") for t in terms],
+        *[Column(f"{t} impr. %", "pct") for t in terms],
         Column("degenerate", "text"),
         Column("at bounds", "text"),
         Column("best network - bound"),

@@ -307,6 +307,12 @@ def swept_path(column: str) -> str | None:
     return column[len("sweep.") :] if column.startswith("sweep.") else None
 
 
+def is_seed(path: str) -> bool:
+    """Whether a config path is a seed (``optimise.seed``, ``road.seed`` ...): several seeds of one
+    network are runs of the same problem."""
+    return path.split(".")[-1].endswith("seed")
+
+
 @functools.cache
 def swept_units() -> dict[str, str]:
     """SI unit of each quantity field of the config by dotted path (``road.speed`` -> ``m/s``)."""
@@ -379,7 +385,7 @@ def _add_config_variants(done: pd.DataFrame) -> pd.DataFrame:
     paths = dict.fromkeys(sorted(p for (n, p), vals in seen.items() if count[n] > 1 and len(vals) > 1))
     done = done.copy()
     for path in paths:
-        if path in swept or path == "name" or path.split(".")[-1].endswith("seed"):
+        if path in swept or path == "name" or is_seed(path):
             continue
         if any(path.startswith(f"{s}.") for s in swept):
             continue
@@ -398,7 +404,7 @@ def _variant_columns(done: pd.DataFrame) -> list[str]:
     net = done["network"].astype(str)
     for c in done.columns:
         path = swept_path(c)
-        if path is None or path.split(".")[-1].endswith("seed") or path == "suspension.network":
+        if path is None or is_seed(path) or path == "suspension.network":
             continue
         if len(done) and done[c].astype(str).groupby(net).nunique().max() > 1:
             cols.append(c)
