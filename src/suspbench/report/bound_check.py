@@ -48,13 +48,24 @@ def grid_batches(res: results.Results, groups: list[list[str]], config_of):
             yield exp, ids, chunk, {nm: np.array([value[(j, nm)] for j in chunk]) for nm in names}
 
 
-def batch_inputs(res: results.Results, groups: list[list[str]], config_of) -> list:
-    """What :func:`grid_batches` of these arguments reads, as plain data: per group, per job, its id,
-    config and tuned values (the key under which a check of them is recalled, :mod:`.memo`)."""
+def on_grid(
+    kind: str, res: results.Results, groups: list[list[str]], config_of, evaluate, extra=None
+) -> dict:
+    """``{job id: pair}``: ``evaluate(exp, ids, chunk, params)`` gives one pair of numbers per job of each
+    batch of :func:`grid_batches`. Recalled (:mod:`.memo`) under ``kind``, the JSON-able ``extra`` and what
+    the batches read: per job its id, config and tuned values."""
     value: dict[str, list] = {}
     for r in res.parameters.itertuples():
         value.setdefault(str(r.job_id), []).append((str(r.element), float(r.value)))
-    return [[[j, config_of(j), sorted(value.get(j, []))] for j in ids] for ids in groups]
+    inputs = [[[j, config_of(j), sorted(value.get(j, []))] for j in ids] for ids in groups]
+
+    def compute() -> dict:
+        out = {}
+        for exp, ids, chunk, params in grid_batches(res, groups, config_of):
+            out.update(zip(chunk, evaluate(exp, ids, chunk, params), strict=True))
+        return out
+
+    return memo(kind, [extra, inputs], compute)
 
 
 def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
@@ -73,21 +84,16 @@ def with_grid(res: results.Results, job_ids) -> pd.DataFrame:
         )
         groups.setdefault(key, []).append(j)
 
-    def grade() -> tuple[dict[str, float], dict[str, float]]:
-        f_of: dict[str, float] = {}
-        v_of: dict[str, float] = {}
-        for exp, _, chunk, params in grid_batches(res, list(groups.values()), cfgs.get):
-            ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
-            for i, j in enumerate(chunk):
-                opt = cfgs[j]["optimise"]
-                f_of[j], v_of[j] = objective_of_ratios(
-                    {t: r[i] for t, r in ratios.items()}, opt["objective"]["terms"], opt["constraints"]
-                )
-        return f_of, v_of
+    def grade(exp, _, chunk, params):
+        ratios = dense_grid_ratios(exp.car, exp.passive, exp.road, params)
+        for i, j in enumerate(chunk):
+            opt = cfgs[j]["optimise"]
+            terms, constraints = opt["objective"]["terms"], opt["constraints"]
+            yield objective_of_ratios({t: r[i] for t, r in ratios.items()}, terms, constraints)
 
-    f_of, v_of = memo("bound_check.with_grid", batch_inputs(res, list(groups.values()), cfgs.get), grade)
-    jobs["grid_objective"] = [f_of[j] for j in jobs["job_id"]]
-    jobs["grid_violation"] = [v_of[j] for j in jobs["job_id"]]
+    graded = on_grid("bound_check.with_grid", res, list(groups.values()), cfgs.get, grade)
+    jobs["grid_objective"] = [graded[j][0] for j in jobs["job_id"]]
+    jobs["grid_violation"] = [graded[j][1] for j in jobs["job_id"]]
     return jobs
 
 

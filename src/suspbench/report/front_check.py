@@ -17,7 +17,6 @@ from __future__ import annotations
 import pandas as pd
 
 from suspbench.report import results
-from suspbench.report.memo import memo
 
 __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
 
@@ -52,7 +51,7 @@ def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
 
     from suspbench.optimise.objective import REFEREE_GRID_HZ
     from suspbench.physics import spectral
-    from suspbench.report.bound_check import batch_inputs, grid_batches
+    from suspbench.report.bound_check import on_grid
 
     fam = eps[eps["family"].map(is_family)].copy()
     if fam.empty:
@@ -69,21 +68,15 @@ def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
     def config_of(j: str) -> dict:
         return json.loads(configs[j])
 
-    def check() -> tuple[dict[str, float], dict[str, float]]:
-        xg: dict[str, float] = {}
-        yg: dict[str, float] = {}
-        for exp, ids, chunk, params in grid_batches(res, groups, config_of):
-            xm, ym = axes[ids[0]]
-            extra = [m for m in (xm, ym) if m not in spectral_metrics()]
-            out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
-            for i, j in enumerate(chunk):
-                xg[j], yg[j] = float(out[xm][i]), float(out[ym][i])
-        return xg, yg
+    def check(exp, ids, chunk, params):
+        xm, ym = axes[ids[0]]
+        extra = [m for m in (xm, ym) if m not in spectral_metrics()]
+        out = spectral.rms(exp.car, exp.road, params, grid=grid, metrics=extra or None)
+        return [(float(out[xm][i]), float(out[ym][i])) for i in range(len(chunk))]
 
-    inputs = [list(axes[g[0]]) for g in groups], batch_inputs(res, groups, config_of)
-    xg, yg = memo("front_check.grid_check", inputs, check)
-    fam["x_grid"] = fam["job_id"].map(xg)
-    fam["y_grid"] = fam["job_id"].map(yg)
+    on = on_grid("front_check.grid_check", res, groups, config_of, check, [list(axes[g[0]]) for g in groups])
+    fam["x_grid"] = fam["job_id"].map({j: xy[0] for j, xy in on.items()})
+    fam["y_grid"] = fam["job_id"].map({j: xy[1] for j, xy in on.items()})
     fam["grid_ok"] = (
         ((fam["x_grid"] - fam["x"]).abs() <= GRID_RTOL * fam["x"].abs())
         & ((fam["y_grid"] - fam["y"]).abs() <= GRID_RTOL * fam["y"].abs())
