@@ -362,7 +362,7 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
         return {f"impr_{t}_pct": (float(row[t]) if row is not None else math.nan) for t in terms}
 
     for cell in cells(jobs):
-        key = dict(zip(CELL_KEYS, (cell.layout, cell.b, cell.constraints, cell.cr, cell.other), strict=True))
+        key = {k: getattr(cell, k) for k in CELL_KEYS}
         sel = _best_first(cell_rows(best_nets, cell), then=["network"])
         wsum = float(sel["weight_sum"].iloc[0])
         cell_terms = str(sel["terms"].iloc[0])
@@ -416,13 +416,8 @@ def ranking_frame(res: Results, networks: list[str] | None = None) -> pd.DataFra
             f = float(r.objective)
             deg = "?" if r.pr_degree is None or pd.isna(r.pr_degree) else str(int(r.pr_degree))
             gap = best_f - f if (np.isfinite(best_f) and r.feasible) else math.nan
-            own = {
-                "network": r.network,
-                "degree": r.degree,
-                "degenerate": r.degenerate,
-                "at_bounds": r.at_bounds,
-            }
-            own |= {"gap_to_bound": gap, "seeds": int(r.seeds), "job_id": r.job_id}
+            own = {k: getattr(r, k) for k in ("network", "degree", "degenerate", "at_bounds", "job_id")}
+            own |= {"gap_to_bound": gap, "seeds": int(r.seeds)}
             label = bound_label(r.pr_level, deg)
             out.append(row(f, bool(r.feasible), term_cols(r.job_id), kind="pr_bound", label=label, **own))
     return pd.DataFrame(out)
@@ -465,17 +460,18 @@ def ranking_table(
         c[len("impr_") : -len("_pct")] for c in frame.columns if c.startswith("impr_") and c.endswith("_pct")
     ]
     terms = [t for t in terms if t not in ("passive", "damper")]
-    multi = frame[list(CELL_KEYS)].drop_duplicates().shape[0] > 1
+    order = frame[list(CELL_KEYS)].drop_duplicates()
+    multi = len(order) > 1  # several cells: each row says its cell
+    other = multi and bool((frame["other"] != "").any())
     cols = []
     if multi:
-        cols += [
+        cols = [
             Column("layout", "text"),
             Column("b kg"),
             Column("constraints", "text"),
             Column("c_r", "text"),
         ]
-        if (frame["other"] != "").any():
-            cols.append(Column("other", "text"))
+        cols += [Column("other", "text")] if other else []
     cols += [
         Column("rank", "int"),
         Column("network", "text"),
@@ -493,7 +489,6 @@ def ranking_table(
         Column("best network - bound"),
     ]
     rows = []
-    order = frame[list(CELL_KEYS)].drop_duplicates()
     for key in order.itertuples(index=False):
         sel = cell_rows(frame, Cell(*key))
         if top is not None:
@@ -501,9 +496,8 @@ def ranking_table(
         for r in _ordered(sel).to_dict("records"):
             row: list = []
             if multi:
-                row += [r["layout"], r["b"], constraints_label(r["constraints"]), r["cr"]]
-                if (frame["other"] != "").any():
-                    row.append(r["other"])
+                row = [r["layout"], r["b"], constraints_label(r["constraints"]), r["cr"]]
+                row += [r["other"]] if other else []
             row += [
                 _int(r["rank"]) if r["kind"] == "network" else None,
                 r["label"],
