@@ -327,7 +327,6 @@ def build_report(results_dir: str | Path) -> str:
     """
     src = results.study_sources(results_dir)
     root = Path(results_dir).parent
-    search_src = results.study_sources(root / "search") if (root / "search").is_dir() else None
     label = str(src.folder)
     res = results.load_results(src.primary)
     crosscheck = src.check
@@ -335,6 +334,13 @@ def build_report(results_dir: str | Path) -> str:
     ev = Evidence(res, label, cross)
     cl = claims(ev)
     counts = {v: sum(c.verdict == v for c in cl) for v in VERDICTS}
+    whole_class: list[str] = []
+    if (root / "search").is_dir():
+        from suspbench.report.search_summary import reproduction_section
+
+        search = results.study_sources(root / "search")
+        bound = results.bound_folders(root) or None
+        whole_class = reproduction_section(search.primary, search.check, bound, paper_run=res)
     out = [
         "# Reproduction report",
         "",
@@ -357,19 +363,14 @@ def build_report(results_dir: str | Path) -> str:
         "",
         *_not_the_paper(ev, cl),
         *section("Claims", "", claims_table(cl)),
+        *whole_class,
         "## Interpretations",
         "",
         "Each choice the paper leaves open, what this run used (from its resolved config) and why.",
         "",
+        *interpretations_markdown(ev).rstrip("\n").split("\n"),
+        "",
     ]
-    if search_src is not None:
-        from suspbench.report.search_summary import reproduction_section
-
-        i = out.index("## Interpretations")
-        out[i:i] = reproduction_section(
-            search_src.primary, search_src.check, results.bound_folders(root) or None, paper_run=res
-        )
-    out += [*interpretations_markdown(ev).rstrip("\n").split("\n"), ""]
     out += ["## Tables: paper vs ours", ""]
     for t in (
         _table2(ev),
