@@ -11,6 +11,7 @@ paper's improvements shrink to against the tuned damper.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import product
 from pathlib import Path
 
 import pandas as pd
@@ -193,13 +194,9 @@ def reproduction_section(
         "under the same objective and constraints: Smith & Wang's fair comparison):",
         "",
     ]
-    for layout in ("series", "parallel"):
-        for b in sorted(set(frame["b"].dropna()), reverse=True):
-            for cons in ("paper", "none"):
-                for cr in ("Table 1", "tuned"):
-                    line = _line(frame, other, layout, b, cons, cr)
-                    if line:
-                        lines.append(line)
+    bs = sorted(set(frame["b"].dropna()), reverse=True)
+    cells = product(("series", "parallel"), bs, ("paper", "none"), ("Table 1", "tuned"))
+    lines += [line for cell in cells if (line := _line(frame, other, *cell))]
     blines = _bound_lines(frame)
     if blines:
         lines += [
