@@ -22,6 +22,7 @@ import pandas as pd
 from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import STATISTICS, UNITS, ZERO_TOL
+from suspbench.report.ranking import align_networks, ranking_tables
 from suspbench.report.results import (
     CASE_LABELS,
     Results,
@@ -263,8 +264,6 @@ def side_by_side(
     digits: int | None = None,
 ) -> Table:
     """Outer-join long frames on ``keys``: one value column per source, differences against the first."""
-    from suspbench.report.ranking import align_networks
-
     sources, aligned = align_networks(sources)  # one different network per source: line them up
     notes = [*aligned, *(notes or [])]
     base_label = sources[0][0]
@@ -364,8 +363,6 @@ def compare_tables(
     if sel.excitation is not None and sel.excitation not in STATISTICS:
         raise ResultsError("--excitation", sel.excitation, f"one of {', '.join(STATISTICS)}")
     if kind == "ranking":  # the structure search (report/ranking.py)
-        from suspbench.report.ranking import ranking_tables
-
         return ranking_tables(results, networks)
     if kind == "front":  # two-objective fronts, one table per folder
         return [front_table(r) for r in results]

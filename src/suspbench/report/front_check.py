@@ -17,6 +17,7 @@ from __future__ import annotations
 import pandas as pd
 
 from suspbench.report import results
+from suspbench.report.bound_check import on_grid
 
 __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
 
@@ -51,7 +52,6 @@ def grid_check(res: results.Results, eps: pd.DataFrame) -> pd.DataFrame:
 
     from suspbench.optimise.objective import REFEREE_GRID_HZ
     from suspbench.physics import spectral
-    from suspbench.report.bound_check import on_grid
 
     fam = eps[eps["family"].map(is_family)].copy()
     if fam.empty:

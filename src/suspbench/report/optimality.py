@@ -21,14 +21,13 @@ from pathlib import Path
 import pandas as pd
 
 from suspbench.optimise.result import AGREEMENT_TOL
+from suspbench.report.results import load_results, objective_long
 from suspbench.report.tables import Column, Table
 
 __all__ = ["agreement_long", "optimiser_agreement"]
 
 
 def _per_group(path: str | Path):
-    from suspbench.report.results import load_results, objective_long
-
     return objective_long(load_results(path)).set_index("group")
 
 

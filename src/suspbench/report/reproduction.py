@@ -216,7 +216,6 @@ def interpretation_context(ev: Evidence) -> dict[str, Any]:
     from suspbench.config.schema import PAPER_BOUNDS
     from suspbench.physics import library
     from suspbench.physics.netlist import UNITS as ELEMENT_UNITS  # by the element's letter: C1 -> F
-    from suspbench.report.results import display_unit
 
     cfg = ev.config
     road, vehicle = _section(cfg, "road"), _section(cfg, "vehicle")
@@ -231,7 +230,7 @@ def interpretation_context(ev: Evidence) -> dict[str, Any]:
         else NOT_RECORDED
     )
     speed = road["speed"]
-    um = {e: hi * display_unit(ELEMENT_UNITS[e[0]])[1] for e, (_, hi) in PAPER_BOUNDS.items()}
+    um = {e: hi * results.display_unit(ELEMENT_UNITS[e[0]])[1] for e, (_, hi) in PAPER_BOUNDS.items()}
     l1, l2 = vehicle["l1"], vehicle["l2"]
     wheelbase = (
         f"{l1 + l2:.3g}" if isinstance(l1, int | float) and isinstance(l2, int | float) else NOT_RECORDED

@@ -19,7 +19,14 @@ import pandas as pd
 
 from suspbench.paper import PAPER_NETWORKS
 from suspbench.report import ranking, results
-from suspbench.report.bound_check import bound_grid_table, bound_key_cells, bound_key_columns, with_grid
+from suspbench.report.bound_check import (
+    GRID_TOL,
+    bound_grid_table,
+    bound_key_cells,
+    bound_key_columns,
+    with_grid,
+)
+from suspbench.report.search_crosscheck import crosscheck_table, sibling_table, third_route_table
 from suspbench.report.tables import (
     Column,
     Table,
@@ -253,8 +260,6 @@ def _grid_feasible(jobs: pd.DataFrame) -> pd.Series:
     """Whether each run's optimum satisfies its constraints on the dense grid (``grid_violation`` within
     the grid's tolerance; a run without constraints, or not evaluated on the grid, as the exact route
     says)."""
-    from suspbench.report.bound_check import GRID_TOL
-
     viol = pd.to_numeric(jobs.get("grid_violation", pd.Series(np.nan, index=jobs.index)), errors="coerce")
     return (viol <= GRID_TOL).where(viol.notna(), jobs["feasible"].astype(bool))
 
@@ -351,8 +356,6 @@ def bound_seed_table(res: results.Results) -> Table | None:
 
 def _third_section(frame, other, third) -> list[str]:
     """SEARCH.md's third-route section (:func:`suspbench.report.search_crosscheck.third_route_table`)."""
-    from suspbench.report.search_crosscheck import third_route_table
-
     table = third_route_table(frame, other, ranking.ranking_frame(results.load_results(third)))
     return section(
         "Third route: multistart local search where the two disagree",
@@ -374,8 +377,6 @@ def _third_section(frame, other, third) -> list[str]:
 
 def _sibling_section(folder: Path) -> list[str]:
     """SEARCH.md's sibling section (:func:`suspbench.report.search_crosscheck.sibling_table`)."""
-    from suspbench.report.search_crosscheck import sibling_table
-
     table = sibling_table(folder)
     if table is None:
         return []
@@ -423,8 +424,6 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
     frame = ranking.ranking_frame(res)
     second: list[str] = []
     if crosscheck is not None:
-        from suspbench.report.search_crosscheck import crosscheck_table
-
         other = ranking.ranking_frame(results.load_results(crosscheck))
         table = crosscheck_table(frame, other)
         second = section(

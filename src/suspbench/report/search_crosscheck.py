@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from suspbench.optimise.result import AGREEMENT_TOL
-from suspbench.report import ranking
+from suspbench.report import ranking, results
 from suspbench.report.tables import Column, Table
 
 __all__ = [
@@ -275,8 +275,6 @@ def sibling_table(folder) -> Table | None:
     evidence, jobs, state = first_pass_sibling_evidence(folder)
     if not evidence:
         return None
-    from suspbench.report import results
-
     res = results.load_results(folder)
     frame = ranking.job_frame(res).set_index("job_id")
     cols = [

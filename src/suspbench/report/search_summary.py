@@ -18,7 +18,9 @@ import pandas as pd
 
 from suspbench.errors import ResultsError
 from suspbench.report import ranking, results
-from suspbench.report.search import cell_counts
+from suspbench.report.bound_check import GRID_TOL, bound_grid_frame, rejected_runs
+from suspbench.report.claims import load_claims, paper_eq13
+from suspbench.report.search import cell_counts, with_bound
 
 __all__ = ["plateau", "plateau_clause", "ranked_networks", "reproduction_section"]
 
@@ -40,8 +42,6 @@ def _word(n: int) -> str:
 
 def ranked_networks() -> tuple[str, ...]:
     """The networks the paper's ranking claims rank: claim A1's winner and the others (claims.yaml)."""
-    from suspbench.report.claims import load_claims
-
     a1 = next(c for c in load_claims() if c["id"] == "A1")
     return (a1["winner"], *a1["others"])
 
@@ -137,8 +137,6 @@ def _bound_lines(frame: pd.DataFrame) -> list[str]:
 
 def _grid_lines(res: results.Results, frame: pd.DataFrame) -> list[str]:
     """The bound values checked on the dense grid (:mod:`suspbench.report.bound_check`), one line."""
-    from suspbench.report.bound_check import GRID_TOL, bound_grid_frame, rejected_runs
-
     df = bound_grid_frame(res, frame)
     if df.empty:
         return []
@@ -168,8 +166,6 @@ def reproduction_section(
     """Markdown lines: the ranking claims (A1, S4.x) over the whole class, from ``search_dir``
     (with the second route ``crosscheck`` and the positive-real ``bound`` results when given; with the
     paper's run ``paper_run``, the opening says where the ranked networks ended there)."""
-    from suspbench.report.search import with_bound
-
     res = results.load_results(search_dir)
     if bound:
         res = with_bound(res, bound, verify=True)
@@ -213,8 +209,6 @@ def reproduction_section(
     series = _cell(frame, "series", 308.0, "none", "Table 1")
     damper = series[series["kind"] == "damper"]
     if len(damper):
-        from suspbench.report.claims import paper_eq13
-
         f_d = float(damper["objective"].iloc[0])
         f_paper = paper_eq13(3, "bridge_a")
         lines += [
