@@ -11,6 +11,7 @@ import math
 from typing import Any
 
 from suspbench.physics.metrics import EXTRA_METRICS, METRICS, STATISTICS, UNITS, change_pct_or_none
+from suspbench.report.summary import IMPROVEMENT_NOTE
 from suspbench.report.tables import Column, Table
 
 Evaluation = dict[str, dict[str, dict[str, float | None]]]
@@ -75,7 +76,6 @@ def describe(cfg: Any) -> list[str]:
 def metrics_table(res: Evaluation, title: str = "") -> Table:
     """Passive, candidate and the improvement % per statistic and metric (positive = better, the paper's
     sign; ``-`` where it is undefined)."""
-    from suspbench.report.summary import IMPROVEMENT_NOTE
 
     def impr(v):
         return None if v is None else -v

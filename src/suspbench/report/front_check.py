@@ -18,6 +18,7 @@ import pandas as pd
 
 from suspbench.report import results
 from suspbench.report.bound_check import on_grid
+from suspbench.report.compare import front_points, nsga_points
 
 __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
 
@@ -97,8 +98,6 @@ def verified_points(
     """``(eps, nsga, checked)``: the feasible epsilon points of every front without the family points
     the dense grid rejects, every NSGA-II set with its structure's ``family``, and the check itself
     (:func:`grid_check`; computed when not given)."""
-    from suspbench.report.compare import front_points, nsga_points
-
     every = front_points(res)
     fam = every.drop_duplicates("structure").set_index("structure")["family"].to_dict()
     eps = every[every["feasible"].astype(bool)]

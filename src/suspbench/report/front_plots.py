@@ -27,6 +27,7 @@ from suspbench.report import results
 from suspbench.report.figures import DPI
 from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
+from suspbench.report.front_check import family_degree, is_family, verified_points
 
 __all__ = ["plot_front"]
 
@@ -58,8 +59,6 @@ def _label(metric: str, unit: str) -> str:
 
 def plot_front(results_dir: str | Path, out: Path, dpi: int = DPI) -> Path:
     """Write the front figure of ``results_dir`` to ``out``; returns ``out``."""
-    from suspbench.report.front_check import family_degree, is_family, verified_points
-
     res = results.load_results(results_dir)
     pts, ns, _ = verified_points(res)
     if pts.empty:

@@ -28,6 +28,7 @@ from suspbench.errors import ResultsError
 from suspbench.optimise.front import hypervolume_2d, pareto_mask, split_front
 from suspbench.report import results
 from suspbench.report.front_check import GRID_RTOL, family_degree, is_family, verified_points
+from suspbench.report.front_plots import plot_front
 from suspbench.report.tables import (
     Column,
     Table,
@@ -494,8 +495,6 @@ def build_pareto_report(results_dir: str | Path, figure: str | None = None) -> s
 def write_pareto_report(results_dir: str | Path, out: str | Path, figure: bool = True) -> Path:
     """Write PARETO.md (``out``) for the folder ``results_dir`` and, with ``figure``,
     ``<results_dir>/fronts.png`` linked from it."""
-    from suspbench.report.front_plots import plot_front
-
     out, results_dir = check_report_file(out), Path(results_dir)
     link = relative_link(plot_front(results_dir, results_dir / FIGURE), out) if figure else None
     return write_report(out, build_pareto_report(results_dir, link))

@@ -29,6 +29,7 @@ from suspbench.report import results
 from suspbench.report.figures import DPI
 from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
+from suspbench.report.front_plots import plot_front
 
 KINDS: tuple[str, ...] = ("frequency", "pulse", "convergence", "impedance")
 #: Kinds plotted from other directories: ``roadtest`` (``suspbench roadtest``, suspbench/roadtest.py).
@@ -588,8 +589,6 @@ def plot(
 
         return plot_roadtest(results_dir, path, metrics=metrics)
     if kind == "front":  # two-objective fronts (report/front_plots.py)
-        from suspbench.report.front_plots import plot_front
-
         return plot_front(results_dir, path, dpi=dpi)
     res, _ = results.load_view(results_dir)  # a study: its primary route
     fn = {"frequency": plot_frequency, "pulse": plot_pulse, "convergence": plot_convergence}

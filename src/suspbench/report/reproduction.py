@@ -39,6 +39,9 @@ from suspbench.report.claims import (
     needs,
     paper_improvement,
 )
+from suspbench.report.networks import load_network, mechanical_equivalents
+from suspbench.report.optimality import optimiser_agreement
+from suspbench.report.search_summary import reproduction_section
 from suspbench.report.tables import Column, Table, fmt_value, markdown_body, section
 
 V20MPS = paper.SPEEDS["simulation"]  # Tables 3/4
@@ -60,7 +63,6 @@ def _mechanical_equivalents() -> dict[str, float]:
     """Bridge (a) at Table 2's literal values, through the ball screw of the paper vehicle."""
     from suspbench.physics import netlist
     from suspbench.physics.vehicle import PAPER_VEHICLE
-    from suspbench.report.networks import load_network, mechanical_equivalents
 
     net, vals = load_network("bridge_a")  # with Table 2's values
     f = np.geomspace(0.5, 20.0, 200)
@@ -335,8 +337,6 @@ def build_report(results_dir: str | Path) -> str:
     counts = {v: sum(c.verdict == v for c in cl) for v in VERDICTS}
     whole_class: list[str] = []
     if (root / "search").is_dir():
-        from suspbench.report.search_summary import reproduction_section
-
         search = results.study_sources(root / "search")
         bound = results.bound_folders(root) or None
         whole_class = reproduction_section(search.primary, search.check, bound, paper_run=res)
@@ -390,8 +390,6 @@ def build_report(results_dir: str | Path) -> str:
         "",
     ]
     if crosscheck:
-        from suspbench.report.optimality import optimiser_agreement
-
         out += section(
             "Optimiser: PSO against DE",
             "Each network's optimum found by two independent optimisers (PSO with polish and restarts; "

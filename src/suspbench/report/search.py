@@ -26,6 +26,7 @@ from suspbench.report.bound_check import (
     bound_key_columns,
     with_grid,
 )
+from suspbench.report.figures import pyplot
 from suspbench.report.search_crosscheck import crosscheck_table, sibling_table, third_route_table
 from suspbench.report.tables import (
     Column,
@@ -556,9 +557,7 @@ FIGURE = "ranking.png"
 def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
     """The objective of every network, sorted, per cell: one panel per (layout, b), one line per
     (constraints, c_r), with the passive (Table 1) and best-passive-strut levels as horizontal lines."""
-    from suspbench.report.figures import pyplot as _pyplot
-
-    plt = _pyplot()
+    plt = pyplot()
     cells = ranking.cells(frame)
     panels = list(dict.fromkeys((c.layout, c.b) for c in cells))
     ncol = min(2, len(panels))
