@@ -194,9 +194,8 @@ def with_bound(
 
     Only the bound's positive-real jobs are taken (network level: the cells of their layout; whole strut:
     every cell of their b and constraints); sweep columns the search does not have are dropped (the
-    bound's degree is read from its config). Several directories (e.g. the bound and its runs with
-    other seeds) are added one after the other; the ranking keeps the
-    best run of each bound and counts its seeds.
+    bound's degree is read from its config). Several directories (e.g. the bound and its runs with other
+    seeds) are added one after the other; the ranking keeps the best run of each bound and counts its seeds.
 
     ``verify``: evaluate each bound run's optimum again on the dense frequency grid
     (:func:`suspbench.report.bound_check.with_grid`, ~0.1 s a run); the ranking then leaves out a run
