@@ -175,7 +175,7 @@ def minimise_multistart(
         n_invalid += int(invalid.sum())
         n_infeasible += int(np.sum(~invalid & (viol > 0.0)))
         j = deb_argbest(obj, viol)  # the chunk's first best, if strictly better: a scan in order ends there
-        if len(chunk) and deb_better(obj[j], viol[j], *best):
+        if deb_better(obj[j], viol[j], *best):
             best, best_u = (float(obj[j]), float(viol[j])), chunk[j].copy()
         history.append(history_record(len(history), best, obj, viol, invalid, evaluations, stage="sample"))
         if notify():

@@ -592,4 +592,5 @@ def plot(
         return plot_front(results_dir, path, dpi=dpi)
     res, _ = results.load_view(results_dir)  # a study: its primary route
     fn = {"frequency": plot_frequency, "pulse": plot_pulse, "convergence": plot_convergence}
-    return fn.get(kind, plot_impedance)(res, networks, path, PlotOptions(metrics, condition, case, dpi))
+    fn["impedance"] = plot_impedance
+    return fn[kind](res, networks, path, PlotOptions(metrics, condition, case, dpi))
