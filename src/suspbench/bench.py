@@ -105,14 +105,21 @@ def _paper_setup():
     return car, road
 
 
+def _scaled_sets(batch: int, seed: int = 0) -> dict[str, np.ndarray]:
+    """``batch`` parameter sets of bridge (a): Table 2's values times independent uniform factors in
+    [0.5, 1.5] (``seed``), the workload of the evaluator rates."""
+    from suspbench.paper import PAPER_VALUES
+
+    rng = np.random.default_rng(seed)
+    return {k: v * rng.uniform(0.5, 1.5, batch) for k, v in PAPER_VALUES["bridge_a"].items()}
+
+
 def bench_spectral(batch: int = 40, evaluator: str = "exact") -> float:
     """Stationary-RMS evaluations per second (bridge_a, series, batches of 40) by ``evaluator``."""
-    from suspbench.paper import PAPER_VALUES
     from suspbench.physics import exact
 
     car, road = _paper_setup()
-    rng = np.random.default_rng(0)
-    params = {k: v * rng.uniform(0.5, 1.5, batch) for k, v in PAPER_VALUES["bridge_a"].items()}
+    params = _scaled_sets(batch)
 
     def run() -> int:
         exact.stationary_rms(car, road, params, evaluator)
@@ -922,8 +929,7 @@ def bench_exact_stages(
         coherence=0.0,
         delay=resolve_delay("wheelbase", V.l1, V.l2, V.track, u),
     )
-    rng = np.random.default_rng(EXACT_SEED)
-    params = {k: v * rng.uniform(0.5, 1.5, batch) for k, v in table2.items()}
+    params = _scaled_sets(batch, EXACT_SEED)
     alpha, beta = road.ou_parameters()
     loops = _stage_loops()
 
@@ -1181,12 +1187,10 @@ def bench_eig_bound(batch: int = 40) -> float:
     """Parameter sets per second of ``numpy.linalg.eig`` alone on the exact evaluator's two part
     matrices (symmetric and antisymmetric state matrices of bridge_a, series, batches of 40): the
     ceiling of the modal method on this machine's LAPACK, whatever else is made faster."""
-    from suspbench.paper import PAPER_VALUES
     from suspbench.physics import exact
 
     car, _ = _paper_setup()
-    rng = np.random.default_rng(0)
-    params = {k: v * rng.uniform(0.5, 1.5, batch) for k, v in PAPER_VALUES["bridge_a"].items()}
+    params = _scaled_sets(batch)
     sym, anti = exact.symmetric_parts(car, params)
 
     def run() -> int:
