@@ -20,7 +20,7 @@ import pandas as pd
 
 from suspbench.report import ranking, results
 from suspbench.report.memo import memo
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 #: The two evaluators agree when the objectives differ by at most this (the dense grid's own error on
 #: the committed optima is below 1e-5, tests/test_bound_seeds.py); it is below the rankings' 1e-4.
@@ -191,7 +191,7 @@ def _yes(x: bool) -> str:
 
 def bound_key_columns() -> list[Column]:
     """The leading columns of every table of bound runs: which bound, layout, inertance, constraints."""
-    return [Column("bound", "text"), Column("layout", "text"), Column("b kg"), Column("constraints", "text")]
+    return [*columns("text", "bound", "layout"), Column("b kg"), Column("constraints", "text")]
 
 
 def bound_key_cells(level: str, layout: str, b: float, constraints: str, degree) -> list:
@@ -212,8 +212,7 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
         return None
     cols = [
         *bound_key_columns(),
-        Column("f, exact route (published)", digits=7),
-        Column("f, dense grid", digits=7),
+        *columns("value", "f, exact route (published)", "f, dense grid", digits=7),
         Column("grid - exact", digits=2),
         Column(f"Eq. 15 holds: exact / grid (violation <= {GRID_TOL:g})", "text"),
         Column(f"verdict (tolerance {GRID_TOL:g})", "text"),

@@ -38,7 +38,7 @@ from suspbench.report.results import (
     parameter_long,
     select_condition,
 )
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 TABLE_KINDS: tuple[str, ...] = ("parameters", "rms", "p2p", "objective", "ranking", "front")
 #: Eq. 13 objectives differ from the passive 5 in the fourth decimal: show 7 significant digits.
@@ -121,7 +121,7 @@ def metric_table(res: Results, statistic: str = "rms", **selection) -> Table:
             cols.append(Column(f"{g} passive"))
         cols.append(Column(g))
         if spread:
-            cols += [Column(f"{g} std"), Column(f"{g} min"), Column(f"{g} max")]
+            cols += columns("value", f"{g} std", f"{g} min", f"{g} max")
         cols.append(Column(f"{g} impr. %", "pct"))
     rows = []
     for metric in dict.fromkeys(long["metric"]):
@@ -167,7 +167,7 @@ def parameter_table(res: Results, aggregate: str = "best", networks: list[str] |
     for g in groups:
         cols.append(Column(g))
         if spread:
-            cols += [Column(f"{g} std"), Column(f"{g} min"), Column(f"{g} max")]
+            cols += columns("value", f"{g} std", f"{g} min", f"{g} max")
     order = {e: i for i, e in enumerate(paper.ELEMENTS)}
     elements = sorted(dict.fromkeys(long["element"]), key=lambda e: (order.get(e, 99), e))
     rows = []
@@ -213,21 +213,9 @@ def objective_table(res: Results, aggregate: str = "best", networks: list[str] |
     cols = [Column("network", "text"), Column("jobs", "int"), Column("best job", "text")]
     cols.append(Column("objective", digits=OBJECTIVE_DIGITS))
     if spread:
-        cols += [
-            Column("std"),
-            Column("min", digits=OBJECTIVE_DIGITS),
-            Column("max", digits=OBJECTIVE_DIGITS),
-        ]
-    cols += [
-        Column("feasible", "bool"),
-        Column("evaluations", "int"),
-        Column("restarts", "int"),
-        Column("agree", "int"),
-        Column("restart spread"),
-        Column("wall s"),
-        Column("degenerate", "text"),
-        Column("at bounds", "text"),
-    ]
+        cols += [Column("std"), *columns("value", "min", "max", digits=OBJECTIVE_DIGITS)]
+    cols += [Column("feasible", "bool"), *columns("int", "evaluations", "restarts", "agree")]
+    cols += [*columns("value", "restart spread", "wall s"), *columns("text", "degenerate", "at bounds")]
     rows = []
     for r in long.itertuples():
         row: list = [r.group, r.jobs, r.best_job, r.objective]

@@ -12,7 +12,7 @@ from typing import Any
 
 from suspbench.physics.metrics import EXTRA_METRICS, METRICS, STATISTICS, UNITS, change_pct_or_none
 from suspbench.report.summary import IMPROVEMENT_NOTE
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 Evaluation = dict[str, dict[str, dict[str, float | None]]]
 
@@ -92,12 +92,6 @@ def metrics_table(res: Evaluation, title: str = "") -> Table:
         for stat in STATISTICS.values()
         for m in _metrics(stat)
     ]
-    cols = [
-        Column("stat", "text"),
-        Column("metric", "text"),
-        Column("unit", "text"),
-        Column("passive"),
-        Column("candidate"),
-        Column("impr. %", "pct"),
-    ]
+    cols = [*columns("text", "stat", "metric", "unit"), *columns("value", "passive", "candidate")]
+    cols.append(Column("impr. %", "pct"))
     return Table(title, cols, rows, [IMPROVEMENT_NOTE])

@@ -22,7 +22,7 @@ import pandas as pd
 
 from suspbench.optimise.result import AGREEMENT_TOL
 from suspbench.report.results import load_results, objective_long
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 __all__ = ["agreement_long", "optimiser_agreement"]
 
@@ -82,13 +82,9 @@ def optimiser_agreement(pso: str | Path, de: str | Path, tol: float = AGREEMENT_
     rows = agreement_long(pso, de, tol)
     cols = [Column("network", "text")]
     for tag in ("PSO", "DE"):
-        cols += [
-            Column(f"{tag} seeds", "int"),
-            Column(f"{tag} best"),
-            Column(f"{tag} seed spread"),
-            Column(f"{tag} restarts agree", "text"),
-        ]
-    cols += [Column("PSO - DE"), Column("worst seed - DE"), Column("verdict", "text")]
+        cols += [Column(f"{tag} seeds", "int"), *columns("value", f"{tag} best", f"{tag} seed spread")]
+        cols.append(Column(f"{tag} restarts agree", "text"))
+    cols += [*columns("value", "PSO - DE", "worst seed - DE"), Column("verdict", "text")]
     body = []
     for r in rows:
         line = [r["group"]]

@@ -33,6 +33,7 @@ from suspbench.report.tables import (
     Column,
     Table,
     check_report_file,
+    columns,
     markdown_body,
     relative_link,
     section,
@@ -163,15 +164,12 @@ def pareto_frame(res: results.Results, pts: pd.DataFrame | None = None) -> pd.Da
 def pareto_table(df: pd.DataFrame) -> Table:
     """:func:`pareto_frame` as a table."""
     cols = [
-        Column("road", "text"),
-        Column("front (y against x)", "text"),
-        Column("structure", "text"),
+        *columns("text", "road", "front (y against x)", "structure"),
         Column("points"),
         Column("dominates the damper", "text"),
         Column("largest improvement of y at equal x %", digits=3),
         Column("at x (SI)", digits=4),
-        Column("hypervolume gain %", digits=3),
-        Column("gap to the bound %", digits=3),
+        *columns("value", "hypervolume gain %", "gap to the bound %", digits=3),
     ]
     rows = [
         [
@@ -271,11 +269,10 @@ def summary_table(sf: pd.DataFrame) -> Table:
     degs = [c for c in sf.columns if c.startswith("deg") and c.endswith("_pct")]
     cols = [
         Column("front", "text"),
-        Column("bridge (a), the paper's device %", digits=3),
-        Column("best network %", digits=3),
-        Column("best network", "text"),
-        *[Column(f"any passive strut, degree <= {c[3:-4]} %", digits=3) for c in degs],
+        *columns("value", "bridge (a), the paper's device %", "best network %", digits=3),
     ]
+    cols.append(Column("best network", "text"))
+    cols += columns("value", *(f"any passive strut, degree <= {c[3:-4]} %" for c in degs), digits=3)
     rows = [
         [r["panel"], r["device_pct"], r["best_network_pct"], r["best_network"], *[r[c] for c in degs]]
         for _, r in sf.iterrows()
@@ -332,13 +329,10 @@ def agreement_frame(res: results.Results, pts: pd.DataFrame | None = None) -> pd
 
 def agreement_table(af: pd.DataFrame) -> Table:
     cols = [
-        Column("front", "text"),
-        Column("structure", "text"),
-        Column("epsilon above NSGA-II %", digits=3),
-        Column("epsilon below NSGA-II %", digits=3),
-        Column("hypervolume, epsilon (SI)", digits=6),
-        Column("hypervolume, NSGA-II (SI)", digits=6),
+        *columns("text", "front", "structure"),
+        *columns("value", "epsilon above NSGA-II %", "epsilon below NSGA-II %", digits=3),
     ]
+    cols += columns("value", "hypervolume, epsilon (SI)", "hypervolume, NSGA-II (SI)", digits=6)
     rows = [
         [r.panel, r.structure, r.above_pct, r.below_pct, r.hv_epsilon, r.hv_nsga2] for r in af.itertuples()
     ]
@@ -398,17 +392,11 @@ def _grid_lines(checked: pd.DataFrame) -> list[str]:
         "referee's, every point listed here converges to the exact value: docs/pareto.md).",
     ]
     if len(bad):
-        cols = [
-            Column("structure", "text"),
-            Column("road", "text"),
-            Column("front", "text"),
-            Column("epsilon (SI)", digits=6),
-            Column("y exact (SI)", digits=6),
-            Column("y grid (SI)", digits=6),
-            Column("x exact (SI)", digits=6),
-            Column("x grid (SI)", digits=6),
-            Column("job", "text"),
-        ]
+        cols = columns("text", "structure", "road", "front")
+        cols += columns(
+            "value", "epsilon (SI)", "y exact (SI)", "y grid (SI)", "x exact (SI)", "x grid (SI)", digits=6
+        )
+        cols.append(Column("job", "text"))
         rows = [
             [
                 r.structure,

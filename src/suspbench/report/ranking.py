@@ -32,7 +32,7 @@ import pandas as pd
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import METRICS
 from suspbench.report.results import Results, done_jobs, is_seed, swept_path
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 __all__ = [
     "BEAT_TOL",
@@ -291,6 +291,11 @@ def cells(frame: pd.DataFrame) -> list[Cell]:
     return [Cell(*r) for r in keys.itertuples(index=False)]
 
 
+def cell_columns() -> list[Column]:
+    """The leading columns of a table of several cells: layout, inertance, constraints and c_r."""
+    return [Column("layout", "text"), Column("b kg"), *columns("text", "constraints", "c_r")]
+
+
 def cell_rows(frame: pd.DataFrame, cell: Cell) -> pd.DataFrame:
     """The rows of ``frame`` (a ranking or job frame) that belong to ``cell``."""
     sel = frame
@@ -463,31 +468,11 @@ def ranking_table(
     order = frame[list(CELL_KEYS)].drop_duplicates()
     multi = len(order) > 1  # several cells: each row says its cell
     other = multi and bool((frame["other"] != "").any())
-    cols = []
-    if multi:
-        cols = [
-            Column("layout", "text"),
-            Column("b kg"),
-            Column("constraints", "text"),
-            Column("c_r", "text"),
-        ]
-        cols += [Column("other", "text")] if other else []
-    cols += [
-        Column("rank", "int"),
-        Column("network", "text"),
-        Column("id", "text"),
-        Column("class", "text"),
-        Column("degree", "int"),
-        Column("builtin", "text"),
-        Column("objective"),
-        Column("feasible", "bool"),
-        Column("impr. % vs passive", "pct"),
-        Column("impr. % vs best damper", "pct"),
-        *[Column(f"{t} impr. %", "pct") for t in terms],
-        Column("degenerate", "text"),
-        Column("at bounds", "text"),
-        Column("best network - bound"),
-    ]
+    cols = [*cell_columns(), *([Column("other", "text")] if other else [])] if multi else []
+    cols += [Column("rank", "int"), *columns("text", "network", "id", "class"), Column("degree", "int")]
+    cols += [Column("builtin", "text"), Column("objective"), Column("feasible", "bool")]
+    cols += columns("pct", "impr. % vs passive", "impr. % vs best damper", *(f"{t} impr. %" for t in terms))
+    cols += [*columns("text", "degenerate", "at bounds"), Column("best network - bound")]
     rows = []
     for key in order.itertuples(index=False):
         sel = cell_rows(frame, Cell(*key))

@@ -42,7 +42,7 @@ from suspbench.report.claims import (
 from suspbench.report.networks import load_network, mechanical_equivalents
 from suspbench.report.optimality import optimiser_agreement
 from suspbench.report.search_summary import reproduction_section
-from suspbench.report.tables import Column, Table, fmt_value, markdown_body, section
+from suspbench.report.tables import Column, Table, columns, fmt_value, markdown_body, section
 
 V20MPS = paper.SPEEDS["simulation"]  # Tables 3/4
 V20KMH = paper.SPEEDS["road_test"]  # Tables 6/7
@@ -110,13 +110,7 @@ def _paper_vs_ours_metrics(
             delta = None if ours is None else 100.0 * (ours - r.value_si) / r.value_si
             row += [ours, delta, o_imp]
         rows.append(row)
-    cols = [
-        Column("network", "text"),
-        Column("metric", "text"),
-        Column("unit", "text"),
-        Column("paper"),
-        Column("paper impr. %", "pct"),
-    ]
+    cols = [*columns("text", "network", "metric", "unit"), Column("paper"), Column("paper impr. %", "pct")]
     for case in cases:
         cols += [
             Column(label[case]),
@@ -158,15 +152,8 @@ def _table2(ev: Evidence) -> Table:
             at = hit["at_bound"].iloc[0] if isinstance(hit["at_bound"].iloc[0], str) else None
         delta = None if v is None else 100.0 * (v - r.value) / r.value
         rows.append([r.network, r.metric, r.unit, r.value, v, delta, at])
-    cols = [
-        Column("network", "text"),
-        Column("element", "text"),
-        Column("unit", "text"),
-        Column("paper"),
-        Column("ours"),
-        Column("Δ %", "pct"),
-        Column("ours at bound", "text"),
-    ]
+    cols = [*columns("text", "network", "element", "unit"), *columns("value", "paper", "ours")]
+    cols += [Column("Δ %", "pct"), Column("ours at bound", "text")]
     notes = [
         "paper units as printed (mF, mH, Ω), read literally; ours converted to the same units (best seed)"
     ]
@@ -176,14 +163,7 @@ def _table2(ev: Evidence) -> Table:
 
 
 def claims_table(cl: list[Claim]) -> Table:
-    cols = [
-        Column("#", "text"),
-        Column("where", "text"),
-        Column("claim", "text"),
-        Column("verdict", "text"),
-        Column("evidence", "text"),
-        Column("command", "text"),
-    ]
+    cols = columns("text", "#", "where", "claim", "verdict", "evidence", "command")
     rows = [[c.cid, c.where, c.text, f"**{c.verdict}**", c.evidence, f"`{c.command}`"] for c in cl]
     return Table("Claims of the abstract and Sections 2-6", cols, rows)
 

@@ -32,6 +32,7 @@ from suspbench.report.tables import (
     Column,
     Table,
     check_report_file,
+    columns,
     markdown_body,
     relative_link,
     section,
@@ -88,19 +89,11 @@ def cell_counts(frame: pd.DataFrame, cell: ranking.Cell) -> CellCounts:
 
 def counts_table(frame: pd.DataFrame) -> Table:
     """Per (layout, b, c_r, constraints): networks, how many beat passive / the best passive strut, best f."""
-    cols = [
-        Column("layout", "text"),
-        Column("b kg"),
-        Column("c_r", "text"),
-        Column("constraints", "text"),
-        Column("networks", "int"),
-        Column("feasible", "int"),
-        Column("beat passive", "int"),
-        Column("beat best damper", "int"),
+    cols = [Column("layout", "text"), Column("b kg"), *columns("text", "c_r", "constraints")]
+    cols += columns("int", "networks", "feasible", "beat passive", "beat best damper")
+    cols += [
         Column("best feasible network", "text"),
-        Column("best f"),
-        Column("best damper f"),
-        Column("passive f"),
+        *columns("value", "best f", "best damper f", "passive f"),
     ]
     rows = []
     for cell in ranking.cells(frame):
@@ -140,12 +133,9 @@ def paper_networks_table(frame: pd.DataFrame) -> Table | None:
     if not have:
         return None
     cols = [
-        Column("layout", "text"),
-        Column("b kg"),
-        Column("constraints", "text"),
-        Column("c_r", "text"),
+        *ranking.cell_columns(),
         Column("networks", "int"),
-        *[Column(f"{n}: rank (f)", "text") for n in have],
+        *columns("text", *(f"{n}: rank (f)" for n in have)),
     ]
     rows = []
     for c in ranking.cells(frame):
@@ -330,11 +320,8 @@ def bound_seed_table(res: results.Results) -> Table | None:
         return None
     cols = [
         *bound_key_columns(),
-        Column("optimiser: budget per job", "text"),
-        Column("objective per seed", "text"),
-        Column("best"),
-        Column("spread"),
-        Column("best - bound"),
+        *columns("text", "optimiser: budget per job", "objective per seed"),
+        *columns("value", "best", "spread", "best - bound"),
         Column(f"seeds at best (<= {SEED_TOL:g})", "text"),
         Column(f"reached (spread and best - bound <= {SEED_TOL:g})", "text"),
     ]

@@ -18,7 +18,7 @@ import pandas as pd
 
 from suspbench.optimise.result import AGREEMENT_TOL
 from suspbench.report import ranking, results
-from suspbench.report.tables import Column, Table
+from suspbench.report.tables import Column, Table, columns
 
 __all__ = [
     "AGREE_TOL",
@@ -77,17 +77,13 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
         return None
     cols = [
         Column("cell", "text"),
-        Column("networks", "int"),
-        Column("beat damper PSO", "int"),
-        Column(f"beat damper {label}", "int"),
-        Column("beat damper both", "int"),
+        *columns("int", "networks", "beat damper PSO", f"beat damper {label}", "beat damper both"),
         Column("best network PSO", "text"),
         Column("f PSO"),
         Column(f"best network {label}", "text"),
         Column(f"f {label}"),
         Column(f"damper f PSO / {label}", "text"),
-        Column(f"median |f {label} - f PSO|"),
-        Column(f"max |f {label} - f PSO|"),
+        *columns("value", f"median |f {label} - f PSO|", f"max |f {label} - f PSO|"),
         Column(f"disagree > {AGREE_TOL:g}", "int"),
         Column(f"of which lower: PSO / {label} / one feasible", "text"),
     ]
@@ -224,15 +220,9 @@ def third_route_table(
     ver = third_verdicts(both, third)
     if ver.empty:
         return None
-    cols = [
-        Column("cell", "text"),
-        Column("network", "text"),
-        Column("f PSO", digits=7),  # 7 significant digits: a confirmation is to 1e-4
-        Column("f DE", digits=7),
-        Column(f"f {label}", digits=7),
-        Column("lower of PSO / DE", "text"),
-        Column("verdict", "text"),
-    ]
+    # 7 significant digits: a confirmation is to 1e-4
+    cols = [*columns("text", "cell", "network"), *columns("value", "f PSO", "f DE", f"f {label}", digits=7)]
+    cols += columns("text", "lower of PSO / DE", "verdict")
     rows, notes = [], []
     nets = both[both["kind"] == "network"]
     for cell in ranking.cells(nets):
@@ -278,10 +268,8 @@ def sibling_table(folder) -> Table | None:
     res = results.load_results(folder)
     frame = ranking.job_frame(res).set_index("job_id")
     cols = [
-        Column("cell", "text"),
-        Column("network", "text"),
-        Column("first pass: best f of the routes", digits=7),
-        Column("f at the sibling's optimum", digits=7),
+        *columns("text", "cell", "network"),
+        *columns("value", "first pass: best f of the routes", "f at the sibling's optimum", digits=7),
         Column("sibling", "text"),
         Column("after the rechecks: best f", digits=7),
         Column("by (route, round)", "text"),

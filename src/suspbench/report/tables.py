@@ -37,6 +37,11 @@ class Column:
             raise ValueError(f"unknown column kind {self.kind!r}")
 
 
+def columns(kind: str, *names: str, digits: int | None = None) -> list[Column]:
+    """One :class:`Column` of ``kind`` (and ``digits``) per name, in order."""
+    return [Column(n, kind, digits) for n in names]
+
+
 @dataclass
 class Table:
     title: str
