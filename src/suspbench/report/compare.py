@@ -19,7 +19,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from suspbench import paper
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import STATISTICS, UNITS, ZERO_TOL
 from suspbench.report.ranking import align_networks, ranking_tables
@@ -29,6 +28,7 @@ from suspbench.report.results import (
     check_aggregate,
     check_case,
     describe_condition,
+    element_order,
     job_groups,
     metric_long,
     objective_long,
@@ -168,10 +168,8 @@ def parameter_table(res: Results, aggregate: str = "best", networks: list[str] |
         cols.append(Column(g))
         if spread:
             cols += columns("value", f"{g} std", f"{g} min", f"{g} max")
-    order = {e: i for i, e in enumerate(paper.ELEMENTS)}
-    elements = sorted(dict.fromkeys(long["element"]), key=lambda e: (order.get(e, 99), e))
     rows = []
-    for el in elements:
+    for el in element_order(long["element"]):
         sub = long[long["element"] == el].set_index("group")
         row: list = [el, sub["unit"].iloc[0]]
         for g in groups:

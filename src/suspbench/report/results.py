@@ -623,18 +623,25 @@ def metric_long(
             passive = float(pv.median()) if len(pv.dropna()) else math.nan
             stats = _over_seeds(ov, best, aggregate)
             rows.append(
-                {
-                    "group": group,
-                    "network": g["network"].iloc[0],
-                    "metric": metric,
-                    "unit": UNITS.get(metric, ""),
-                    "passive": passive,
-                    **stats,
-                    "improvement_pct": float(-change_pct(stats["value"], passive)),
-                    "best_job": best,
-                }
+                _metric_row(group, g["network"].iloc[0], metric, UNITS.get(metric, ""), passive, stats, best)
             )
     return pd.DataFrame(rows, columns=list(LONG_METRIC_COLUMNS))
+
+
+def _metric_row(
+    group: str, network: str, metric: str, unit: str, passive: float, stats: dict, job: str
+) -> dict:
+    """A row of :data:`LONG_METRIC_COLUMNS`: the value and spread ``stats`` (:func:`_over_seeds`) and
+    the improvement on ``passive`` as the paper prints it."""
+    impr = float(-change_pct(stats["value"], passive))
+    keys = {"group": group, "network": network, "metric": metric, "unit": unit, "passive": passive}
+    return {**keys, **stats, "improvement_pct": impr, "best_job": job}
+
+
+def element_order(elements) -> list[str]:
+    """The distinct ``elements`` in the paper's order (Table 2's), others after them by name."""
+    order = {e: i for i, e in enumerate(paper.ELEMENTS)}
+    return sorted(dict.fromkeys(elements), key=lambda e: (order.get(e, 99), e))
 
 
 def display_unit(unit: str) -> tuple[str, float]:
@@ -650,14 +657,12 @@ def parameter_long(res: Results, aggregate: str = "best", networks: list[str] | 
         raise ResultsError(
             str(res.path / "parameters.parquet"), "no parameters", "element values of done jobs"
         )
-    order = {e: i for i, e in enumerate(paper.ELEMENTS)}
     rows = []
     for group, g in groups.groupby("group", sort=False):
         jobs = list(g["job_id"])
         best = jobs[0]
         sub = p[p["job_id"].isin(jobs)]
-        elements = sorted(dict.fromkeys(sub["element"]), key=lambda e: (order.get(e, 99), e))
-        for el in elements:
+        for el in element_order(sub["element"]):
             e = sub[sub["element"] == el].set_index("job_id")
             unit, f = display_unit(str(e["unit"].iloc[0]))
             vals = e["value"].astype(float) * f
@@ -721,22 +726,8 @@ def paper_metric_long(
     rows = []
     for (net, metric), r in df[df["network"] != "passive"].set_index(["network", "metric"]).iterrows():
         passive = float(df[(df["network"] == "passive") & (df["metric"] == metric)]["value_si"].iloc[0])
-        rows.append(
-            {
-                "group": net,
-                "network": net,
-                "metric": metric,
-                "unit": r["unit_si"],
-                "passive": passive,
-                "value": float(r["value_si"]),
-                "n": 1,
-                "std": math.nan,
-                "min": math.nan,
-                "max": math.nan,
-                "improvement_pct": float(-change_pct(r["value_si"], passive)),
-                "best_job": f"table {r['table']}",
-            }
-        )
+        stats = {"value": float(r["value_si"]), "n": 1, **dict.fromkeys(("std", "min", "max"), math.nan)}
+        rows.append(_metric_row(net, net, metric, r["unit_si"], passive, stats, f"table {r['table']}"))
     return pd.DataFrame(rows, columns=list(LONG_METRIC_COLUMNS))
 
 
