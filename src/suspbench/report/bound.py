@@ -89,18 +89,11 @@ def bound_table(jobs: pd.DataFrame, referee: str | None = None) -> Table | None:
             r = float(ref_ok["objective"].min())
             second = f"{r:.7g} ({'agrees' if abs(r - f) <= AT_BOUND[0] else f'{r - f:+.2g}'})"
         g_f = float(best["grid_objective"])
-        rows.append(
-            [
-                *bound_key_cells(level, layout, b, cons, deg),
-                f if feas.any() else math.nan,
-                "yes" if feas.any() else f"no (least violation at f = {f:.7g})",
-                f"{best['route'] or '-'}, round {int(best['round'])}",
-                *(f"{_at(seeds['objective'], f, t)} of {n_seeds}" if feas.any() else "-" for t in AT_BOUND),
-                g_f,
-                verdict(f, g_f),
-                second,
-            ]
-        )
+        feasible = "yes" if feas.any() else f"no (least violation at f = {f:.7g})"
+        found = f"{best['route'] or '-'}, round {int(best['round'])}"
+        reached = [f"{_at(seeds['objective'], f, t)} of {n_seeds}" if feas.any() else "-" for t in AT_BOUND]
+        row = [f if feas.any() else math.nan, feasible, found, *reached, g_f, verdict(f, g_f), second]
+        rows.append([*bound_key_cells(level, layout, b, cons, deg), *row])
     cols = [
         *bound_key_columns(),
         Column("bound f", digits=7),

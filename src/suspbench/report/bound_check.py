@@ -219,18 +219,9 @@ def bound_grid_table(res: results.Results, frame: pd.DataFrame) -> Table | None:
         Column(f"beats passive on the grid (by > {ranking.BEAT_TOL:g})", "text"),
     ]
     rows = [
-        [
-            r.label,
-            r.layout,
-            r.b,
-            ranking.constraints_label(r.constraints),
-            r.exact,
-            r.grid,
-            r.difference,
-            "-" if r.constraints != "paper" else f"{_yes(r.feasible)} / {_yes(r.grid_violation <= GRID_TOL)}",
-            r.verdict,
-            _yes(r.beats_passive_grid),
-        ]
+        [r.label, r.layout, r.b, ranking.constraints_label(r.constraints), r.exact, r.grid, r.difference]
+        + ["-" if r.constraints != "paper" else f"{_yes(r.feasible)} / {_yes(r.grid_violation <= GRID_TOL)}"]
+        + [r.verdict, _yes(r.beats_passive_grid)]
         for r in df.itertuples(index=False)
     ]
     n_bad = int((df["verdict"] != "agree").sum())

@@ -172,17 +172,8 @@ def pareto_table(df: pd.DataFrame) -> Table:
         *columns("value", "hypervolume gain %", "gap to the bound %", digits=3),
     ]
     rows = [
-        [
-            r.road,
-            f"{r.y_metric} against {r.x_metric}",
-            r.structure,
-            r.points,
-            "yes" if r.dominates else "no",
-            r.improvement_pct,
-            r.at_x,
-            r.hv_gain_pct,
-            r.gap_to_bound_pct,
-        ]
+        [r.road, f"{r.y_metric} against {r.x_metric}", r.structure, r.points, "yes" if r.dominates else "no"]
+        + [r.improvement_pct, r.at_x, r.hv_gain_pct, r.gap_to_bound_pct]
         for r in df.itertuples()
     ]
     notes = [
@@ -398,17 +389,8 @@ def _grid_lines(checked: pd.DataFrame) -> list[str]:
         )
         cols.append(Column("job", "text"))
         rows = [
-            [
-                r.structure,
-                r.road,
-                f"{r.y_metric} against {r.x_metric}",
-                r.epsilon,
-                r.y,
-                r.y_grid,
-                r.x,
-                r.x_grid,
-                r.job_id,
-            ]
+            [r.structure, r.road, f"{r.y_metric} against {r.x_metric}"]
+            + [r.epsilon, r.y, r.y_grid, r.x, r.x_grid, r.job_id]
             for r in bad.sort_values(["structure", "road", "x_metric", "y_metric", "epsilon"]).itertuples()
         ]
         table = Table("Family points the dense grid rejects", cols, rows, [])

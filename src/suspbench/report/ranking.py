@@ -483,23 +483,12 @@ def ranking_table(
             if multi:
                 row = [r["layout"], r["b"], constraints_label(r["constraints"]), r["cr"]]
                 row += [r["other"]] if other else []
-            row += [
-                _int(r["rank"]) if r["kind"] == "network" else None,
-                r["label"],
-                r["network_id"],
-                r["class"],
-                _int(r["degree"]),
-                r["builtin"],
-                r["objective"],
-                r["feasible"],
-                r["impr_passive_pct"],
-                r["impr_damper_pct"],
-                *[r[f"impr_{t}_pct"] for t in terms],
-                short_degenerate(r["degenerate"]) if short else r["degenerate"],
-                r["at_bounds"],
-                r["gap_to_bound"] if r["kind"] == "pr_bound" else None,
-            ]
-            rows.append(row)
+            row.append(_int(r["rank"]) if r["kind"] == "network" else None)
+            row += [r[k] for k in ("label", "network_id", "class")] + [_int(r["degree"])]
+            row += [r[k] for k in ("builtin", "objective", "feasible", "impr_passive_pct", "impr_damper_pct")]
+            row += [r[f"impr_{t}_pct"] for t in terms]
+            row += [short_degenerate(r["degenerate"]) if short else r["degenerate"], r["at_bounds"]]
+            rows.append(row + [r["gap_to_bound"] if r["kind"] == "pr_bound" else None])
     return Table(title, cols, rows, list(notes or []))
 
 

@@ -98,22 +98,13 @@ def counts_table(frame: pd.DataFrame) -> Table:
     rows = []
     for cell in ranking.cells(frame):
         c = cell_counts(frame, cell)
-        rows.append(
-            [
-                cell.layout,
-                cell.b,
-                cell.cr,
-                ranking.constraints_label(cell.constraints),
-                len(c.networks),
-                c.count("feasible"),
-                c.count("beats_passive"),
-                c.count("beats_damper") if c.has_damper else None,
-                _name(c.best) if c.best is not None else "none feasible",
-                float(c.best["objective"]) if c.best is not None else math.nan,
-                c.damper_f,
-                c.passive_f,
-            ]
+        key = [cell.layout, cell.b, cell.cr, ranking.constraints_label(cell.constraints)]
+        damper = c.count("beats_damper") if c.has_damper else None
+        counts = [len(c.networks), c.count("feasible"), c.count("beats_passive"), damper]
+        best = (
+            [_name(c.best), float(c.best["objective"])] if c.best is not None else ["none feasible", math.nan]
         )
+        rows.append([*key, *counts, *best, c.damper_f, c.passive_f])
     notes = [
         f"beat = feasible and an objective lower by more than {ranking.BEAT_TOL:g} (Eq. 13; passive = 5)",
         "best damper = the passive layout with c_r tuned under the same objective and constraints",
@@ -300,22 +291,13 @@ def bound_seed_table(res: results.Results) -> Table | None:
             reached = "no (the seeds agree, above the bound)"
         else:
             reached = "yes"
-        rows.append(
-            [
-                *bound_key_cells(level, layout, b, cons, deg),
-                budget,
-                ", ".join(
-                    f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
-                    + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
-                    for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
-                ),
-                best,
-                spread,
-                gap,
-                f"{at_best} of {len(g)}",
-                reached,
-            ]
+        per_seed = ", ".join(
+            f"{int(sd)}: {v:.7g}{'' if ok else ' (infeasible)'}"
+            + (f" (grid; exact route {x:.7g}, rejected)" if rej else "")
+            for sd, v, ok, rej, x in zip(g["seed"], f, feas, g["_rej"], g["objective"], strict=True)
         )
+        key = bound_key_cells(level, layout, b, cons, deg)
+        rows.append([*key, budget, per_seed, best, spread, gap, f"{at_best} of {len(g)}", reached])
     if not rows:
         return None
     cols = [

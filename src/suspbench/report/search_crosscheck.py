@@ -104,28 +104,14 @@ def crosscheck_table(frame: pd.DataFrame, other: pd.DataFrame, label: str = "DE"
             f"{int((dis_feas & (dis['delta'] > 0)).sum())} / {int((dis_feas & (dis['delta'] < 0)).sum())}"
             f" / {int((~dis_feas).sum())}"
         )
-        rows.append(
-            [
-                cell.title,
-                len(nets),
-                int(nets["beats_damper"].sum()),
-                int(nets["beats_damper_2"].sum()),
-                int((nets["beats_damper"] & nets["beats_damper_2"]).sum()),
-                name1,
-                f1,
-                name2,
-                f2,
-                (
-                    f"{float(damper['objective'].iloc[0]):.6g} / {float(damper['objective_2'].iloc[0]):.6g}"
-                    if len(damper)
-                    else "-"
-                ),
-                float(np.median(dev)) if len(dev) else math.nan,
-                float(dev.max()) if len(dev) else math.nan,
-                len(dis),
-                split,
-            ]
+        beat = [int(nets[c].sum()) for c in ("beats_damper", "beats_damper_2")]
+        beat.append(int((nets["beats_damper"] & nets["beats_damper_2"]).sum()))
+        pair = (
+            [f"{float(damper[c].iloc[0]):.6g}" for c in ("objective", "objective_2")] if len(damper) else []
         )
+        f_d = " / ".join(pair) or "-"
+        spread = [float(np.median(dev)), float(dev.max())] if len(dev) else [math.nan, math.nan]
+        rows.append([cell.title, len(nets), *beat, name1, f1, name2, f2, f_d, *spread, len(dis), split])
     unsettled = [r[0] for r in rows if r[-2] > 0.1 * r[1]]
     notes = [
         (
@@ -284,17 +270,9 @@ def sibling_table(folder) -> Table | None:
         cell = ranking.Cell(*(row[k] for k in ranking.CELL_KEYS))
         sib_job = next(j for j in jobs if j["problem"] == sib)
         sib_b = frame.loc[sib_job["job_id"], "b"]
-        rows.append(
-            [
-                cell.short,
-                str(row["network"]),
-                min(first) if first else math.nan,
-                f_sib,
-                f"b = {sib_b:g} kg",
-                best_f,
-                "-" if best_j is None else f"{best_j['stage']['route']}, {best_j['stage']['round']}",
-            ]
-        )
+        by = "-" if best_j is None else f"{best_j['stage']['route']}, {best_j['stage']['round']}"
+        first_f = min(first) if first else math.nan
+        rows.append([cell.short, str(row["network"]), first_f, f_sib, f"b = {sib_b:g} kg", best_f, by])
     notes = [
         "problems that differ only in the study's `routes.siblings` paths tune the same parameters: each "
         "problem's objective was evaluated at its siblings' best first-pass points (suspbench.study."
