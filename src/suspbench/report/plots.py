@@ -276,17 +276,17 @@ def _draw_cases(axes, outputs: dict[str, str], x, curves, passive, draw: str, sa
     return len(curves)
 
 
-def _finish_outputs(
-    fig, axes, outputs: dict[str, str], ylabel, xlabel: str, title: str, legend, out, dpi, **grid
-):
-    """Axis labels, grid, title and the legend (``legend``: entries and title); save."""
-    for ax, (metric, label) in zip(axes, outputs.items(), strict=True):
-        ax.set_ylabel(ylabel(metric, label), fontsize=9)
+def _finish_outputs(fig, axes, ylabels: dict[str, str], xlabel: str, title: str, curves, out, opts, **grid):
+    """Axis labels (``ylabels``: one per output panel), grid, title and the legend (``curves``: the best
+    jobs drawn, the labels of the curves under the passive one and the number of curves); save."""
+    for ax, ylabel in zip(axes, ylabels.values(), strict=True):
+        ax.set_ylabel(ylabel, fontsize=9)
         ax.grid(True, alpha=0.3, **grid)
     axes[-1].set_xlabel(xlabel)
     fig.suptitle(title, fontsize=10)
-    _legend(fig, axes, *legend)
-    return _save(fig, out, dpi)
+    best, same, drawn = curves
+    _legend(fig, axes, _entries(axes[0], opts.case, list(best["group"])), _coinciding_title(same, drawn))
+    return _save(fig, out, opts.dpi)
 
 
 def _speed_text(speeds) -> str:
@@ -329,17 +329,10 @@ def plot_frequency(res: results.Results, networks: list[str] | None, out: Path, 
         rear = f"rear delayed {d:.2g} s" if d > 0 else "rear not delayed"
     else:
         rear = "rear delayed by wheelbase / speed"
+    title = f"Frequency response to in-phase road input, {_speed_text(speeds)}, {rear}"
+    ylabels = {m: f"|H| {label}\n[{_unit_per_m(m)}]" for m, label in outputs.items()}
     return _finish_outputs(
-        fig,
-        axes,
-        outputs,
-        lambda metric, label: f"|H| {label}\n[{_unit_per_m(metric)}]",
-        "frequency [Hz]",
-        f"Frequency response to in-phase road input, {_speed_text(speeds)}, {rear}",
-        (_entries(axes[0], opts.case, list(best["group"])), _coinciding_title(same, drawn)),
-        out,
-        opts.dpi,
-        which="both",
+        fig, axes, ylabels, "frequency [Hz]", title, (best, same, drawn), out, opts, which="both"
     )
 
 
@@ -378,17 +371,8 @@ def plot_pulse(res: results.Results, networks: list[str] | None, out: Path, opts
         t, ys = passive
         for ax, metric in zip(axes, outputs, strict=True):
             ax.plot(t, ys[metric], label="passive", **PASSIVE_STYLE)
-    return _finish_outputs(
-        fig,
-        axes,
-        outputs,
-        lambda metric, label: f"{label}\n[{pretty_unit(UNITS[metric])}]",
-        "time [s]",
-        title,
-        (_entries(axes[0], opts.case, list(best["group"])), _coinciding_title(same, drawn)),
-        out,
-        opts.dpi,
-    )
+    ylabels = {m: f"{label}\n[{pretty_unit(UNITS[m])}]" for m, label in outputs.items()}
+    return _finish_outputs(fig, axes, ylabels, "time [s]", title, (best, same, drawn), out, opts)
 
 
 def _pulse_text(pulse) -> str:
