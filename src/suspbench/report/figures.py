@@ -12,6 +12,9 @@ from suspbench.errors import ResultsError
 
 #: Resolution of the PNG figures (dots per inch).
 DPI = 150
+#: The passive car (or the tuned damper's front): dashed black, drawn last, on top, so that curves at the
+#: passive plateau cannot hide it.
+PASSIVE_STYLE = {"color": "k", "linestyle": (0, (5, 3)), "linewidth": 1.6, "zorder": 10}
 
 
 def pyplot():

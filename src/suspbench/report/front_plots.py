@@ -24,7 +24,7 @@ from suspbench.errors import ResultsError
 from suspbench.optimise.front import split_front
 from suspbench.physics.metrics import LABELS
 from suspbench.report import results
-from suspbench.report.figures import DPI
+from suspbench.report.figures import DPI, PASSIVE_STYLE
 from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
 from suspbench.report.front_check import family_degree, is_family, verified_points
@@ -79,13 +79,8 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = DPI) -> Path:
         cmap = plt.get_cmap("tab20")
         colours = [cmap(i) for i in range(20) if i not in (6, 7)]
     style = {s: (colours[i % len(colours)], MARKERS[i % len(MARKERS)]) for i, s in enumerate(networks)}
-    style.update(
-        {
-            s: (FAMILY_COLOUR, MARKERS[(len(networks) + i) % len(MARKERS)])
-            for i, s in enumerate(structures)
-            if s not in style
-        }
-    )
+    for i, s in enumerate(structures):
+        style.setdefault(s, (FAMILY_COLOUR, MARKERS[(len(networks) + i) % len(MARKERS)]))
     for ax, (road, xm, ym) in zip(axes.flat, panels, strict=False):
         sub = pts[(pts["road"] == road) & (pts["x_metric"] == xm) & (pts["y_metric"] == ym) & pts["feasible"]]
         nsub = ns[(ns["road"] == road) & (ns["x_metric"] == xm) & (ns["y_metric"] == ym)]
@@ -120,35 +115,18 @@ def plot_front(results_dir: str | Path, out: Path, dpi: int = DPI) -> Path:
                 gx, gy = np.insert(gx, gap, np.nan), np.insert(gy, gap, np.nan)
             if pr and s == bound:  # the highest degree: the lower edge of what any strut can reach
                 shade = (gx, gy, colour)
-            ax.plot(
-                gx,
-                gy,
-                "-" if not pr or s == bound else "-.",
-                marker=marker,
-                color=colour,
-                markersize=4.5,
-                linewidth=2.0 if pr and s == bound else 1.3,
-                label=f"any passive strut, degree <= {family_degree(s)} (bound)" if pr else s,
-                zorder=4,
-            )
+            heavy = pr and s == bound
+            label = f"any passive strut, degree <= {family_degree(s)} (bound)" if pr else s
+            line = {"marker": marker, "color": colour, "markersize": 4.5, "label": label, "zorder": 4}
+            ax.plot(gx, gy, "-" if not pr or heavy else "-.", linewidth=2.0 if heavy else 1.3, **line)
         ref = sub[sub["structure"] == "passive"].sort_values("x")
         if len(ref):
             (rx, ry), (hx, hy) = _split(ref)
             if hx.size:
                 _hollow(ax, hx, hy, "o", "k", 3.5, zorder=9)
                 dominated = True
-            ax.plot(
-                rx,
-                ry,
-                color="k",
-                linestyle=(0, (5, 3)),
-                linewidth=1.6,
-                marker="o",
-                markersize=3.5,
-                markerfacecolor="white",
-                label="passive, c_r tuned",
-                zorder=10,
-            )
+            marks = {"marker": "o", "markersize": 3.5, "markerfacecolor": "white"}
+            ax.plot(rx, ry, label="passive, c_r tuned", **marks, **PASSIVE_STYLE)
         if len(ref):  # the window a damper user trades in: up to 1.15 x the damper's largest y
             top = 1.15 * float(ref["y"].max())
             seen = sub[sub["y"] <= top]

@@ -26,7 +26,7 @@ import pandas as pd
 from suspbench.errors import ResultsError
 from suspbench.physics.metrics import LABELS, UNITS
 from suspbench.report import results
-from suspbench.report.figures import DPI
+from suspbench.report.figures import DPI, PASSIVE_STYLE
 from suspbench.report.figures import pyplot as _pyplot
 from suspbench.report.figures import save as _save
 from suspbench.report.front_plots import plot_front
@@ -46,8 +46,6 @@ SYMLOG_LINTHRESH = 1e-5
 #: A best objective within this fraction of the passive one is drawn as the passive plateau (0): the
 #: optima that "beat" passive by 1e-12 are round-off of the evaluator, not progress.
 CONVERGENCE_CLIP_REL = 1e-9
-#: The passive car: drawn last, on top, so that networks at the passive plateau cannot hide it.
-PASSIVE_STYLE = {"color": "k", "linestyle": (0, (5, 3)), "linewidth": 1.6, "zorder": 10}
 #: Line styles cycled per curve (with the default colours), so that curves that coincide stay visible.
 STYLES = ("-", "--", "-.", ":", (0, (3, 1, 1, 1)), (0, (1, 1)))
 #: With ``case = "both"``: one colour per network, one line style per set of element values.
