@@ -22,8 +22,7 @@ from suspbench.report import ranking, results
 from suspbench.report.memo import memo
 from suspbench.report.tables import Column, Table, columns
 
-#: The two evaluators agree when the objectives differ by at most this (the dense grid's own error on
-#: the committed optima is below 1e-5, tests/test_bound_seeds.py); it is below the rankings' 1e-4.
+#: The two evaluators agree when the objectives differ by at most this (:data:`.ranking.GRID_TOL`).
 GRID_TOL = ranking.GRID_TOL
 
 

@@ -22,10 +22,8 @@ from suspbench.report.compare import front_points, nsga_points
 
 __all__ = ["GRID_RTOL", "family_degree", "grid_check", "is_family", "verified_points"]
 
-#: A positive-real family's epsilon point is kept only where the dense frequency grid (a route that
-#: shares no realisation or modal sum with the exact evaluator) gives both of its metrics within this
-#: relative tolerance: a family can reach coefficients (a pole near 1e8 rad/s) where the exact route's
-#: modal sum is off, and an optimiser seeks such points out.
+#: A family's epsilon point is kept only where the dense grid gives both of its metrics within this
+#: relative tolerance of the exact route's.
 GRID_RTOL = 1e-4
 
 

@@ -3,18 +3,11 @@
 A results directory ``results/<name>/`` holds ``jobs.parquet``, ``metrics.parquet``, ``parameters.parquet``
 and ``history.parquet`` (the Job result contract, :data:`suspbench.runner.store.SCHEMA`), and, where the
 jobs ran, ``provenance.parquet`` (wall times, start and end, git commit, environment; not committed). This
-module reads them (:func:`load_results`; the provenance joined into ``jobs`` when present) and turns them
-into long data frames that the renderers
-(:mod:`suspbench.report.compare`, :mod:`~suspbench.report.reproduction`, :mod:`~suspbench.report.plots`)
-lay out:
-
-- :func:`job_groups`: done jobs grouped by network (and by any swept path other than a seed), best first;
-- :func:`select_condition`: the one evaluation condition a table is about (the paper's by default);
-- :func:`metric_long`, :func:`parameter_long`, :func:`objective_long`: one row per (group, metric),
-  (group, element) or group, the value over seeds (``best`` seed by objective, feasible first, or
-  ``mean`` / ``median``), its spread (std, min, max) and the improvement against passive as the paper prints
-  it, ``improvement % = -change_pct``, positive = better (:func:`suspbench.physics.metrics.change_pct`);
-- :func:`paper_metric_long`, :func:`paper_parameter_long`: the paper's tables in the same shape.
+module reads them (:func:`load_results`) and turns them into long data frames for the renderers: jobs
+grouped by network and swept path (:func:`job_groups`), and one row per (group, metric), (group, element)
+or group with the value over seeds, its spread and the improvement against passive as the paper prints
+it, ``improvement % = -change_pct``, positive = better (:func:`metric_long`, :func:`parameter_long`,
+:func:`objective_long`; the paper's own tables in the same shape: :func:`paper_metric_long`).
 """
 
 from __future__ import annotations
