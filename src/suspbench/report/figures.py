@@ -31,13 +31,14 @@ def pyplot():
     return plt
 
 
-def save(fig, out: Path, dpi: int = DPI) -> Path:
-    """Save ``fig`` to ``out`` (its parent created) without volatile metadata, and close it."""
+def save(fig, out: Path, dpi: int = DPI, tight: bool = True) -> Path:
+    """Save ``fig`` to ``out`` (its parent created) without volatile metadata, and close it; ``tight``:
+    cropped to what is drawn."""
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = {"Software": None} if out.suffix == ".png" else {"Date": None}
     if out.suffix == ".svg":
         meta["Creator"] = None
-    fig.savefig(out, dpi=dpi, bbox_inches="tight", metadata=meta)
+    fig.savefig(out, dpi=dpi, bbox_inches="tight" if tight else None, metadata=meta)
     import matplotlib.pyplot as plt
 
     plt.close(fig)

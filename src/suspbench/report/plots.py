@@ -499,14 +499,10 @@ def plot_impedance(res: results.Results, networks: list[str] | None, out: Path, 
         ax_m.set_yscale("log")
         step = 50  # markers every 50 of the 1,000 frequencies, interleaved between the shorted curves
         for i, (label, _, k) in enumerate(shorted):
+            kw = {"label": label, "color": f"C{k % 10}", "markevery": (i * step // len(shorted), step)}
+            # x in Hz, y a fraction of the axes' height
             ax_m.plot(
-                f,
-                np.full_like(f, SHORTED_FLOOR),
-                transform=ax_m.get_xaxis_transform(),  # x in Hz, y a fraction of the axes' height
-                label=label,
-                color=f"C{k % 10}",
-                markevery=(i * step // len(shorted), step),
-                **SHORTED_STYLE,
+                f, np.full_like(f, SHORTED_FLOOR), transform=ax_m.get_xaxis_transform(), **kw, **SHORTED_STYLE
             )
         entries = _entries(ax_m, opts.case, groups)
         if shorted:

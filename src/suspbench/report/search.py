@@ -26,7 +26,7 @@ from suspbench.report.bound_check import (
     bound_key_columns,
     with_grid,
 )
-from suspbench.report.figures import pyplot
+from suspbench.report.figures import pyplot, save
 from suspbench.report.search_crosscheck import crosscheck_table, sibling_table, third_route_table
 from suspbench.report.tables import (
     Column,
@@ -412,6 +412,10 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
         if third is not None:
             second += _third_section(frame, other, third)
         second += _sibling_section(src.folder)
+    fig = []
+    if figure:
+        fig = [f"![every network's objective by rank, per cell]({figure})", ""]
+        fig += [f"Figure: `suspbench report search {label} --out SEARCH.md` (writes `{label}/{FIGURE}`).", ""]
     out = [
         "# Structure search",
         "",
@@ -434,16 +438,7 @@ def build_search_report(results_dir: str | Path, top: int = TOP, figure: str | N
         "Command: `suspbench compare " + label + " --table ranking` (all rows), "
         "`--format markdown|csv|json` for files.",
         "",
-        *(
-            [
-                f"![every network's objective by rank, per cell]({figure})",
-                "",
-                f"Figure: `suspbench report search {label} --out SEARCH.md` (writes `{label}/{FIGURE}`).",
-                "",
-            ]
-            if figure
-            else []
-        ),
+        *fig,
         "## Top rows per layout and inertance",
         "",
         f"The best {top} networks of each cell with its reference rows (`passive (Table 1)`, the best "
@@ -581,11 +576,7 @@ def plot_ranking(frame: pd.DataFrame, out: str | Path) -> Path:
         fontsize=10,
     )
     fig.tight_layout(rect=(0, 0.08, 1, 0.96))
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=110, metadata={"Software": None})
-    plt.close(fig)
-    return out
+    return save(fig, Path(out), dpi=110, tight=False)
 
 
 def write_search_report(
