@@ -636,30 +636,47 @@ _MIRROR_OF = _cols(("sws_lf", "sws_lr", "dtl_lf", "dtl_lr"))
 def _stack_polys(polys, corners):
     """(S, B, L) num and den arrays of the distinct struts at ``corners`` and each corner's index."""
     uniq: list[tuple[np.ndarray, np.ndarray]] = []
-    strut_of = []
-    for c in corners:
+    seen: list[np.ndarray] = []
+    strut_of = np.empty(len(corners), dtype=np.int64)
+    bsz = width = 0
+    for k, c in enumerate(corners):
         num, den = polys[c]
-        for j, (n, _) in enumerate(uniq):
+        for j, n in enumerate(seen):
             if n is num:
-                strut_of.append(j)
+                strut_of[k] = j
                 break
         else:
-            strut_of.append(len(uniq))
+            strut_of[k] = len(uniq)
+            seen.append(num)
+            num, den = np.asanyarray(num), np.asanyarray(den)
+            num = num if num.ndim >= 2 else num.reshape(1, -1)  # as np.atleast_2d
+            den = den if den.ndim >= 2 else den.reshape(1, -1)
+            bsz = max(bsz, num.shape[0], den.shape[0])
+            width = max(width, num.shape[1], den.shape[1])
             uniq.append((num, den))
-    uniq = [(np.atleast_2d(n), np.atleast_2d(d)) for n, d in uniq]
-    bsz = max(max(n.shape[0], d.shape[0]) for n, d in uniq)
-    width = max(max(n.shape[1], d.shape[1]) for n, d in uniq)
     nums = np.zeros((len(uniq), bsz, width))
     dens = np.zeros((len(uniq), bsz, width))
     for j, (n, d) in enumerate(uniq):
         nums[j, :, width - n.shape[1] :] = n
         dens[j, :, width - d.shape[1] :] = d
-    return nums, dens, np.array(strut_of, dtype=np.int64)
+    return nums, dens, strut_of
 
 
 #: Status of a member after :func:`_variances_flagged`: solved by the modal sum, re-solved by the
 #: Schur / Lyapunov route, re-solved on the dense frequency grid.
 MODAL, LYAPUNOV, DENSE_GRID = 0, 1, 2
+
+
+@functools.lru_cache(maxsize=64)
+def _track_mix(method: str, rho: float) -> tuple[np.ndarray, ...]:
+    """Each part's road channels in terms of independent unit tracks at coherence ``rho`` (shared: not
+    to be written to)."""
+    if method == "full":
+        s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
+        mix = (np.array([[s, d], [s, -d]]),)
+    else:
+        mix = (np.array([[np.sqrt(0.5 * (1.0 + rho))]]), np.array([[np.sqrt(0.5 * (1.0 - rho))]]))
+    return mix
 
 
 def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
@@ -677,11 +694,7 @@ def _matrix_flagged(car, road, params=None, polys=None, method: str = "auto"):
     polys = polys if polys is not None else spectral.strut_polys(car, params)
     spec = _part_specs(car, method)
     nums, dens, strut_of_corner = _stack_polys(polys, spec["struts"])
-    if method == "full":
-        s, d = np.sqrt(0.5 * (1.0 + rho)), np.sqrt(0.5 * (1.0 - rho))
-        mix = (np.array([[s, d], [s, -d]]),)
-    else:
-        mix = (np.array([[np.sqrt(0.5 * (1.0 + rho))]]), np.array([[np.sqrt(0.5 * (1.0 - rho))]]))
+    mix = _track_mix(method, rho)
     total, rank = kernel.car_variances(
         nums, dens, strut_of_corner, spec["masses"], spec["levers"], spec["corners"], spec["channel"],
         spec["rear"], spec["acc"], spec["cols"], mix, len(METRICS), spec["mirror_to"], spec["mirror_from"],

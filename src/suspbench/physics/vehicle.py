@@ -35,6 +35,9 @@ from suspbench.physics.netlist import (
 )
 from suspbench.physics.positive_real import PositiveRealFamily
 
+#: numpy's float64 dtype (a column that already is one is used as it is)
+_F8 = np.dtype(np.float64)
+
 
 @dataclass(frozen=True)
 class VehicleParams:
@@ -182,24 +185,29 @@ class StrutModel:
         if prog is None:
             return None
         values = self.values
+        get = params.get if params else values.get
         cols = []
         bsz = 1
         for name in prog["names"]:
-            v = params.get(name) if params else None
+            v = get(name)
             if v is None:
                 v = values.get(name)
                 if v is None:
                     return None
-            a = np.asarray(v, dtype=float).reshape(-1)
-            if a.size != 1:
-                if bsz not in (1, a.size):
+            if isinstance(v, float | int):  # a fixed value: broadcast over the batch below
+                cols.append(v)
+                continue
+            # an optimiser's column (a 1-D float array) as it is, anything else as one
+            column = type(v) is np.ndarray and v.ndim == 1 and v.dtype == _F8
+            a = v if column else np.asarray(v, float).reshape(-1)
+            n = a.shape[0]
+            if n != 1:
+                if bsz != 1 and bsz != n:
                     return None
-                bsz = a.size
+                bsz = n
             cols.append(a)
         vals = np.empty((bsz, len(cols)))
         for j, a in enumerate(cols):
-            if a.size not in (1, bsz):
-                return None
             vals[:, j] = a
         from suspbench.physics import kernel
 
