@@ -143,8 +143,22 @@ def test_exact_rate_summary_gives_medians_ranges_and_speedups():
     assert s["exact_speedup"] == {"1": 2.0, "6": 3.0}
     assert s["exact_speedup_range"]["6"] == pytest.approx([50 / 30, 70 / 10])
     assert s["baseline_commit"] == "abc" and s["exact_repeats"] == 3
+    # each repeat's own ratio (1: 1, 6, 1; 6: 3, 5/3, 7), their median and range; the best rates' ratio
+    assert s["exact_speedup_paired"] == pytest.approx({"1": 1.0, "6": 3.0})
+    assert s["exact_speedup_paired_range"]["1"] == pytest.approx([1.0, 6.0])
+    assert s["exact_speedup_paired_range"]["6"] == pytest.approx([5 / 3, 7.0])
+    assert s["exact_speedup_best"] == pytest.approx({"1": 30 / 20, "6": 70 / 30})
     only = bench.exact_rate_summary({"current": cur})
     assert set(only) == {"exact_evals_per_s", "exact_evals_per_s_range", "exact_repeats"}
+
+
+def test_the_rate_summary_example_holds():
+    import doctest
+
+    runner = doctest.DocTestRunner()
+    for test in doctest.DocTestFinder().find(bench.exact_rate_summary, "exact_rate_summary"):
+        runner.run(test)
+    assert runner.tries > 0 and runner.failures == 0
 
 
 def test_the_timing_workload_is_configs_bridge_a():
@@ -210,6 +224,8 @@ def test_the_baseline_path_works_on_a_tiny_repeat_count(monkeypatch, baseline_sr
         assert list(out[key]) == BATCH_KEYS and all(v > 0 for v in out[key].values())
     for key in ("exact_evals_per_s_range", "baseline_exact_evals_per_s_range", "exact_speedup_range"):
         assert list(out[key]) == BATCH_KEYS and all(lo <= hi for lo, hi in out[key].values())
+    for key in ("exact_speedup_paired", "exact_speedup_best"):
+        assert list(out[key]) == BATCH_KEYS and all(v > 0 for v in out[key].values())
     assert out["baseline_commit"].startswith("8c858e1") and len(out["baseline_commit"]) == 40
     assert out["exact_repeats"] == 2
 

@@ -16,8 +16,10 @@ exact         ``exact_evals_per_s``: ``{"1": ..., "6": ..., "40": ..., "640": ..
               of ``exact_repeats`` (5) measurements, ``exact_evals_per_s_range`` their [min, max];
               ``baseline_exact_evals_per_s`` (and ``_range``) the same on ``baseline_commit``'s evaluator
               (``--baseline``, default 8c858e1, a git worktree in ~/.cache/suspbench-bench; timed in
-              turns with this tree's), ``exact_speedup`` the ratio of the medians per batch size (and
-              ``exact_speedup_range``); ``exact_compile_cold_s`` / ``exact_compile_warm_s``: a fresh
+              turns with this tree's, one batch size at a time), ``exact_speedup`` the ratio of the
+              medians per batch size (and ``exact_speedup_range``), ``exact_speedup_paired`` the median
+              of the repeats' own ratios (and ``_range``), ``exact_speedup_best`` the ratio of the best
+              rates; ``exact_compile_cold_s`` / ``exact_compile_warm_s``: a fresh
               process's import of the evaluator plus its first call, NUMBA_CACHE_DIR empty / filled
               (medians of 3, ``_range`` keys, ``exact_compile_detail`` the split)
 time          ``time_evals_per_s``: 10 s time-domain random-road simulations per second
@@ -519,7 +521,8 @@ _EXACT_SETS = 4
 #:
 #: ``argv[1]`` is JSON ``{"mode", "batches", "seed", "min_time"}``. Mode ``"rate"``: build and warm up,
 #: print ``{"ready": true, "exact_file": ...}``, then for each line read from stdin one measurement
-#: ``{"<batch>": evals/s, ...}`` (one JSON line each) until stdin closes. Mode ``"compile"``: time the
+#: ``{"<batch>": evals/s, ...}`` (one JSON line each) until stdin closes: of the batch sizes the line
+#: lists as JSON (``[640]``), or of every batch size for an empty line. Mode ``"compile"``: time the
 #: import of ``suspbench.physics.exact`` and its first and second ``exact.rms`` calls (40 sets).
 _EXACT_PROGRAM = r"""
 import json, sys, time
@@ -580,7 +583,8 @@ for b in args["batches"]:  # warm-up: compilation, caches
         exact.rms(car, road, p)
 say({"ready": True, "exact_file": exact.__file__})
 for line in sys.stdin:
-    say({str(b): rate(b) for b in args["batches"]})
+    want = json.loads(line) if line.strip() else args["batches"]
+    say({str(b): rate(b) for b in want})
 """
 
 
@@ -676,9 +680,10 @@ class _ExactTimer:
             )
         return json.loads(line)
 
-    def measure(self) -> dict[str, float]:
+    def measure(self, batches: Sequence[int] | None = None) -> dict[str, float]:
+        """One measurement of each of ``batches`` (default: every batch size of the timer)."""
         assert self.proc.stdin is not None
-        self.proc.stdin.write("\n")
+        self.proc.stdin.write((json.dumps(list(batches)) if batches is not None else "") + "\n")
         self.proc.stdin.flush()
         return self._read()
 
@@ -725,6 +730,21 @@ def exact_rate_summary(
     the same with ``baseline_`` in front, ``exact_speedup`` (ratio of the medians per batch) and
     ``exact_speedup_range`` (ratio of the ranges' ends, [min current / max baseline, max / min]),
     ``baseline_commit`` and ``exact_repeats``.
+
+    Two more estimates of the same ratio, for a machine whose speed drifts (shared with other virtual
+    machines): ``exact_speedup_paired``, the median over the repeats of the ratio of the two
+    measurements of a repeat (taken one after the other), with ``exact_speedup_paired_range``, and
+    ``exact_speedup_best``, the ratio of the best rates (another machine's load only ever slows a
+    measurement down, so each evaluator's best rate is the closest to its own speed).
+
+    Examples
+    --------
+    >>> s = exact_rate_summary({"current": [{"1": 40.0}, {"1": 20.0}, {"1": 30.0}],
+    ...                         "baseline": [{"1": 10.0}, {"1": 20.0}, {"1": 10.0}]}, "abc")
+    >>> s["exact_speedup"], s["exact_speedup_paired"], s["exact_speedup_best"]
+    ({'1': 3.0}, {'1': 3.0}, {'1': 2.0})
+    >>> s["exact_speedup_paired_range"]
+    {'1': [1.0, 4.0]}
     """
     out: dict[str, Any] = {}
     keys = list(runs["current"][0])
@@ -739,6 +759,13 @@ def exact_rate_summary(
         cr, br = out["exact_evals_per_s_range"], out["baseline_exact_evals_per_s_range"]
         out["exact_speedup"] = {k: cur[k] / base[k] for k in keys}
         out["exact_speedup_range"] = {k: [cr[k][0] / br[k][1], cr[k][1] / br[k][0]] for k in keys}
+        paired = {
+            k: median_range([c[k] / b[k] for c, b in zip(runs["current"], runs["baseline"], strict=True)])
+            for k in keys
+        }
+        out["exact_speedup_paired"] = {k: m for k, (m, _) in paired.items()}
+        out["exact_speedup_paired_range"] = {k: r for k, (_, r) in paired.items()}
+        out["exact_speedup_best"] = {k: cr[k][1] / br[k][1] for k in keys}
         out["baseline_commit"] = baseline
     out["exact_repeats"] = len(runs["current"])
     return out
@@ -754,7 +781,8 @@ def bench_exact_rates(
 ) -> dict[str, Any]:
     """Exact-evaluator rates per batch size on this tree and, unless ``baseline`` is None, on the
     baseline commit's worktree (:func:`baseline_tree`), each in its own subprocess. The two are measured
-    in turns, alternating which goes first, so that a drift in the machine's load favours neither.
+    in turns, one batch size at a time (so the two measurements of a pair are under a second apart),
+    alternating which goes first, so that a drift in the machine's load favours neither.
     See :func:`exact_rate_summary` for the keys."""
     say = note or (lambda text: None)
     trees = {"current": _current_src()}
@@ -772,8 +800,12 @@ def bench_exact_rates(
         for r in range(repeats):
             order = list(timers) if r % 2 == 0 else list(reversed(timers))
             say(f"exact rates, repeat {r + 1}/{repeats}")
-            for name in order:
-                runs[name].append(timers[name].measure())
+            got: dict[str, dict[str, float]] = {name: {} for name in timers}
+            for b in batches:
+                for name in order:
+                    got[name].update(timers[name].measure([b]))
+            for name in timers:
+                runs[name].append(got[name])
     return exact_rate_summary(runs, sha)
 
 
