@@ -521,8 +521,8 @@ _EXACT_SETS = 4
 #:
 #: ``argv[1]`` is JSON ``{"mode", "batches", "seed", "min_time"}``. Mode ``"rate"``: build and warm up,
 #: print ``{"ready": true, "exact_file": ...}``, then for each line read from stdin one measurement
-#: ``{"<batch>": evals/s, ...}`` (one JSON line each) until stdin closes: of the batch sizes the line
-#: lists as JSON (``[640]``), or of every batch size for an empty line. Mode ``"compile"``: time the
+#: ``{"<batch>": evals/s, ...}`` (one JSON line each) of the batch sizes the line lists as JSON
+#: (``[640]``), until stdin closes. Mode ``"compile"``: time the
 #: import of ``suspbench.physics.exact`` and its first and second ``exact.rms`` calls (40 sets).
 _EXACT_PROGRAM = r"""
 import json, sys, time
@@ -583,8 +583,7 @@ for b in args["batches"]:  # warm-up: compilation, caches
         exact.rms(car, road, p)
 say({"ready": True, "exact_file": exact.__file__})
 for line in sys.stdin:
-    want = json.loads(line) if line.strip() else args["batches"]
-    say({str(b): rate(b) for b in want})
+    say({str(b): rate(b) for b in json.loads(line)})
 """
 
 
@@ -680,10 +679,10 @@ class _ExactTimer:
             )
         return json.loads(line)
 
-    def measure(self, batches: Sequence[int] | None = None) -> dict[str, float]:
-        """One measurement of each of ``batches`` (default: every batch size of the timer)."""
+    def measure(self, batches: Sequence[int]) -> dict[str, float]:
+        """One measurement of each of ``batches`` (batch sizes the timer was started with)."""
         assert self.proc.stdin is not None
-        self.proc.stdin.write((json.dumps(list(batches)) if batches is not None else "") + "\n")
+        self.proc.stdin.write(json.dumps(list(batches)) + "\n")
         self.proc.stdin.flush()
         return self._read()
 
