@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import pytest
@@ -97,13 +98,27 @@ def test_bench_sweep_runs_the_matrix_several_times_in_alternating_order(monkeypa
     assert {"sweep6_1_worker_s", "sweep6_2_workers_s"} <= set(out)
 
 
-def test_the_reference_workload_is_two_equal_shares_and_each_share_scales_with_its_count():
-    """Two shares in turn take twice one share, and two processes at once take no less than one share:
-    the measured ratio lies in (0, 2.2] (a little above 2 from the machine's noise at these sizes)."""
-    one = bench.reference_work(eigs=2000, loop=200_000)
-    t1, t2 = bench.reference_speedup(eigs=2000, loop=200_000)
-    assert 1.0 * one < t1 < 4.0 * one
-    assert 0 < t1 / t2 <= 2.2
+def test_the_reference_workload_is_two_shares_in_turn_then_two_at_once(monkeypatch, tmp_path):
+    """reference_speedup runs two shares of the given size in this process, one after the other, then
+    two at once in two other processes; each share is reference_work's (here a 0.2 s sleep that logs
+    its process, so the times have known lower bounds and no CPU noise)."""
+
+    log = tmp_path / "shares"
+
+    def share(eigs, loop):
+        with open(log, "a") as f:
+            f.write(f"{os.getpid()} {eigs} {loop}\n")
+        time.sleep(0.2)
+        return 0.2
+
+    monkeypatch.setattr(bench, "reference_work", share)
+    t1, t2 = bench.reference_speedup(eigs=7, loop=9)
+    rows = [line.split() for line in log.read_text().splitlines()]
+    assert [r[1:] for r in rows] == [["7", "9"]] * 4
+    me = str(os.getpid())
+    assert rows[0][0] == rows[1][0] == me and len({rows[2][0], rows[3][0]} - {me}) == 2
+    assert t1 >= 0.4 and 0.2 <= t2 < t1  # in turn: both sleeps; at once: one sleep and the forks
+    assert bench.reference_work(eigs=10, loop=10) > 0  # the real share runs
 
 
 def test_bench_command_shows_progress_within_a_part(monkeypatch):
